@@ -1,0 +1,82 @@
+//! Errors of `avn-acoustics`.
+
+use std::path::PathBuf;
+
+/// Errors of the audio signal path.
+///
+/// Configuration problems are reported when a plan is built (`build()`); processing with a
+/// built plan does not fail (see the crate's panic policy).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A configuration value is out of range.
+    #[error("invalid {name} = {value}: {reason}")]
+    InvalidConfig {
+        /// The parameter's name, e.g. `n_fft`.
+        name: &'static str,
+        /// The rejected value, printed.
+        value: String,
+        /// What a valid value looks like.
+        reason: &'static str,
+    },
+    /// A file could not be opened, read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A WAV file is malformed, truncated or of an unsupported encoding.
+    #[error("{}: not a readable WAV file: {source}", path.display())]
+    Wav {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's error.
+        source: hound::Error,
+    },
+    /// A WAV file declares a sample rate of 0 Hz.
+    #[error("{}: sample rate is 0 Hz", path.display())]
+    ZeroSampleRate {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A WAV file holds no samples.
+    #[error("{}: the file holds zero samples", path.display())]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A WAV file has a channel count the caller cannot use.
+    #[error("{}: {got} channels, expected {expected}", path.display())]
+    ChannelCount {
+        /// The file.
+        path: PathBuf,
+        /// What the caller accepts, e.g. "1 or 2".
+        expected: &'static str,
+        /// The file's channel count.
+        got: u16,
+    },
+    /// An audio buffer could not be built.
+    #[error(transparent)]
+    Core(#[from] avn_core::Error),
+    /// The resampler refused its input or settings.
+    #[error("resampling from {from} Hz to {to} Hz failed: {reason}")]
+    Resample {
+        /// Source rate in hertz.
+        from: u32,
+        /// Target rate in hertz.
+        to: u32,
+        /// The resampler's message.
+        reason: String,
+    },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    pub(crate) fn config(name: &'static str, value: impl ToString, reason: &'static str) -> Self {
+        Self::InvalidConfig { name, value: value.to_string(), reason }
+    }
+}

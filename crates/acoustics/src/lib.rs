@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+
+mod convolver;
+mod error;
+mod fft_len;
+mod resample;
+mod spectrogram;
+mod stft;
+mod wav;
+
+pub use convolver::{ConvScratch, Convolver, FirstNPlan, RirSpectrum, SourceSpectrum};
+pub use error::{Error, Result};
+pub use fft_len::next_fast_len;
+pub use resample::{ResamplerConfig, resample, resample_with};
+pub use spectrogram::{Spectrogram, SpectrogramConfig, SpectrogramPlan, SpectrogramScratch};
+pub use stft::{PadMode, Stft, StftConfig, StftScratch};
+pub use wav::{ChannelRule, read_wav, write_wav};

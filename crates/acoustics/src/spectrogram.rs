@@ -1,0 +1,265 @@
+//! The SoundSpaces spectrogram: |STFT|, block mean, log1p.
+
+use crate::stft::{Stft, StftConfig, StftScratch};
+use crate::{Error, Result};
+
+/// Settings of a [`SpectrogramPlan`]; the default is the SoundSpaces 1.0 recipe.
+///
+/// SoundSpaces (`SpectrogramSensor.compute_spectrogram`, see `reference/soundspaces.md` §2.4):
+/// per channel `|librosa.stft(x, n_fft=512, hop_length=160, win_length=400)|`, then
+/// `skimage.measure.block_reduce(S, (4, 4), np.mean)` (each axis zero-padded at its end to a
+/// multiple of 4, the padded zeros counting in the mean), then `log1p`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SpectrogramConfig {
+    /// The STFT (window, hop, centring, edge mode).
+    pub stft: StftConfig,
+    /// Block size of the mean pooling along frequency (bins). 1 disables it.
+    pub pool_freq: usize,
+    /// Block size of the mean pooling along time (frames). 1 disables it.
+    pub pool_time: usize,
+    /// Apply `ln(1 + x)` to the pooled magnitudes.
+    pub log1p: bool,
+}
+
+impl Default for SpectrogramConfig {
+    fn default() -> Self {
+        Self { stft: StftConfig::default(), pool_freq: 4, pool_time: 4, log1p: true }
+    }
+}
+
+impl SpectrogramConfig {
+    /// Plans the spectrogram of inputs that are `n_samples` long (per channel).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] for invalid STFT settings (see [`StftConfig::build`]), a pool
+    /// size of 0, or an input too short to give one frame.
+    pub fn build(&self, n_samples: usize) -> Result<SpectrogramPlan> {
+        let stft = self.stft.build()?;
+        if self.pool_freq == 0 {
+            return Err(Error::config("pool_freq", self.pool_freq, "must be at least 1"));
+        }
+        if self.pool_time == 0 {
+            return Err(Error::config("pool_time", self.pool_time, "must be at least 1"));
+        }
+        let n_frames = stft.n_frames(n_samples);
+        if n_frames == 0 || n_samples == 0 {
+            return Err(Error::config(
+                "n_samples",
+                n_samples,
+                "must be positive and give at least one STFT frame",
+            ));
+        }
+        let n_freq = stft.n_bins().div_ceil(self.pool_freq);
+        let n_time = n_frames.div_ceil(self.pool_time);
+        Ok(SpectrogramPlan { config: *self, stft, n_samples, n_frames, n_freq, n_time })
+    }
+}
+
+/// A spectrogram: `n_channels × n_freq × n_time` values, `[channel][freq][time]` row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spectrogram {
+    shape: [usize; 3],
+    data: Vec<f32>,
+}
+
+impl Spectrogram {
+    /// A zero spectrogram of the given `[channels, freq, time]` shape.
+    pub fn zeros(shape: [usize; 3]) -> Self {
+        Self { shape, data: vec![0.0; shape.iter().product()] }
+    }
+
+    /// `[channels, freq, time]`.
+    pub fn shape(&self) -> [usize; 3] {
+        self.shape
+    }
+
+    /// All values, `[channel][freq][time]` row-major.
+    pub fn as_slice(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// Consumes the spectrogram and returns its values.
+    pub fn into_vec(self) -> Vec<f32> {
+        self.data
+    }
+
+    /// The values of one channel, `[freq][time]` row-major.
+    ///
+    /// # Panics
+    /// If `c` is not a channel index.
+    pub fn channel(&self, c: usize) -> &[f32] {
+        let n = self.shape[1] * self.shape[2];
+        &self.data[c * n..(c + 1) * n]
+    }
+
+    /// The value at `(channel, freq, time)`.
+    ///
+    /// # Panics
+    /// If an index is out of range.
+    pub fn at(&self, c: usize, f: usize, t: usize) -> f32 {
+        let [nc, nf, nt] = self.shape;
+        assert!(c < nc && f < nf && t < nt, "index ({c}, {f}, {t}) outside {:?}", self.shape);
+        self.data[(c * nf + f) * nt + t]
+    }
+}
+
+/// A planned spectrogram for inputs of a fixed length. Cheap to clone and `Send + Sync`.
+///
+/// # Shapes
+/// Input: `n_channels` slices of `n_samples` each. Output: `[n_channels, n_freq, n_time]` with
+/// `n_freq = ⌈(n_fft/2 + 1) / pool_freq⌉` and `n_time = ⌈n_frames / pool_time⌉`; 65 × 26 at
+/// 16 kHz and 65 × 69 at 44.1 kHz for one second with the default settings.
+///
+/// # Panics
+/// The `process*` methods panic when an input channel is not `n_samples` long or the output has
+/// another shape: these are programming errors, checked with `assert!`.
+#[derive(Clone, Debug)]
+pub struct SpectrogramPlan {
+    config: SpectrogramConfig,
+    stft: Stft,
+    n_samples: usize,
+    n_frames: usize,
+    n_freq: usize,
+    n_time: usize,
+}
+
+/// Reusable buffers for [`SpectrogramPlan`]; one per thread.
+#[derive(Clone, Debug)]
+pub struct SpectrogramScratch {
+    stft: StftScratch,
+}
+
+impl SpectrogramPlan {
+    /// The settings this plan was built from.
+    pub fn config(&self) -> &SpectrogramConfig {
+        &self.config
+    }
+
+    /// The input length per channel, in samples.
+    pub fn n_samples(&self) -> usize {
+        self.n_samples
+    }
+
+    /// The number of STFT frames before pooling.
+    pub fn n_frames(&self) -> usize {
+        self.n_frames
+    }
+
+    /// The output shape for `n_channels` input channels: `[n_channels, n_freq, n_time]`.
+    pub fn shape(&self, n_channels: usize) -> [usize; 3] {
+        [n_channels, self.n_freq, self.n_time]
+    }
+
+    /// A zeroed output of the right shape.
+    pub fn make_output(&self, n_channels: usize) -> Spectrogram {
+        Spectrogram::zeros(self.shape(n_channels))
+    }
+
+    /// Buffers for the `process*` methods.
+    pub fn make_scratch(&self) -> SpectrogramScratch {
+        SpectrogramScratch { stft: self.stft.make_scratch() }
+    }
+
+    /// Computes one channel into `out` (`n_freq × n_time` values, `[freq][time]`).
+    ///
+    /// # Panics
+    /// If `input.len() != n_samples` or `out.len() != n_freq · n_time`.
+    pub fn process_channel_into(
+        &self,
+        input: &[f32],
+        out: &mut [f32],
+        scratch: &mut SpectrogramScratch,
+    ) {
+        assert_eq!(input.len(), self.n_samples, "input length vs the plan's n_samples");
+        assert_eq!(out.len(), self.n_freq * self.n_time, "output length vs n_freq · n_time");
+        out.fill(0.0);
+        let (pf, pt, n_time) = (self.config.pool_freq, self.config.pool_time, self.n_time);
+        self.stft.for_each_magnitude_frame(input, &mut scratch.stft, |t, mags| {
+            let row = t / pt;
+            for (fb, block) in mags.chunks(pf).enumerate() {
+                out[fb * n_time + row] += block.iter().sum::<f32>();
+            }
+        });
+        // Zero padding at the end of each axis counts in the mean, so every block divides by
+        // the full block size (skimage's block_reduce with cval = 0).
+        let scale = 1.0 / (pf * pt) as f32;
+        if self.config.log1p {
+            for v in out.iter_mut() {
+                *v = (*v * scale).ln_1p();
+            }
+        } else {
+            for v in out.iter_mut() {
+                *v *= scale;
+            }
+        }
+    }
+
+    /// Computes every channel of `channels` into `out`.
+    ///
+    /// # Panics
+    /// If a channel is not `n_samples` long or `out.shape() != self.shape(channels.len())`.
+    pub fn process_into<S: AsRef<[f32]>>(
+        &self,
+        channels: &[S],
+        out: &mut Spectrogram,
+        scratch: &mut SpectrogramScratch,
+    ) {
+        assert_eq!(out.shape(), self.shape(channels.len()), "output shape");
+        let per = self.n_freq * self.n_time;
+        for (c, x) in channels.iter().enumerate() {
+            self.process_channel_into(x.as_ref(), &mut out.data[c * per..(c + 1) * per], scratch);
+        }
+    }
+
+    /// Allocating form of [`SpectrogramPlan::process_into`].
+    ///
+    /// # Panics
+    /// If a channel is not `n_samples` long.
+    pub fn process<S: AsRef<[f32]>>(&self, channels: &[S]) -> Spectrogram {
+        let mut out = self.make_output(channels.len());
+        self.process_into(channels, &mut out, &mut self.make_scratch());
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn soundspaces_shapes() {
+        let cfg = SpectrogramConfig::default();
+        assert_eq!(cfg.build(16_000).unwrap().shape(2), [2, 65, 26]);
+        assert_eq!(cfg.build(44_100).unwrap().shape(2), [2, 65, 69]);
+    }
+
+    #[test]
+    fn silence_gives_zeros_and_pooling_counts_padding() {
+        let plan = SpectrogramConfig::default().build(16_000).unwrap();
+        let s = plan.process(&[vec![0.0_f32; 16_000]]);
+        assert!(s.as_slice().iter().all(|&v| v == 0.0));
+
+        // Without log1p or pooling the value is the raw |STFT|; with pooling, the last freq
+        // block has 1 real bin (256) and 3 padded zeros, so it is that bin's mean over 16 cells.
+        let raw_cfg = SpectrogramConfig { pool_freq: 1, pool_time: 1, log1p: false, ..cfg() };
+        let raw = raw_cfg.build(1_000).unwrap();
+        let pooled = SpectrogramConfig { log1p: false, ..cfg() }.build(1_000).unwrap();
+        let x: Vec<f32> = (0..1_000).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let r = raw.process(&[&x]);
+        let p = pooled.process(&[&x]);
+        let [_, _, nt] = r.shape();
+        let want: f32 = (0..4.min(nt)).map(|t| r.at(0, 256, t)).sum::<f32>() / 16.0;
+        assert!((p.at(0, 64, 0) - want).abs() < 1e-4 * want.max(1.0));
+    }
+
+    fn cfg() -> SpectrogramConfig {
+        SpectrogramConfig::default()
+    }
+
+    #[test]
+    fn rejects_bad_settings() {
+        assert!(SpectrogramConfig { pool_freq: 0, ..cfg() }.build(16_000).is_err());
+        assert!(SpectrogramConfig { pool_time: 0, ..cfg() }.build(16_000).is_err());
+        assert!(cfg().build(0).is_err());
+    }
+}

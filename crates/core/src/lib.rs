@@ -1,0 +1,12 @@
+#![doc = include_str!("../README.md")]
+
+mod audio;
+mod error;
+pub mod seed;
+#[cfg(feature = "testing")]
+pub mod testing;
+mod units;
+
+pub use audio::AudioBuffer;
+pub use error::{Error, Result};
+pub use units::SampleRate;
