@@ -2,6 +2,7 @@
 
 mod convolver;
 mod error;
+mod fast_log;
 mod fft_len;
 mod resample;
 mod spectrogram;

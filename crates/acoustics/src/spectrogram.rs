@@ -1,6 +1,7 @@
 //! The SoundSpaces spectrogram: |STFT|, block mean, log1p.
 
 use crate::stft::{Stft, StftConfig, StftScratch};
+
 use crate::{Error, Result};
 
 /// Settings of a [`SpectrogramPlan`]; the default is the SoundSpaces 1.0 recipe.
@@ -127,6 +128,8 @@ pub struct SpectrogramPlan {
 #[derive(Clone, Debug)]
 pub struct SpectrogramScratch {
     stft: StftScratch,
+    /// Per-channel sums of the magnitudes of the current time block, one value per bin.
+    acc: [Vec<f32>; 2],
 }
 
 impl SpectrogramPlan {
@@ -157,7 +160,8 @@ impl SpectrogramPlan {
 
     /// Buffers for the `process*` methods.
     pub fn make_scratch(&self) -> SpectrogramScratch {
-        SpectrogramScratch { stft: self.stft.make_scratch() }
+        let bins = self.stft.n_bins();
+        SpectrogramScratch { stft: self.stft.make_scratch(), acc: [vec![0.0; bins], vec![0.0; bins]] }
     }
 
     /// Computes one channel into `out` (`n_freq × n_time` values, `[freq][time]`).
@@ -170,31 +174,42 @@ impl SpectrogramPlan {
         out: &mut [f32],
         scratch: &mut SpectrogramScratch,
     ) {
-        assert_eq!(input.len(), self.n_samples, "input length vs the plan's n_samples");
-        assert_eq!(out.len(), self.n_freq * self.n_time, "output length vs n_freq · n_time");
-        out.fill(0.0);
-        let (pf, pt, n_time) = (self.config.pool_freq, self.config.pool_time, self.n_time);
-        self.stft.for_each_magnitude_frame(input, &mut scratch.stft, |t, mags| {
-            let row = t / pt;
-            for (fb, block) in mags.chunks(pf).enumerate() {
-                out[fb * n_time + row] += block.iter().sum::<f32>();
-            }
+        self.check_lengths(input, out);
+        let SpectrogramScratch { stft, acc: [acc, _] } = scratch;
+        acc.fill(0.0);
+        self.stft.for_each_magnitude_frame(input, stft, |t, mags| {
+            self.pool_frame(out, acc, t, mags);
         });
-        // Zero padding at the end of each axis counts in the mean, so every block divides by
-        // the full block size (skimage's block_reduce with cval = 0).
-        let scale = 1.0 / (pf * pt) as f32;
-        if self.config.log1p {
-            for v in out.iter_mut() {
-                *v = (*v * scale).ln_1p();
-            }
-        } else {
-            for v in out.iter_mut() {
-                *v *= scale;
-            }
-        }
+        self.finish(out);
     }
 
-    /// Computes every channel of `channels` into `out`.
+    /// Computes two channels at once (one complex FFT per frame pair; see [`Stft`]'s design
+    /// note) into `out_a` and `out_b`.
+    ///
+    /// # Panics
+    /// As [`SpectrogramPlan::process_channel_into`], for either channel.
+    pub fn process_pair_into(
+        &self,
+        a: &[f32],
+        b: &[f32],
+        out_a: &mut [f32],
+        out_b: &mut [f32],
+        scratch: &mut SpectrogramScratch,
+    ) {
+        self.check_lengths(a, out_a);
+        self.check_lengths(b, out_b);
+        let SpectrogramScratch { stft, acc: [acc_a, acc_b] } = scratch;
+        acc_a.fill(0.0);
+        acc_b.fill(0.0);
+        self.stft.for_each_magnitude_frame_pair(a, b, stft, |t, ma, mb| {
+            self.pool_frame(out_a, acc_a, t, ma);
+            self.pool_frame(out_b, acc_b, t, mb);
+        });
+        self.finish(out_a);
+        self.finish(out_b);
+    }
+
+    /// Computes every channel of `channels` into `out`, two channels at a time.
     ///
     /// # Panics
     /// If a channel is not `n_samples` long or `out.shape() != self.shape(channels.len())`.
@@ -206,8 +221,50 @@ impl SpectrogramPlan {
     ) {
         assert_eq!(out.shape(), self.shape(channels.len()), "output shape");
         let per = self.n_freq * self.n_time;
-        for (c, x) in channels.iter().enumerate() {
-            self.process_channel_into(x.as_ref(), &mut out.data[c * per..(c + 1) * per], scratch);
+        let mut outs = out.data.chunks_exact_mut(per);
+        let mut ins = channels.chunks_exact(2);
+        for pair in ins.by_ref() {
+            let (oa, ob) = (outs.next(), outs.next());
+            let (Some(oa), Some(ob)) = (oa, ob) else { unreachable!("one output per channel") };
+            self.process_pair_into(pair[0].as_ref(), pair[1].as_ref(), oa, ob, scratch);
+        }
+        if let (Some(last), Some(o)) = (ins.remainder().first(), outs.next()) {
+            self.process_channel_into(last.as_ref(), o, scratch);
+        }
+    }
+
+    fn check_lengths(&self, input: &[f32], out: &[f32]) {
+        assert_eq!(input.len(), self.n_samples, "input length vs the plan's n_samples");
+        assert_eq!(out.len(), self.n_freq * self.n_time, "output length vs n_freq · n_time");
+    }
+
+    /// Adds frame `t`'s magnitudes to the time-block accumulator `acc` (a vectorisable add of
+    /// whole frames), and at the block's last frame writes its frequency-block sums to `out`,
+    /// `[freq block][time block]`.
+    fn pool_frame(&self, out: &mut [f32], acc: &mut [f32], t: usize, mags: &[f32]) {
+        for (a, &m) in acc.iter_mut().zip(mags) {
+            *a += m;
+        }
+        let pt = self.config.pool_time;
+        if t % pt == pt - 1 || t + 1 == self.n_frames {
+            let col = t / pt;
+            for (fb, block) in acc.chunks(self.config.pool_freq).enumerate() {
+                out[fb * self.n_time + col] = block.iter().sum::<f32>();
+            }
+            acc.fill(0.0);
+        }
+    }
+
+    /// Turns pooled sums into means (then `log1p`). Zero padding at the end of each axis counts
+    /// in the mean, so every block divides by the full block size (skimage's `block_reduce`
+    /// with `cval = 0`).
+    fn finish(&self, out: &mut [f32]) {
+        let scale = 1.0 / (self.config.pool_freq * self.config.pool_time) as f32;
+        for v in out.iter_mut() {
+            *v *= scale;
+        }
+        if self.config.log1p {
+            crate::fast_log::ln_1p_in_place(out);
         }
     }
 
