@@ -1,1 +1,7 @@
-fn main() {}
+//! Cross-crate tests of the avn facade: the command-line tool and the repository's tidiness.
+
+// Test code: a failed unwrap is a failed test, with its message.
+#![allow(clippy::unwrap_used)]
+
+mod cli;
+mod tidy;

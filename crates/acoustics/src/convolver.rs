@@ -20,7 +20,10 @@ pub struct Convolver {
 
 impl Default for Convolver {
     fn default() -> Self {
-        Self { planner: RealFftPlanner::new(), complex: FftPlanner::new() }
+        Self {
+            planner: RealFftPlanner::new(),
+            complex: FftPlanner::new(),
+        }
     }
 }
 
@@ -43,7 +46,11 @@ impl Convolver {
     /// [`Error::InvalidConfig`] when either length is 0.
     pub fn first_n_plan(&mut self, source_len: usize, rir_len: usize) -> Result<FirstNPlan> {
         if source_len == 0 {
-            return Err(Error::config("source_len", source_len, "must be at least 1"));
+            return Err(Error::config(
+                "source_len",
+                source_len,
+                "must be at least 1",
+            ));
         }
         if rir_len == 0 {
             return Err(Error::config("rir_len", rir_len, "must be at least 1"));
@@ -74,7 +81,9 @@ impl Convolver {
             let mut time = forward.make_input_vec();
             time[..x.len()].copy_from_slice(x);
             let mut spec = forward.make_output_vec();
-            forward.process(&mut time, &mut spec).expect("buffer lengths come from this plan");
+            forward
+                .process(&mut time, &mut spec)
+                .expect("buffer lengths come from this plan");
             spec
         };
         let mut sa = spectrum(a);
@@ -85,7 +94,9 @@ impl Convolver {
         }
         clear_edge_imaginary(&mut sa);
         let mut time = inverse.make_output_vec();
-        inverse.process(&mut sa, &mut time).expect("buffer lengths come from this plan");
+        inverse
+            .process(&mut sa, &mut time)
+            .expect("buffer lengths come from this plan");
         time.truncate(out_len);
         time
     }
@@ -151,7 +162,10 @@ impl RirSpectrum {
 
     /// Heap bytes held.
     pub fn size_bytes(&self) -> usize {
-        self.pairs.iter().map(|c| c.len() * std::mem::size_of::<Complex32>()).sum()
+        self.pairs
+            .iter()
+            .map(|c| c.len() * std::mem::size_of::<Complex32>())
+            .sum()
     }
 }
 
@@ -188,7 +202,10 @@ impl FirstNPlan {
 
     /// Buffers for processing.
     pub fn make_scratch(&self) -> ConvScratch {
-        let len = self.forward.get_scratch_len().max(self.inverse.get_inplace_scratch_len());
+        let len = self
+            .forward
+            .get_scratch_len()
+            .max(self.inverse.get_inplace_scratch_len());
         ConvScratch {
             time: self.forward.make_input_vec(),
             product: vec![Complex32::default(); self.fft_len],
@@ -198,7 +215,10 @@ impl FirstNPlan {
 
     /// An empty source spectrum to fill with [`FirstNPlan::source_spectrum`].
     pub fn make_source_spectrum(&self) -> SourceSpectrum {
-        SourceSpectrum { fft_len: self.fft_len, bins: self.forward.make_output_vec() }
+        SourceSpectrum {
+            fft_len: self.fft_len,
+            bins: self.forward.make_output_vec(),
+        }
     }
 
     /// The spectra of the RIR channels (each `rir_len` samples; taps past `n` are cut).
@@ -210,7 +230,11 @@ impl FirstNPlan {
         let mut scratch = self.make_scratch();
         let mut half_spectrum = |h: &S| {
             let h = h.as_ref();
-            assert_eq!(h.len(), self.rir_len, "RIR channel length vs the plan's rir_len");
+            assert_eq!(
+                h.len(),
+                self.rir_len,
+                "RIR channel length vs the plan's rir_len"
+            );
             let mut bins = self.forward.make_output_vec();
             self.forward_into(&h[..self.taps], &mut bins, &mut scratch);
             bins
@@ -236,16 +260,28 @@ impl FirstNPlan {
                 full
             })
             .collect();
-        RirSpectrum { fft_len: self.fft_len, n_channels: rir.len(), pairs }
+        RirSpectrum {
+            fft_len: self.fft_len,
+            n_channels: rir.len(),
+            pairs,
+        }
     }
 
     /// Fills `out` with the spectrum of `source` (`n` samples).
     ///
     /// # Panics
     /// If `source.len() != n` or `out` was made for another FFT length.
-    pub fn source_spectrum(&self, source: &[f32], out: &mut SourceSpectrum, scratch: &mut ConvScratch) {
+    pub fn source_spectrum(
+        &self,
+        source: &[f32],
+        out: &mut SourceSpectrum,
+        scratch: &mut ConvScratch,
+    ) {
         assert_eq!(source.len(), self.n, "source length vs the plan's n");
-        assert_eq!(out.fft_len, self.fft_len, "source spectrum made for another FFT length");
+        assert_eq!(
+            out.fft_len, self.fft_len,
+            "source spectrum made for another FFT length"
+        );
         self.forward_into(source, &mut out.bins, scratch);
     }
 
@@ -262,8 +298,14 @@ impl FirstNPlan {
         out: &mut [O],
         scratch: &mut ConvScratch,
     ) {
-        assert_eq!(source.fft_len, self.fft_len, "source spectrum made for another FFT length");
-        assert_eq!(rir.fft_len, self.fft_len, "RIR spectrum made for another FFT length");
+        assert_eq!(
+            source.fft_len, self.fft_len,
+            "source spectrum made for another FFT length"
+        );
+        assert_eq!(
+            rir.fft_len, self.fft_len,
+            "RIR spectrum made for another FFT length"
+        );
         assert_eq!(out.len(), rir.n_channels, "output channels vs RIR channels");
         let half = self.fft_len / 2;
         for (g, outs) in rir.pairs.iter().zip(out.chunks_mut(2)) {
@@ -273,7 +315,11 @@ impl FirstNPlan {
             for ((w, s), g) in w[..=half].iter_mut().zip(s.iter()).zip(&g[..=half]) {
                 *w = *s * *g;
             }
-            for ((w, s), g) in w[half + 1..].iter_mut().zip(s[1..half].iter().rev()).zip(&g[half + 1..]) {
+            for ((w, s), g) in w[half + 1..]
+                .iter_mut()
+                .zip(s[1..half].iter().rev())
+                .zip(&g[half + 1..])
+            {
                 *w = s.conj() * *g;
             }
             self.inverse.process_with_scratch(w, &mut scratch.fft);

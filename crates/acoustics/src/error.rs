@@ -77,6 +77,10 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
     pub(crate) fn config(name: &'static str, value: impl ToString, reason: &'static str) -> Self {
-        Self::InvalidConfig { name, value: value.to_string(), reason }
+        Self::InvalidConfig {
+            name,
+            value: value.to_string(),
+            reason,
+        }
     }
 }

@@ -52,7 +52,10 @@ mod tests {
         for (&x, &g) in xs.iter().zip(&got) {
             let want = f64::from(x).ln_1p();
             let err = (f64::from(g) - want).abs() / want.max(f64::MIN_POSITIVE);
-            assert!(x == 0.0 && g == 0.0 || err < 4e-7, "x {x}: {g} vs {want} (rel {err:.2e})");
+            assert!(
+                x == 0.0 && g == 0.0 || err < 4e-7,
+                "x {x}: {g} vs {want} (rel {err:.2e})"
+            );
         }
     }
 }

@@ -8,7 +8,7 @@
 pub fn next_fast_len(n: usize) -> usize {
     let mut m = n.max(2);
     loop {
-        if m % 2 == 0 && is_7_smooth(m) {
+        if m.is_multiple_of(2) && is_7_smooth(m) {
             return m;
         }
         m += 1;
@@ -17,7 +17,7 @@ pub fn next_fast_len(n: usize) -> usize {
 
 fn is_7_smooth(mut m: usize) -> bool {
     for p in [2, 3, 5, 7] {
-        while m % p == 0 {
+        while m.is_multiple_of(p) {
             m /= p;
         }
     }
@@ -30,7 +30,14 @@ mod tests {
 
     #[test]
     fn known_sizes() {
-        for (n, want) in [(0, 2), (1, 2), (3, 4), (7, 8), (31_999, 32_000), (32_001, 32_256)] {
+        for (n, want) in [
+            (0, 2),
+            (1, 2),
+            (3, 4),
+            (7, 8),
+            (31_999, 32_000),
+            (32_001, 32_256),
+        ] {
             assert_eq!(next_fast_len(n), want, "n = {n}");
         }
         // 88 199 = 2 × 44 100 − 1: the 44.1 kHz first-second case with a 1-s RIR.

@@ -3,7 +3,10 @@
 use avn_core::{AudioBuffer, SampleRate};
 use rubato::audioadapter::Adapter;
 use rubato::audioadapter_buffers::direct::SequentialSliceOfVecs;
-use rubato::{Async, FixedAsync, Resampler, SincInterpolationParameters, SincInterpolationType, WindowFunction};
+use rubato::{
+    Async, FixedAsync, Resampler, SincInterpolationParameters, SincInterpolationType,
+    WindowFunction,
+};
 
 use crate::{Error, Result};
 
@@ -26,7 +29,11 @@ pub struct ResamplerConfig {
 
 impl Default for ResamplerConfig {
     fn default() -> Self {
-        Self { sinc_len: 256, f_cutoff: 0.95, oversampling_factor: 256 }
+        Self {
+            sinc_len: 256,
+            f_cutoff: 0.95,
+            oversampling_factor: 256,
+        }
     }
 }
 
@@ -46,21 +53,41 @@ pub fn resample(audio: &AudioBuffer, to: SampleRate) -> Result<AudioBuffer> {
 /// # Errors
 /// [`Error::InvalidConfig`] for settings out of range, [`Error::Resample`] when the resampler
 /// rejects the ratio or the input.
-pub fn resample_with(audio: &AudioBuffer, to: SampleRate, config: &ResamplerConfig) -> Result<AudioBuffer> {
+pub fn resample_with(
+    audio: &AudioBuffer,
+    to: SampleRate,
+    config: &ResamplerConfig,
+) -> Result<AudioBuffer> {
     let from = audio.sample_rate();
     if to.0 == 0 {
-        return Err(Error::config("target sample rate", to.0, "must be positive"));
+        return Err(Error::config(
+            "target sample rate",
+            to.0,
+            "must be positive",
+        ));
     }
     if from == to {
         return Ok(audio.clone());
     }
     if !(config.f_cutoff > 0.0 && config.f_cutoff < 1.0) {
-        return Err(Error::config("f_cutoff", config.f_cutoff, "must be in (0, 1)"));
+        return Err(Error::config(
+            "f_cutoff",
+            config.f_cutoff,
+            "must be in (0, 1)",
+        ));
     }
     if config.sinc_len == 0 || config.oversampling_factor == 0 {
-        return Err(Error::config("sinc_len", config.sinc_len, "sinc_len and oversampling must be positive"));
+        return Err(Error::config(
+            "sinc_len",
+            config.sinc_len,
+            "sinc_len and oversampling must be positive",
+        ));
     }
-    let fail = |reason: String| Error::Resample { from: from.0, to: to.0, reason };
+    let fail = |reason: String| Error::Resample {
+        from: from.0,
+        to: to.0,
+        reason,
+    };
     let ratio = to.hz() / from.hz();
     let n_in = audio.n_frames();
     let n_ch = audio.n_channels();
@@ -102,13 +129,22 @@ pub fn resample_with(audio: &AudioBuffer, to: SampleRate, config: &ResamplerConf
         })
         .collect();
     let n_pad = padded[0].len();
-    let input = SequentialSliceOfVecs::new(&padded, n_ch, n_pad).map_err(|e| fail(e.to_string()))?;
-    let output = resampler.process_all(&input, n_pad, None).map_err(|e| fail(e.to_string()))?;
+    let input =
+        SequentialSliceOfVecs::new(&padded, n_ch, n_pad).map_err(|e| fail(e.to_string()))?;
+    let output = resampler
+        .process_all(&input, n_pad, None)
+        .map_err(|e| fail(e.to_string()))?;
     let produced = output.frames();
     let channels = (0..n_ch)
         .map(|c| {
             (skip..skip + n_out)
-                .map(|i| if i < produced { output.read_sample(c, i).unwrap_or(0.0) } else { 0.0 })
+                .map(|i| {
+                    if i < produced {
+                        output.read_sample(c, i).unwrap_or(0.0)
+                    } else {
+                        0.0
+                    }
+                })
                 .collect()
         })
         .collect();

@@ -24,7 +24,12 @@ pub struct SpectrogramConfig {
 
 impl Default for SpectrogramConfig {
     fn default() -> Self {
-        Self { stft: StftConfig::default(), pool_freq: 4, pool_time: 4, log1p: true }
+        Self {
+            stft: StftConfig::default(),
+            pool_freq: 4,
+            pool_time: 4,
+            log1p: true,
+        }
     }
 }
 
@@ -37,10 +42,18 @@ impl SpectrogramConfig {
     pub fn build(&self, n_samples: usize) -> Result<SpectrogramPlan> {
         let stft = self.stft.build()?;
         if self.pool_freq == 0 {
-            return Err(Error::config("pool_freq", self.pool_freq, "must be at least 1"));
+            return Err(Error::config(
+                "pool_freq",
+                self.pool_freq,
+                "must be at least 1",
+            ));
         }
         if self.pool_time == 0 {
-            return Err(Error::config("pool_time", self.pool_time, "must be at least 1"));
+            return Err(Error::config(
+                "pool_time",
+                self.pool_time,
+                "must be at least 1",
+            ));
         }
         let n_frames = stft.n_frames(n_samples);
         if n_frames == 0 || n_samples == 0 {
@@ -52,7 +65,14 @@ impl SpectrogramConfig {
         }
         let n_freq = stft.n_bins().div_ceil(self.pool_freq);
         let n_time = n_frames.div_ceil(self.pool_time);
-        Ok(SpectrogramPlan { config: *self, stft, n_samples, n_frames, n_freq, n_time })
+        Ok(SpectrogramPlan {
+            config: *self,
+            stft,
+            n_samples,
+            n_frames,
+            n_freq,
+            n_time,
+        })
     }
 }
 
@@ -66,7 +86,10 @@ pub struct Spectrogram {
 impl Spectrogram {
     /// A zero spectrogram of the given `[channels, freq, time]` shape.
     pub fn zeros(shape: [usize; 3]) -> Self {
-        Self { shape, data: vec![0.0; shape.iter().product()] }
+        Self {
+            shape,
+            data: vec![0.0; shape.iter().product()],
+        }
     }
 
     /// `[channels, freq, time]`.
@@ -99,7 +122,11 @@ impl Spectrogram {
     /// If an index is out of range.
     pub fn at(&self, c: usize, f: usize, t: usize) -> f32 {
         let [nc, nf, nt] = self.shape;
-        assert!(c < nc && f < nf && t < nt, "index ({c}, {f}, {t}) outside {:?}", self.shape);
+        assert!(
+            c < nc && f < nf && t < nt,
+            "index ({c}, {f}, {t}) outside {:?}",
+            self.shape
+        );
         self.data[(c * nf + f) * nt + t]
     }
 }
@@ -161,7 +188,10 @@ impl SpectrogramPlan {
     /// Buffers for the `process*` methods.
     pub fn make_scratch(&self) -> SpectrogramScratch {
         let bins = self.stft.n_bins();
-        SpectrogramScratch { stft: self.stft.make_scratch(), acc: [vec![0.0; bins], vec![0.0; bins]] }
+        SpectrogramScratch {
+            stft: self.stft.make_scratch(),
+            acc: [vec![0.0; bins], vec![0.0; bins]],
+        }
     }
 
     /// Computes one channel into `out` (`n_freq × n_time` values, `[freq][time]`).
@@ -175,7 +205,10 @@ impl SpectrogramPlan {
         scratch: &mut SpectrogramScratch,
     ) {
         self.check_lengths(input, out);
-        let SpectrogramScratch { stft, acc: [acc, _] } = scratch;
+        let SpectrogramScratch {
+            stft,
+            acc: [acc, _],
+        } = scratch;
         acc.fill(0.0);
         self.stft.for_each_magnitude_frame(input, stft, |t, mags| {
             self.pool_frame(out, acc, t, mags);
@@ -198,13 +231,17 @@ impl SpectrogramPlan {
     ) {
         self.check_lengths(a, out_a);
         self.check_lengths(b, out_b);
-        let SpectrogramScratch { stft, acc: [acc_a, acc_b] } = scratch;
+        let SpectrogramScratch {
+            stft,
+            acc: [acc_a, acc_b],
+        } = scratch;
         acc_a.fill(0.0);
         acc_b.fill(0.0);
-        self.stft.for_each_magnitude_frame_pair(a, b, stft, |t, ma, mb| {
-            self.pool_frame(out_a, acc_a, t, ma);
-            self.pool_frame(out_b, acc_b, t, mb);
-        });
+        self.stft
+            .for_each_magnitude_frame_pair(a, b, stft, |t, ma, mb| {
+                self.pool_frame(out_a, acc_a, t, ma);
+                self.pool_frame(out_b, acc_b, t, mb);
+            });
         self.finish(out_a);
         self.finish(out_b);
     }
@@ -225,7 +262,9 @@ impl SpectrogramPlan {
         let mut ins = channels.chunks_exact(2);
         for pair in ins.by_ref() {
             let (oa, ob) = (outs.next(), outs.next());
-            let (Some(oa), Some(ob)) = (oa, ob) else { unreachable!("one output per channel") };
+            let (Some(oa), Some(ob)) = (oa, ob) else {
+                unreachable!("one output per channel")
+            };
             self.process_pair_into(pair[0].as_ref(), pair[1].as_ref(), oa, ob, scratch);
         }
         if let (Some(last), Some(o)) = (ins.remainder().first(), outs.next()) {
@@ -234,8 +273,16 @@ impl SpectrogramPlan {
     }
 
     fn check_lengths(&self, input: &[f32], out: &[f32]) {
-        assert_eq!(input.len(), self.n_samples, "input length vs the plan's n_samples");
-        assert_eq!(out.len(), self.n_freq * self.n_time, "output length vs n_freq · n_time");
+        assert_eq!(
+            input.len(),
+            self.n_samples,
+            "input length vs the plan's n_samples"
+        );
+        assert_eq!(
+            out.len(),
+            self.n_freq * self.n_time,
+            "output length vs n_freq · n_time"
+        );
     }
 
     /// Adds frame `t`'s magnitudes to the time-block accumulator `acc` (a vectorisable add of
@@ -298,10 +345,22 @@ mod tests {
 
         // Without log1p or pooling the value is the raw |STFT|; with pooling, the last freq
         // block has 1 real bin (256) and 3 padded zeros, so it is that bin's mean over 16 cells.
-        let raw_cfg = SpectrogramConfig { pool_freq: 1, pool_time: 1, log1p: false, ..cfg() };
+        let raw_cfg = SpectrogramConfig {
+            pool_freq: 1,
+            pool_time: 1,
+            log1p: false,
+            ..cfg()
+        };
         let raw = raw_cfg.build(1_000).unwrap();
-        let pooled = SpectrogramConfig { log1p: false, ..cfg() }.build(1_000).unwrap();
-        let x: Vec<f32> = (0..1_000).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let pooled = SpectrogramConfig {
+            log1p: false,
+            ..cfg()
+        }
+        .build(1_000)
+        .unwrap();
+        let x: Vec<f32> = (0..1_000)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         let r = raw.process(&[&x]);
         let p = pooled.process(&[&x]);
         let [_, _, nt] = r.shape();
@@ -315,8 +374,22 @@ mod tests {
 
     #[test]
     fn rejects_bad_settings() {
-        assert!(SpectrogramConfig { pool_freq: 0, ..cfg() }.build(16_000).is_err());
-        assert!(SpectrogramConfig { pool_time: 0, ..cfg() }.build(16_000).is_err());
+        assert!(
+            SpectrogramConfig {
+                pool_freq: 0,
+                ..cfg()
+            }
+            .build(16_000)
+            .is_err()
+        );
+        assert!(
+            SpectrogramConfig {
+                pool_time: 0,
+                ..cfg()
+            }
+            .build(16_000)
+            .is_err()
+        );
         assert!(cfg().build(0).is_err());
     }
 }

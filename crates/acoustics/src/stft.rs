@@ -42,7 +42,13 @@ pub struct StftConfig {
 
 impl Default for StftConfig {
     fn default() -> Self {
-        Self { n_fft: 512, hop_len: 160, win_len: 400, center: true, pad_mode: PadMode::Reflect }
+        Self {
+            n_fft: 512,
+            hop_len: 160,
+            win_len: 400,
+            center: true,
+            pad_mode: PadMode::Reflect,
+        }
     }
 }
 
@@ -52,8 +58,12 @@ impl StftConfig {
     /// # Errors
     /// [`Error::InvalidConfig`] naming the first offending parameter.
     pub fn build(&self) -> Result<Stft> {
-        if self.n_fft < 2 || self.n_fft % 2 != 0 {
-            return Err(Error::config("n_fft", self.n_fft, "must be even and at least 2"));
+        if self.n_fft < 2 || !self.n_fft.is_multiple_of(2) {
+            return Err(Error::config(
+                "n_fft",
+                self.n_fft,
+                "must be even and at least 2",
+            ));
         }
         if self.win_len == 0 || self.win_len > self.n_fft {
             return Err(Error::config(
@@ -66,7 +76,11 @@ impl StftConfig {
             return Err(Error::config("hop_len", self.hop_len, "must be at least 1"));
         }
         let fft = FftPlanner::<f32>::new().plan_fft_forward(self.n_fft);
-        Ok(Stft { config: *self, window: hann_centred(self.win_len, self.n_fft), fft })
+        Ok(Stft {
+            config: *self,
+            window: hann_centred(self.win_len, self.n_fft),
+            fft,
+        })
     }
 }
 
@@ -96,7 +110,9 @@ pub struct Stft {
 
 impl std::fmt::Debug for Stft {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Stft").field("config", &self.config).finish_non_exhaustive()
+        f.debug_struct("Stft")
+            .field("config", &self.config)
+            .finish_non_exhaustive()
     }
 }
 
@@ -159,7 +175,12 @@ impl Stft {
         mut sink: impl FnMut(usize, &[f32]),
     ) {
         let n_frames = self.n_frames(input.len());
-        let StftScratch { padded, buf, fft, mags } = scratch;
+        let StftScratch {
+            padded,
+            buf,
+            fft,
+            mags,
+        } = scratch;
         let signal = self.framed_signal(input, &mut padded[0]);
         let [ma, mb] = mags;
         let mut t = 0;
@@ -188,7 +209,12 @@ impl Stft {
     ) {
         assert_eq!(a.len(), b.len(), "both channels must have the same length");
         let n_frames = self.n_frames(a.len());
-        let StftScratch { padded, buf, fft, mags } = scratch;
+        let StftScratch {
+            padded,
+            buf,
+            fft,
+            mags,
+        } = scratch;
         let [pa, pb] = padded;
         let sa = self.framed_signal(a, pa);
         let sb = self.framed_signal(b, pb);
@@ -324,7 +350,12 @@ mod tests {
         assert_eq!(out, [3.0, 2.0, 1.0, 2.0, 3.0, 2.0, 1.0]);
         // Longer than the signal: np.pad([1, 2, 3], 5, 'reflect').
         pad_centred(&[1.0, 2.0, 3.0], 5, PadMode::Reflect, &mut out);
-        assert_eq!(out, [2.0, 1.0, 2.0, 3.0, 2.0, 1.0, 2.0, 3.0, 2.0, 1.0, 2.0, 3.0, 2.0]);
+        assert_eq!(
+            out,
+            [
+                2.0, 1.0, 2.0, 3.0, 2.0, 1.0, 2.0, 3.0, 2.0, 1.0, 2.0, 3.0, 2.0
+            ]
+        );
         pad_centred(&[1.0, 2.0], 1, PadMode::Constant, &mut out);
         assert_eq!(out, [0.0, 1.0, 2.0, 0.0]);
     }
@@ -344,16 +375,28 @@ mod tests {
         let stft = StftConfig::default().build().unwrap();
         assert_eq!(stft.n_frames(16_000), 101);
         assert_eq!(stft.n_frames(44_100), 276);
-        let valid = StftConfig { center: false, ..StftConfig::default() }.build().unwrap();
+        let valid = StftConfig {
+            center: false,
+            ..StftConfig::default()
+        }
+        .build()
+        .unwrap();
         assert_eq!(valid.n_frames(511), 0);
         assert_eq!(valid.n_frames(512 + 160), 2);
     }
 
     #[test]
     fn matches_a_naive_dft_per_frame() {
-        let cfg = StftConfig { n_fft: 64, hop_len: 16, win_len: 48, ..StftConfig::default() };
+        let cfg = StftConfig {
+            n_fft: 64,
+            hop_len: 16,
+            win_len: 48,
+            ..StftConfig::default()
+        };
         let stft = cfg.build().unwrap();
-        let x: Vec<f32> = (0..200).map(|i| ((i * 37 % 17) as f32 - 8.0) / 8.0).collect();
+        let x: Vec<f32> = (0..200)
+            .map(|i| ((i * 37 % 17) as f32 - 8.0) / 8.0)
+            .collect();
         let got = stft.magnitude(&x);
         let n_frames = stft.n_frames(x.len());
         let mut padded = Vec::new();
@@ -369,17 +412,51 @@ mod tests {
                 }
                 let want = (re * re + im * im).sqrt();
                 let g = f64::from(got[k * n_frames + t]);
-                assert!((g - want).abs() < 1e-4 * want.max(1.0), "t {t} k {k}: {g} vs {want}");
+                assert!(
+                    (g - want).abs() < 1e-4 * want.max(1.0),
+                    "t {t} k {k}: {g} vs {want}"
+                );
             }
         }
     }
 
     #[test]
     fn rejects_bad_settings() {
-        let too_small = StftConfig { n_fft: 256, ..StftConfig::default() }.build().unwrap_err();
-        assert!(too_small.to_string().contains("win_len = 400 (n_fft = 256)"), "{too_small}");
-        assert!(StftConfig { n_fft: 511, ..StftConfig::default() }.build().is_err());
-        assert!(StftConfig { hop_len: 0, ..StftConfig::default() }.build().is_err());
-        assert!(StftConfig { win_len: 0, ..StftConfig::default() }.build().is_err());
+        let too_small = StftConfig {
+            n_fft: 256,
+            ..StftConfig::default()
+        }
+        .build()
+        .unwrap_err();
+        assert!(
+            too_small
+                .to_string()
+                .contains("win_len = 400 (n_fft = 256)"),
+            "{too_small}"
+        );
+        assert!(
+            StftConfig {
+                n_fft: 511,
+                ..StftConfig::default()
+            }
+            .build()
+            .is_err()
+        );
+        assert!(
+            StftConfig {
+                hop_len: 0,
+                ..StftConfig::default()
+            }
+            .build()
+            .is_err()
+        );
+        assert!(
+            StftConfig {
+                win_len: 0,
+                ..StftConfig::default()
+            }
+            .build()
+            .is_err()
+        );
     }
 }

@@ -53,8 +53,14 @@ impl ChannelRule {
 /// Every error names the file.
 pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBuffer> {
     let path = path.as_ref();
-    let file = File::open(path).map_err(|source| Error::Io { path: path.into(), source })?;
-    let wav_err = |source| Error::Wav { path: path.into(), source };
+    let file = File::open(path).map_err(|source| Error::Io {
+        path: path.into(),
+        source,
+    })?;
+    let wav_err = |source| Error::Wav {
+        path: path.into(),
+        source,
+    };
     let mut reader = hound::WavReader::new(BufReader::new(file)).map_err(wav_err)?;
     let spec = reader.spec();
     if spec.sample_rate == 0 {
@@ -71,7 +77,10 @@ pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBu
         hound::SampleFormat::Float => reader.samples::<f32>().collect::<Result<_, _>>(),
         hound::SampleFormat::Int => {
             let scale = 1.0 / (1_u64 << (spec.bits_per_sample.clamp(1, 32) - 1)) as f32;
-            reader.samples::<i32>().map(|s| s.map(|v| v as f32 * scale)).collect()
+            reader
+                .samples::<i32>()
+                .map(|s| s.map(|v| v as f32 * scale))
+                .collect()
         }
     }
     .map_err(wav_err)?;
@@ -79,8 +88,10 @@ pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBu
     if interleaved.is_empty() {
         return Err(Error::Empty { path: path.into() });
     }
-    if interleaved.len() % n_ch != 0 {
-        return Err(wav_err(hound::Error::FormatError("sample count is not a multiple of the channel count")));
+    if !interleaved.len().is_multiple_of(n_ch) {
+        return Err(wav_err(hound::Error::FormatError(
+            "sample count is not a multiple of the channel count",
+        )));
     }
     let n_frames = interleaved.len() / n_ch;
     let mut planar = vec![Vec::with_capacity(n_frames); n_ch];
@@ -107,8 +118,14 @@ pub fn write_wav(path: impl AsRef<Path>, audio: &AudioBuffer) -> Result<()> {
         bits_per_sample: 32,
         sample_format: hound::SampleFormat::Float,
     };
-    let wav_err = |source| Error::Wav { path: path.into(), source };
-    let file = File::create(path).map_err(|source| Error::Io { path: path.into(), source })?;
+    let wav_err = |source| Error::Wav {
+        path: path.into(),
+        source,
+    };
+    let file = File::create(path).map_err(|source| Error::Io {
+        path: path.into(),
+        source,
+    })?;
     let mut writer = hound::WavWriter::new(BufWriter::new(file), spec).map_err(wav_err)?;
     for i in 0..audio.n_frames() {
         for ch in audio.channels() {

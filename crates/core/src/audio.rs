@@ -24,9 +24,16 @@ impl AudioBuffer {
         }
         let first = channels.first().ok_or(Error::NoChannels)?.len();
         if let Some((channel, c)) = channels.iter().enumerate().find(|(_, c)| c.len() != first) {
-            return Err(Error::RaggedChannels { channel, expected: first, got: c.len() });
+            return Err(Error::RaggedChannels {
+                channel,
+                expected: first,
+                got: c.len(),
+            });
         }
-        Ok(Self { sample_rate, channels })
+        Ok(Self {
+            sample_rate,
+            channels,
+        })
     }
 
     /// A single-channel buffer.
@@ -82,7 +89,10 @@ impl AudioBuffer {
 
     /// The largest absolute sample value over all channels (0 for an empty buffer).
     pub fn peak(&self) -> f32 {
-        self.channels.iter().flatten().fold(0.0_f32, |m, &x| m.max(x.abs()))
+        self.channels
+            .iter()
+            .flatten()
+            .fold(0.0_f32, |m, &x| m.max(x.abs()))
     }
 }
 
@@ -96,9 +106,19 @@ mod tests {
             AudioBuffer::new(SampleRate(0), vec![vec![0.0]]),
             Err(Error::ZeroSampleRate { got: 0 })
         ));
-        assert!(matches!(AudioBuffer::new(SampleRate(8), vec![]), Err(Error::NoChannels)));
+        assert!(matches!(
+            AudioBuffer::new(SampleRate(8), vec![]),
+            Err(Error::NoChannels)
+        ));
         let err = AudioBuffer::new(SampleRate(8), vec![vec![0.0; 3], vec![0.0; 2]]).unwrap_err();
-        assert!(matches!(err, Error::RaggedChannels { channel: 1, expected: 3, got: 2 }));
+        assert!(matches!(
+            err,
+            Error::RaggedChannels {
+                channel: 1,
+                expected: 3,
+                got: 2
+            }
+        ));
         assert_eq!(err.to_string(), "channel 1 has 2 samples, channel 0 has 3");
     }
 

@@ -21,15 +21,30 @@ fn random(rng: &mut StdRng, n: usize) -> Vec<f32> {
 /// Relative error in the max norm: max |got − want| / max |want|.
 fn rel_err(got: &[f32], want: &[f64]) -> f64 {
     assert_eq!(got.len(), want.len());
-    let scale = want.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
-    got.iter().zip(want).map(|(&g, &w)| (f64::from(g) - w).abs()).fold(0.0, f64::max) / scale
+    let scale = want
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    got.iter()
+        .zip(want)
+        .map(|(&g, &w)| (f64::from(g) - w).abs())
+        .fold(0.0, f64::max)
+        / scale
 }
 
 #[test]
 fn full_convolution_matches_direct() {
     let mut rng = StdRng::seed_from_u64(11);
     let mut conv = Convolver::default();
-    for (n, m) in [(1, 1), (1, 7), (7, 1), (13, 5), (100, 101), (999, 33), (1_000, 2_500)] {
+    for (n, m) in [
+        (1, 1),
+        (1, 7),
+        (7, 1),
+        (13, 5),
+        (100, 101),
+        (999, 33),
+        (1_000, 2_500),
+    ] {
         let (a, b) = (random(&mut rng, n), random(&mut rng, m));
         let err = rel_err(&conv.full(&a, &b), &direct(&a, &b));
         assert!(err <= 1e-5, "full {n}×{m}: relative error {err}");
@@ -43,9 +58,21 @@ fn first_n_matches_direct_prefix() {
     let mut conv = Convolver::default();
     // (source n, RIR length): odd lengths, an RIR longer than the source, a 1-sample RIR,
     // and the SoundSpaces shape at a small rate.
-    for (n, m) in [(1, 1), (16, 1), (101, 37), (333, 333), (250, 1_001), (1_601, 480), (2_000, 2_000)] {
+    for (n, m) in [
+        (1, 1),
+        (16, 1),
+        (101, 37),
+        (333, 333),
+        (250, 1_001),
+        (1_601, 480),
+        (2_000, 2_000),
+    ] {
         let plan = conv.first_n_plan(n, m).unwrap();
-        assert!(plan.fft_len() >= n + m.min(n) - 1, "{n}×{m}: fft_len {}", plan.fft_len());
+        assert!(
+            plan.fft_len() >= n + m.min(n) - 1,
+            "{n}×{m}: fft_len {}",
+            plan.fft_len()
+        );
         let source = random(&mut rng, n);
         let rir = [random(&mut rng, m), random(&mut rng, m)];
         let spec = plan.rir_spectrum(&rir);
@@ -55,7 +82,10 @@ fn first_n_matches_direct_prefix() {
         for (c, h) in rir.iter().enumerate() {
             let want = &direct(&source, h)[..n];
             let err = rel_err(&out[c], want);
-            assert!(err <= 1e-5, "first-n {n}×{m} channel {c}: relative error {err}");
+            assert!(
+                err <= 1e-5,
+                "first-n {n}×{m} channel {c}: relative error {err}"
+            );
         }
     }
 }

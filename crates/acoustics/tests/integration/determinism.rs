@@ -18,13 +18,29 @@ fn audio_step() -> Vec<f32> {
     let n = 16_000;
     let source = signal(n, 1);
     let rir: Vec<Vec<f32>> = (0..2)
-        .map(|c| signal(4_000, 10 + c).iter().enumerate().map(|(i, v)| v * (-(i as f32) / 800.0).exp()).collect())
+        .map(|c| {
+            signal(4_000, 10 + c)
+                .iter()
+                .enumerate()
+                .map(|(i, v)| v * (-(i as f32) / 800.0).exp())
+                .collect()
+        })
         .collect();
     let plan = Convolver::default().first_n_plan(n, 4_000).unwrap();
     let spec = plan.rir_spectrum(&rir);
     let mut out = [vec![0.0; n], vec![0.0; n]];
-    plan.process(&source, &spec, &mut out, &mut plan.make_source_spectrum(), &mut plan.make_scratch());
-    SpectrogramConfig::default().build(n).unwrap().process(&out).into_vec()
+    plan.process(
+        &source,
+        &spec,
+        &mut out,
+        &mut plan.make_source_spectrum(),
+        &mut plan.make_scratch(),
+    );
+    SpectrogramConfig::default()
+        .build(n)
+        .unwrap()
+        .process(&out)
+        .into_vec()
 }
 
 #[test]
@@ -41,10 +57,17 @@ fn golden_fingerprint() {
     // AVX paths), while any change of the recipe (window, padding, pooling, log) moves them more.
     let s = audio_step();
     let sum: f64 = s.iter().map(|&v| f64::from(v)).sum();
-    let ramp: f64 = s.iter().enumerate().map(|(i, &v)| f64::from(v) * (i % 97) as f64).sum();
+    let ramp: f64 = s
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| f64::from(v) * (i % 97) as f64)
+        .sum();
     eprintln!("fingerprint: sum {sum:.6} ramp {ramp:.6}");
     assert!((sum - GOLDEN_SUM).abs() <= 1e-4 * GOLDEN_SUM, "sum {sum}");
-    assert!((ramp - GOLDEN_RAMP).abs() <= 1e-4 * GOLDEN_RAMP, "ramp {ramp}");
+    assert!(
+        (ramp - GOLDEN_RAMP).abs() <= 1e-4 * GOLDEN_RAMP,
+        "ramp {ramp}"
+    );
 }
 
 const GOLDEN_SUM: f64 = 4067.206569;

@@ -12,12 +12,24 @@ struct Vector {
 }
 
 fn check(name: &str) {
-    let Some(path) = testdata(&format!("spectrogram/{name}.json")) else { return };
+    let Some(path) = testdata(&format!("spectrogram/{name}.json")) else {
+        return;
+    };
     let v: Vector = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(v.input[0].len(), v.sample_rate as usize, "{name}: one second of input");
-    for (mode, want) in [(PadMode::Reflect, &v.reflect), (PadMode::Constant, &v.constant)] {
+    assert_eq!(
+        v.input[0].len(),
+        v.sample_rate as usize,
+        "{name}: one second of input"
+    );
+    for (mode, want) in [
+        (PadMode::Reflect, &v.reflect),
+        (PadMode::Constant, &v.constant),
+    ] {
         let cfg = SpectrogramConfig {
-            stft: StftConfig { pad_mode: mode, ..StftConfig::default() },
+            stft: StftConfig {
+                pad_mode: mode,
+                ..StftConfig::default()
+            },
             ..SpectrogramConfig::default()
         };
         let plan = cfg.build(v.input[0].len()).unwrap();

@@ -6,7 +6,12 @@ use avn_acoustics::{ChannelRule, Error, read_wav, resample, write_wav};
 use avn_core::{AudioBuffer, SampleRate};
 
 fn write_int(path: &Path, channels: u16, rate: u32, bits: u16, frames: usize) {
-    let spec = hound::WavSpec { channels, sample_rate: rate, bits_per_sample: bits, sample_format: hound::SampleFormat::Int };
+    let spec = hound::WavSpec {
+        channels,
+        sample_rate: rate,
+        bits_per_sample: bits,
+        sample_format: hound::SampleFormat::Int,
+    };
     let mut w = hound::WavWriter::create(path, spec).unwrap();
     let full = (1_i64 << (bits - 1)) - 1;
     for i in 0..frames * usize::from(channels) {
@@ -23,13 +28,28 @@ fn reads_int_and_float_formats() {
         let p = dir.path().join(format!("i{bits}.wav"));
         write_int(&p, 2, 16_000, bits, 100);
         let a = read_wav(&p, ChannelRule::Stereo).unwrap();
-        assert_eq!((a.n_channels(), a.n_frames(), a.sample_rate()), (2, 100, SampleRate(16_000)));
+        assert_eq!(
+            (a.n_channels(), a.n_frames(), a.sample_rate()),
+            (2, 100, SampleRate(16_000))
+        );
         // Sample 0 of channel 0 is −3/4 of full scale, sample 0 of channel 1 is −2/4.
-        assert!((a.channel(0)[0] + 0.75).abs() < 2e-2, "{bits} bit: {}", a.channel(0)[0]);
-        assert!((a.channel(1)[0] + 0.5).abs() < 2e-2, "{bits} bit: {}", a.channel(1)[0]);
+        assert!(
+            (a.channel(0)[0] + 0.75).abs() < 2e-2,
+            "{bits} bit: {}",
+            a.channel(0)[0]
+        );
+        assert!(
+            (a.channel(1)[0] + 0.5).abs() < 2e-2,
+            "{bits} bit: {}",
+            a.channel(1)[0]
+        );
     }
     let p = dir.path().join("f32.wav");
-    let audio = AudioBuffer::new(SampleRate(44_100), vec![vec![0.25, -1.0, 0.5], vec![0.0, 0.125, 1.0]]).unwrap();
+    let audio = AudioBuffer::new(
+        SampleRate(44_100),
+        vec![vec![0.25, -1.0, 0.5], vec![0.0, 0.125, 1.0]],
+    )
+    .unwrap();
     write_wav(&p, &audio).unwrap();
     assert_eq!(read_wav(&p, ChannelRule::Any).unwrap(), audio);
 }
@@ -109,10 +129,15 @@ fn missing_file() {
 #[test]
 fn resamples_44k_clip_to_16k() {
     // A 1 kHz tone keeps its frequency and level through 44.1 → 16 kHz.
-    let tone: Vec<f32> = (0..44_100).map(|i| (2.0 * std::f32::consts::PI * 1_000.0 * i as f32 / 44_100.0).sin() * 0.5).collect();
+    let tone: Vec<f32> = (0..44_100)
+        .map(|i| (2.0 * std::f32::consts::PI * 1_000.0 * i as f32 / 44_100.0).sin() * 0.5)
+        .collect();
     let audio = AudioBuffer::mono(SampleRate(44_100), tone).unwrap();
     let out = resample(&audio, SampleRate(16_000)).unwrap();
-    assert_eq!((out.n_frames(), out.sample_rate()), (16_000, SampleRate(16_000)));
+    assert_eq!(
+        (out.n_frames(), out.sample_rate()),
+        (16_000, SampleRate(16_000))
+    );
     let x = out.channel(0);
     let mut max_err = 0.0_f32;
     for (i, &v) in x.iter().enumerate().take(15_000).skip(1_000) {
@@ -124,7 +149,11 @@ fn resamples_44k_clip_to_16k() {
             .map(|d| {
                 let e = (1_000..15_000)
                     .map(|i| {
-                        let want = (2.0 * std::f32::consts::PI * 1_000.0 * (i as f32 + d as f32 / 10.0) / 16_000.0).sin() * 0.5;
+                        let want =
+                            (2.0 * std::f32::consts::PI * 1_000.0 * (i as f32 + d as f32 / 10.0)
+                                / 16_000.0)
+                                .sin()
+                                * 0.5;
                         (x[i] - want).abs()
                     })
                     .fold(0.0_f32, f32::max);

@@ -1,0 +1,30 @@
+//! Subcommands of the `avn` tool.
+
+mod convolve;
+mod spectrogram;
+
+use clap::{Parser, Subcommand};
+
+/// avn: audio-visual navigation research (AFSO on AV-NAV and AV-WaN) with an embedded simulator.
+#[derive(Debug, Parser)]
+#[command(name = "avn", version, about, long_about = None)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Compute the SoundSpaces spectrogram of a mono or stereo WAV file.
+    Spectrogram(spectrogram::Args),
+    /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
+    Convolve(convolve::Args),
+}
+
+/// Runs one parsed command line.
+pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Spectrogram(args) => spectrogram::run(&args),
+        Command::Convolve(args) => convolve::run(&args),
+    }
+}

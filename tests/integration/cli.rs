@@ -1,0 +1,191 @@
+//! The `avn` binary, run as a user would.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use avn::prelude::*;
+
+fn avn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_avn"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn testdata(relative: &str) -> Option<std::path::PathBuf> {
+    let root = std::env::var_os("AVN_TESTDATA")?;
+    let p = Path::new(&root).join(relative);
+    assert!(
+        p.exists(),
+        "AVN_TESTDATA is set but {} is missing",
+        p.display()
+    );
+    Some(p)
+}
+
+#[derive(serde::Deserialize)]
+struct Vector {
+    sample_rate: u32,
+    input: Vec<Vec<f32>>,
+    reflect: Vec<Vec<Vec<f32>>>,
+    constant: Vec<Vec<Vec<f32>>>,
+}
+
+#[derive(serde::Deserialize)]
+struct Printed {
+    shape: [usize; 3],
+    data: Vec<Vec<Vec<f32>>>,
+}
+
+fn max_abs_diff(a: &[Vec<Vec<f32>>], b: &[Vec<Vec<f32>>]) -> f32 {
+    let flat = |x: &[Vec<Vec<f32>>]| x.iter().flatten().flatten().copied().collect::<Vec<_>>();
+    let (a, b) = (flat(a), flat(b));
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn spectrogram_json_matches_librosa() {
+    let Some(path) = testdata("spectrogram/chirp_44100.json") else {
+        eprintln!("note: AVN_TESTDATA is unset; skipping the librosa parity check of the CLI");
+        return;
+    };
+    let v: Vector = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let wav = dir.path().join("chirp.wav");
+    write_wav(
+        &wav,
+        &AudioBuffer::new(SampleRate(v.sample_rate), v.input).unwrap(),
+    )
+    .unwrap();
+    for (pad, want) in [("reflect", &v.reflect), ("constant", &v.constant)] {
+        let out = avn(&["spectrogram", wav.to_str().unwrap(), "--pad", pad, "--json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let got: Printed = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(got.shape, [2, 65, 69]);
+        let err = max_abs_diff(&got.data, want);
+        assert!(err <= 1e-4, "{pad}: max abs error {err}");
+    }
+}
+
+#[test]
+fn spectrogram_resamples_and_summarises() {
+    let dir = tempfile::tempdir().unwrap();
+    let wav = dir.path().join("tone.wav");
+    let tone: Vec<f32> = (0..44_100).map(|i| (i as f32 * 0.1).sin() * 0.5).collect();
+    write_wav(&wav, &AudioBuffer::mono(SampleRate(44_100), tone).unwrap()).unwrap();
+    let out = avn(&[
+        "spectrogram",
+        wav.to_str().unwrap(),
+        "--sample-rate",
+        "16000",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: Printed = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(got.shape, [1, 65, 26]);
+    let out = avn(&["spectrogram", wav.to_str().unwrap()]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("[1, 65, 69]"), "{text}");
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("notes.wav");
+    std::fs::write(&bad, "not audio").unwrap();
+    let out = avn(&["spectrogram", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("notes.wav") && err.contains("not a readable WAV"),
+        "{err}"
+    );
+
+    let three = dir.path().join("three.wav");
+    write_wav(
+        &three,
+        &AudioBuffer::new(SampleRate(16_000), vec![vec![0.1; 1_000]; 3]).unwrap(),
+    )
+    .unwrap();
+    let out = avn(&["spectrogram", three.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("3 channels, expected 1 or 2"),
+        "{err}"
+    );
+}
+
+#[test]
+fn convolve_first_samples_matches_direct_convolution() {
+    let dir = tempfile::tempdir().unwrap();
+    let (src, rir, out) = (
+        dir.path().join("s.wav"),
+        dir.path().join("r.wav"),
+        dir.path().join("o.wav"),
+    );
+    let x: Vec<f32> = (0..500)
+        .map(|i| ((i * 7919) % 23) as f32 / 23.0 - 0.5)
+        .collect();
+    let h = vec![
+        (0..120).map(|i| 0.9_f32.powi(i)).collect::<Vec<_>>(),
+        (0..120).map(|i| if i == 3 { 0.5 } else { 0.0 }).collect(),
+    ];
+    write_wav(
+        &src,
+        &AudioBuffer::mono(SampleRate(8_000), x.clone()).unwrap(),
+    )
+    .unwrap();
+    write_wav(
+        &rir,
+        &AudioBuffer::new(SampleRate(8_000), h.clone()).unwrap(),
+    )
+    .unwrap();
+    for first in ["500", "37"] {
+        let o = avn(&[
+            "convolve",
+            src.to_str().unwrap(),
+            rir.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--first-samples",
+            first,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let y = read_wav(&out, ChannelRule::Stereo).unwrap();
+        let n: usize = first.parse().unwrap();
+        assert_eq!(y.n_frames(), n);
+        for (c, hc) in h.iter().enumerate() {
+            for k in 0..n {
+                let want: f32 = (0..=k.min(hc.len() - 1)).map(|j| hc[j] * x[k - j]).sum();
+                assert!(
+                    (y.channel(c)[k] - want).abs() < 1e-4,
+                    "channel {c} sample {k}"
+                );
+            }
+        }
+    }
+    let o = avn(&[
+        "convolve",
+        src.to_str().unwrap(),
+        rir.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert_eq!(
+        read_wav(&out, ChannelRule::Stereo).unwrap().n_frames(),
+        500 + 120 - 1
+    );
+}
