@@ -10,10 +10,10 @@
 //!
 //! | crate | re-exported as | what it holds |
 //! |---|---|---|
-//! | `avn-core` | [`core`] | audio buffers, units, seeds |
+//! | `avn-core` | [`core`](mod@core) | audio buffers, units, seeds |
 //! | `avn-acoustics` | [`acoustics`] | spectrogram, FFT convolution, WAV, resampling |
 //! | `avn-augment` | [`augment`] | sound augmentation (reversal, mix-up) |
-//! | `avn-env` | [`env`] | scenes, the AudioGoal task, sensors, metrics |
+//! | `avn-env` | [`env`](mod@env) | scenes, the AudioGoal task, sensors, metrics |
 //! | `avn-models` | [`models`] | encoders and policies (burn) |
 //! | `avn-contrastive` | [`contrastive`] | InfoNCE and the AFSO loss (burn) |
 //! | `avn-rl` | [`rl`] | PPO, trainer, evaluation (burn) |

@@ -1,7 +1,7 @@
 //! Seed helpers: one experiment seed, many independent and reproducible streams.
 //!
 //! avn never draws from a thread-local or OS random source. A run has one `u64` seed; each
-//! component (an environment, a sampler, the trainer) gets its own stream through [`derive`],
+//! component (an environment, a sampler, the trainer) gets its own stream through [`derive()`],
 //! so adding a component does not shift the draws of the others.
 
 /// The SplitMix64 finaliser (Steele, Lea and Flood, "Fast splittable pseudorandom number
