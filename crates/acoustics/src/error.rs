@@ -57,6 +57,49 @@ pub enum Error {
         /// The file's channel count.
         got: u16,
     },
+    /// A sound name is not known to the catalog or set asked.
+    #[error("unknown sound {name:?} (not in {source_desc})")]
+    UnknownSound {
+        /// The name asked for.
+        name: String,
+        /// Where it was looked up.
+        source_desc: String,
+    },
+    /// A sound set would be empty.
+    #[error("a sound set needs at least one sound")]
+    EmptySoundSet,
+    /// A sound name appears twice in one set.
+    #[error("sound {name:?} appears twice")]
+    DuplicateSound {
+        /// The repeated name.
+        name: String,
+    },
+    /// A sound's length differs from the others' in its set.
+    #[error("sound {name:?} has {got} samples, the set's others have {expected}")]
+    SoundLength {
+        /// The sound.
+        name: String,
+        /// The set's length.
+        expected: usize,
+        /// This sound's length.
+        got: usize,
+    },
+    /// A JSON file could not be parsed.
+    #[error("{}: {source}", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The parser's error.
+        source: serde_json::Error,
+    },
+    /// A split file has no such split.
+    #[error("{}: no split named {split:?}", path.display())]
+    UnknownSplit {
+        /// The split asked for.
+        split: String,
+        /// The split file.
+        path: PathBuf,
+    },
     /// An audio buffer could not be built.
     #[error(transparent)]
     Core(#[from] avn_core::Error),

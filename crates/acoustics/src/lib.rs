@@ -5,6 +5,7 @@ mod error;
 mod fast_log;
 mod fft_len;
 mod resample;
+pub mod sources;
 mod spectrogram;
 mod stft;
 mod wav;
@@ -13,6 +14,7 @@ pub use convolver::{ConvScratch, Convolver, FirstNPlan, RirSpectrum, SourceSpect
 pub use error::{Error, Result};
 pub use fft_len::next_fast_len;
 pub use resample::{ResamplerConfig, resample, resample_with};
+pub use sources::{Catalog, SoundId, SoundSet, Source, SourceSampler, Split};
 pub use spectrogram::{Spectrogram, SpectrogramConfig, SpectrogramPlan, SpectrogramScratch};
 pub use stft::{PadMode, Stft, StftConfig, StftScratch};
 pub use wav::{ChannelRule, read_wav, write_wav};

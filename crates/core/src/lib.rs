@@ -5,8 +5,10 @@ mod error;
 pub mod seed;
 #[cfg(feature = "testing")]
 pub mod testing;
+mod transform;
 mod units;
 
 pub use audio::AudioBuffer;
 pub use error::{Error, Result};
+pub use transform::{AudioTransform, Chain};
 pub use units::SampleRate;

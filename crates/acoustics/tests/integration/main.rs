@@ -5,5 +5,6 @@
 
 mod convolution_oracle;
 mod determinism;
+mod sounds;
 mod spectrogram_parity;
 mod wav_files;
