@@ -38,11 +38,15 @@ pub use avn_env as env;
 pub use avn_models as models;
 pub use avn_rl as rl;
 
+pub mod plot;
+
 /// The names most programs need, in one `use avn::prelude::*;`.
 pub mod prelude {
+    pub use avn_acoustics::sources::{Catalog, SoundBank, SoundId, SoundSet, Split};
     pub use avn_acoustics::{
         ChannelRule, Convolver, FirstNPlan, PadMode, RirSpectrum, Spectrogram, SpectrogramConfig,
         SpectrogramPlan, StftConfig, read_wav, resample, write_wav,
     };
-    pub use avn_core::{AudioBuffer, SampleRate};
+    pub use avn_augment::{AfsoSampler, AfsoSamplerConfig, MixUp, Reverse};
+    pub use avn_core::{AudioBuffer, AudioTransform, SampleRate};
 }

@@ -1,6 +1,7 @@
 //! Subcommands of the `avn` tool.
 
 mod convolve;
+mod sounds;
 mod spectrogram;
 
 use clap::{Parser, Subcommand};
@@ -19,6 +20,9 @@ enum Command {
     Spectrogram(spectrogram::Args),
     /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
     Convolve(convolve::Args),
+    /// The procedural sound catalog: list, export as WAV, plot.
+    #[command(subcommand)]
+    Sounds(sounds::Command),
 }
 
 /// Runs one parsed command line.
@@ -26,5 +30,6 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
+        Command::Sounds(cmd) => sounds::run(&cmd),
     }
 }

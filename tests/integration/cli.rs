@@ -189,3 +189,50 @@ fn convolve_first_samples_matches_direct_convolution() {
         500 + 120 - 1
     );
 }
+
+#[test]
+fn sounds_list_export_plot() {
+    let out = avn(&["sounds", "list", "--json"]);
+    assert!(out.status.success());
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rows.len(), 102);
+    let count = |s: &str| rows.iter().filter(|r| r["split"] == s).count();
+    assert_eq!((count("train"), count("val"), count("test")), (73, 11, 18));
+    assert!(
+        rows.iter().any(|r| r["name"] == "telephone"
+            && r["split"] == "train"
+            && r["family"] == "telephone")
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let out = avn(&[
+        "sounds",
+        "export",
+        dir.path().to_str().unwrap(),
+        "--sample-rate",
+        "8000",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bird = read_wav(dir.path().join("bird_trill.wav"), ChannelRule::Mono).unwrap();
+    assert_eq!(
+        (bird.n_frames(), bird.sample_rate()),
+        (8_000, SampleRate(8_000))
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 102);
+
+    let png = dir.path().join("sounds.png");
+    let out = avn(&["sounds", "plot", png.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let out = avn(&["sounds", "plot", "no/such/dir/x.png"]);
+    assert!(!out.status.success());
+}

@@ -157,12 +157,12 @@ pub(super) fn plucked(v: usize, sr: f32, n: usize, rng: &mut Noise) -> Vec<f32> 
         let mut line: Vec<f32> = (0..period).map(|_| rng.white()).collect();
         let decay = 0.996 - 0.002 * note as f32;
         let start = (*t0 * sr) as usize;
-        for i in start..n {
-            let k = (i - start) % period;
+        for (j, o) in out.iter_mut().skip(start).enumerate() {
+            let k = j % period;
             let next = line[(k + 1) % period];
             let y = line[k];
             line[k] = decay * 0.5 * (y + next);
-            out[i] += y;
+            *o += y;
         }
     }
     out
