@@ -153,3 +153,25 @@ const GOLDEN: [&str; 3] = [
     "0.617*~steps_squeaky+0.383*~steps_heels",
     "0.629*guitar_e2+0.371*bird_twotone",
 ];
+
+#[test]
+fn transforms_compose_in_a_chain() {
+    use avn_core::Chain;
+    let pool = SoundSet::new(SampleRate(4), vec![("one".into(), vec![1.0; 4])]).unwrap();
+    let chain = Chain(vec![
+        Box::new(Reverse::new(1.0).unwrap()),
+        Box::new(MixUp::new(1.0).unwrap().with_pool(pool)),
+    ]);
+    let run = |seed| {
+        let mut a = AudioBuffer::mono(SampleRate(4), vec![0.0, 0.0, 0.0, 4.0]).unwrap();
+        chain.apply(&mut a, &mut StdRng::seed_from_u64(seed));
+        a
+    };
+    let a = run(5);
+    assert_eq!(a, run(5));
+    // Reversed to [4, 0, 0, 0], then λ·x + (1 − λ)·1.
+    let x = a.channel(0);
+    let one_minus_lambda = x[1];
+    assert!((0.0..=1.0).contains(&one_minus_lambda));
+    assert!((x[0] - (4.0 * (1.0 - one_minus_lambda) + one_minus_lambda)).abs() < 1e-6);
+}
