@@ -2,6 +2,7 @@
 
 mod audio;
 mod error;
+pub mod geometry;
 pub mod seed;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -10,5 +11,6 @@ mod units;
 
 pub use audio::AudioBuffer;
 pub use error::{Error, Result};
+pub use geometry::{FloorPlan, Vec3};
 pub use transform::{AudioTransform, Chain};
 pub use units::SampleRate;
