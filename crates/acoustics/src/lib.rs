@@ -5,6 +5,7 @@ mod error;
 mod fast_log;
 mod fft_len;
 mod resample;
+pub mod rir;
 pub mod sources;
 mod spectrogram;
 mod stft;
@@ -14,6 +15,7 @@ pub use convolver::{ConvScratch, Convolver, FirstNPlan, RirSpectrum, SourceSpect
 pub use error::{Error, Result};
 pub use fft_len::next_fast_len;
 pub use resample::{ResamplerConfig, resample, resample_with};
+pub use rir::{ReceiverModel, RirConfig, RirRenderer};
 pub use sources::{Catalog, SoundId, SoundSet, Source, SourceSampler, Split};
 pub use spectrogram::{Spectrogram, SpectrogramConfig, SpectrogramPlan, SpectrogramScratch};
 pub use stft::{PadMode, Stft, StftConfig, StftScratch};

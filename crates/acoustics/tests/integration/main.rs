@@ -5,6 +5,7 @@
 
 mod convolution_oracle;
 mod determinism;
+mod rir;
 mod sounds;
 mod spectrogram_parity;
 mod wav_files;
