@@ -1,6 +1,7 @@
 //! Subcommands of the `avn` tool.
 
 mod convolve;
+mod rir;
 mod sounds;
 mod spectrogram;
 
@@ -20,6 +21,8 @@ enum Command {
     Spectrogram(spectrogram::Args),
     /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
     Convolve(convolve::Args),
+    /// Render a (binaural) room impulse response from a floor plan or a box room.
+    Rir(rir::Args),
     /// The procedural sound catalog: list, export as WAV, plot.
     #[command(subcommand)]
     Sounds(sounds::Command),
@@ -30,6 +33,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
+        Command::Rir(args) => rir::run(&args),
         Command::Sounds(cmd) => sounds::run(&cmd),
     }
 }

@@ -31,7 +31,7 @@ use crate::{Error, Result};
 use head::{Ear, Head};
 use image_source::{SurfaceBetas, box_images};
 use paths::path_sources;
-use synth::{BandBuffers, TailSegment};
+use synth::{BandBuffers, MAX_DECIMATION, SynthTables, TailSegment};
 
 /// The receiver: one omnidirectional microphone, or two ears on a spherical head.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -126,6 +126,7 @@ impl RirConfig {
         Ok(RirRenderer {
             config: *self,
             planner: RealFftPlanner::new(),
+            tables: None,
         })
     }
 }
@@ -134,6 +135,8 @@ impl RirConfig {
 pub struct RirRenderer {
     config: RirConfig,
     planner: RealFftPlanner<f32>,
+    /// Kernel and mask tables of the last FFT length, reused while it stays the same.
+    tables: Option<SynthTables>,
 }
 
 impl std::fmt::Debug for RirRenderer {
@@ -240,12 +243,17 @@ impl RirRenderer {
             last_arrival + 2.0 * cfg.head_radius_m / c + 0.005
         };
         let n = ((t_end.min(cfg.max_len_s) * fs).ceil() as usize).max(16);
-        let fft_len = next_fast_len(n + n / 8 + 64);
+        // A multiple of the largest band decimation, with room for the masks' ringing.
+        let fft_len = MAX_DECIMATION * next_fast_len((n + n / 8 + 64).div_ceil(MAX_DECIMATION));
         let n_channels = match cfg.receiver {
             ReceiverModel::Omni => 1,
             ReceiverModel::Binaural => 2,
         };
-        let mut bands = BandBuffers::new(n_channels, n, fft_len, fs);
+        if !self.tables.as_ref().is_some_and(|t| t.matches(fs, fft_len)) {
+            self.tables = Some(SynthTables::new(fs, fft_len));
+        }
+        let tables = self.tables.as_ref().expect("just made");
+        let mut bands = BandBuffers::new(tables, n_channels, n);
         for (delay, gain, dir) in &arrivals {
             match cfg.receiver {
                 ReceiverModel::Omni => bands.add_arrival(0, *delay, gain),

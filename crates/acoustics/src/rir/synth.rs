@@ -1,11 +1,19 @@
 //! Turning arrivals and decay envelopes into a sampled, band-shaped impulse response.
 //!
-//! Each channel keeps six band buffers (one per octave band). An arrival adds a windowed-sinc
-//! fractional delay, scaled by its band gain, to every band; the diffuse tail adds one noise
-//! sequence per channel under a per-band exponential envelope. At the end each band buffer is
-//! shaped by a zero-phase crossover mask and the bands are summed in the frequency domain. The
-//! masks sum to one at every frequency, so a frequency-flat arrival comes out exactly as its
-//! windowed-sinc delay.
+//! Each channel keeps one buffer per octave band. An arrival adds a windowed-sinc fractional
+//! delay, scaled by its band gain, to every band; the diffuse tail adds noise under a per-band
+//! exponential envelope. At the end each band is shaped by a zero-phase crossover mask and the
+//! bands are summed in the frequency domain. The masks sum to one at every frequency, so a
+//! frequency-flat arrival comes out exactly as its windowed-sinc delay.
+//!
+//! # Design
+//! A band's mask is zero above the next band's centre, so band `b` is kept at a decimated rate
+//! `f_s / D_b` (`D_b` a power of two, at most 16, with the Nyquist frequency at or above the
+//! mask's upper edge). A band-limited impulse has the same spectrum at any rate that resolves
+//! it, and white noise of variance `D` at rate `f_s / D` has the power density of unit-variance
+//! noise at `f_s`, so the decimated bands' spectra drop straight into the low bins of the
+//! full-rate spectrum. The low bands, whose long decays make most of the response, cost a
+//! sixteenth of the full-rate work.
 
 use std::f64::consts::PI;
 
@@ -14,7 +22,11 @@ use realfft::RealFftPlanner;
 use realfft::num_complex::Complex32;
 
 /// Half the length of the fractional-delay kernel (16 taps).
-const HALF_TAPS: i64 = 8;
+const HALF_TAPS: usize = 8;
+/// Fractional positions tabulated for the kernel.
+const PHASES: usize = 512;
+/// Largest decimation of a band.
+pub(super) const MAX_DECIMATION: usize = 16;
 
 /// A decaying diffuse field: `gain_b · level · exp(−6.91 (t − t_emit)/T60_b)` for `t ≥ start`.
 #[derive(Clone, Copy, Debug)]
@@ -24,67 +36,96 @@ pub(super) struct TailSegment {
     pub(super) gain: [f64; 6],
 }
 
-pub(super) struct BandBuffers {
+/// Tables that depend only on the sample rate and FFT length; the renderer keeps them.
+pub(super) struct SynthTables {
     fs: f64,
-    n: usize,
     fft_len: usize,
-    channels: Vec<[Vec<f32>; 6]>,
-    window: [(f64, f64); 16],
+    /// Hann-windowed sinc, `[phase][tap]`, for fractional delays `phase / PHASES`.
+    kernels: Vec<[f32; 2 * HALF_TAPS]>,
+    /// Per full-rate bin: the lower band with a non-zero mask and the weights of it and the next.
+    masks: Vec<(usize, f32, f32)>,
+    decimation: [usize; 6],
 }
 
-impl BandBuffers {
-    pub(super) fn new(n_channels: usize, n: usize, fft_len: usize, fs: f64) -> Self {
-        let mut window = [(0.0, 0.0); 16];
-        for (i, w) in window.iter_mut().enumerate() {
-            let m = i as f64 - (HALF_TAPS - 1) as f64;
-            *w = (
-                (PI * m / HALF_TAPS as f64).cos(),
-                (PI * m / HALF_TAPS as f64).sin(),
-            );
-        }
-        let zero = || std::array::from_fn(|_| vec![0.0_f32; fft_len]);
+impl SynthTables {
+    pub(super) fn new(fs: f64, fft_len: usize) -> Self {
+        let kernels = (0..PHASES)
+            .map(|p| {
+                let frac = p as f64 / PHASES as f64;
+                std::array::from_fn(|k| {
+                    let x = k as f64 - (HALF_TAPS - 1) as f64 - frac;
+                    let sinc = if x.abs() < 1e-12 {
+                        1.0
+                    } else {
+                        (PI * x).sin() / (PI * x)
+                    };
+                    (sinc * (0.5 + 0.5 * (PI * x / HALF_TAPS as f64).cos())) as f32
+                })
+            })
+            .collect();
+        let decimation = std::array::from_fn(|b| {
+            let upper = OCTAVE_BANDS_HZ.get(b + 1).map_or(fs / 2.0, |&f| f);
+            let mut d = 1;
+            while d < MAX_DECIMATION && fs / (2.0 * (2 * d) as f64) >= upper {
+                d *= 2;
+            }
+            d
+        });
         Self {
             fs,
-            n,
             fft_len,
-            channels: (0..n_channels).map(|_| zero()).collect(),
-            window,
+            kernels,
+            masks: crossover_masks(fft_len / 2 + 1, fft_len, fs),
+            decimation,
         }
+    }
+
+    pub(super) fn matches(&self, fs: f64, fft_len: usize) -> bool {
+        self.fs == fs && self.fft_len == fft_len
+    }
+}
+
+pub(super) struct BandBuffers<'t> {
+    tables: &'t SynthTables,
+    /// Output length at the full rate.
+    n: usize,
+    /// `[channel][band]`, band `b` at rate `fs / D_b`, `fft_len / D_b` samples.
+    data: Vec<[Vec<f32>; 6]>,
+}
+
+impl<'t> BandBuffers<'t> {
+    pub(super) fn new(tables: &'t SynthTables, n_channels: usize, n: usize) -> Self {
+        let data = (0..n_channels)
+            .map(|_| std::array::from_fn(|b| vec![0.0_f32; tables.fft_len / tables.decimation[b]]))
+            .collect();
+        Self { tables, n, data }
     }
 
     /// Adds an arrival at `delay_s` with per-band amplitudes `gain` to channel `ch`.
     pub(super) fn add_arrival(&mut self, ch: usize, delay_s: f64, gain: &[f64; 6]) {
-        let d = delay_s * self.fs;
-        let i0 = d.floor() as i64;
-        let frac = d - i0 as f64;
-        let (s, cf, sf) = (
-            (PI * frac).sin(),
-            (PI * frac / HALF_TAPS as f64).cos(),
-            (PI * frac / HALF_TAPS as f64).sin(),
-        );
-        let bands = &mut self.channels[ch];
-        for (k, &(cm, sm)) in self.window.iter().enumerate() {
-            let m = k as i64 - (HALF_TAPS - 1);
-            let idx = i0 + m;
-            if idx < 0 || idx as usize >= self.fft_len {
-                continue;
-            }
-            let x = m as f64 - frac;
-            // sin(π(m − f)) = −(−1)^m sin(π f); cos(π(m − f)/8) by the angle-difference rule.
-            let sinc = if x.abs() < 1e-12 {
-                1.0
+        let t = self.tables;
+        for (b, buf) in self.data[ch].iter_mut().enumerate() {
+            let d = delay_s * t.fs / t.decimation[b] as f64;
+            let i0 = d.floor();
+            let phase = (((d - i0) * PHASES as f64).round() as usize).min(PHASES);
+            // A rounded-up phase is the next sample's phase 0.
+            let (i0, phase) = if phase == PHASES {
+                (i0 as i64 + 1, 0)
             } else {
-                -(if m % 2 == 0 { 1.0 } else { -1.0 }) * s / (PI * x)
+                (i0 as i64, phase)
             };
-            let w = 0.5 + 0.5 * (cm * cf + sm * sf);
-            let h = sinc * w;
-            for (b, g) in bands.iter_mut().zip(gain) {
-                b[idx as usize] += (h * g) as f32;
+            let g = gain[b] as f32;
+            let start = i0 - (HALF_TAPS as i64 - 1);
+            for (k, &h) in t.kernels[phase].iter().enumerate() {
+                let idx = start + k as i64;
+                if idx >= 0 && (idx as usize) < buf.len() {
+                    buf[idx as usize] += g * h;
+                }
             }
         }
     }
 
-    /// Adds a diffuse tail to channel `ch`: unit-variance noise from `seed` under the envelope
+    /// Adds a diffuse tail to channel `ch`: noise from `seed` under the envelope
     /// `level · gain_b · exp(−6.91 (t − emit)/T60_b)`, from `start_s` on, faded in over 1 ms.
     pub(super) fn add_tail(
         &mut self,
@@ -94,29 +135,42 @@ impl BandBuffers {
         t60_s: &[f64; 6],
         level: f64,
     ) {
-        let start = (seg.start_s * self.fs).ceil().max(0.0) as usize;
-        if start >= self.n {
-            return;
-        }
-        let t0 = start as f64 / self.fs - seg.emit_s;
-        let mut env = [0.0_f64; 6];
-        let mut decay = [0.0_f64; 6];
-        for b in 0..6 {
-            env[b] = level * seg.gain[b] * (-6.907_755 * t0 / t60_s[b]).exp();
-            decay[b] = (-6.907_755 / (t60_s[b] * self.fs)).exp();
-        }
-        let fade = (0.001 * self.fs).max(1.0);
-        let mut state = seed;
-        let bands = &mut self.channels[ch];
-        for i in start..self.n {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let u = (avn_core::seed::splitmix64(state) >> 40) as f64 / (1_u64 << 24) as f64;
-            // Uniform on [−√3, √3): unit variance.
-            let x = (2.0 * u - 1.0) * 1.732_050_8;
-            let ramp = ((i - start) as f64 / fade).min(1.0);
-            for b in 0..6 {
-                bands[b][i] += (x * env[b] * ramp) as f32;
-                env[b] *= decay[b];
+        const BLOCK: usize = 64;
+        let t = self.tables;
+        for (b, buf) in self.data[ch].iter_mut().enumerate() {
+            let d = t.decimation[b];
+            let fs_b = t.fs / d as f64;
+            let n_b = self.n.div_ceil(d).min(buf.len());
+            let start = (seg.start_s * fs_b).ceil().max(0.0) as usize;
+            if start >= n_b {
+                continue;
+            }
+            // Variance D at rate fs / D has the power density of unit variance at fs.
+            let amp = level * seg.gain[b] * (d as f64).sqrt() * 1.732_050_8;
+            let decay = (-6.907_755 / (t60_s[b] * fs_b)).exp();
+            let mut env = amp * (-6.907_755 * (start as f64 / fs_b - seg.emit_s) / t60_s[b]).exp();
+            let steps: [f32; BLOCK] = std::array::from_fn(|j| decay.powi(j as i32) as f32);
+            let block_decay = decay.powi(BLOCK as i32);
+            let fade = (0.001 * fs_b).max(1.0);
+            let band_seed = avn_core::seed::derive(seed, b as u64);
+            let mut i = start;
+            while i < n_b {
+                let len = BLOCK.min(n_b - i);
+                let e = env as f32;
+                for j in 0..len {
+                    let k = i + j;
+                    let u = (avn_core::seed::splitmix64(band_seed.wrapping_add(k as u64)) >> 40)
+                        as f32
+                        / (1_u32 << 24) as f32;
+                    let ramp = if k - start < fade as usize {
+                        (k - start) as f32 / fade as f32
+                    } else {
+                        1.0
+                    };
+                    buf[k] += (2.0 * u - 1.0) * e * steps[j] * ramp;
+                }
+                env *= block_decay;
+                i += len;
             }
         }
     }
@@ -124,20 +178,24 @@ impl BandBuffers {
     /// Shapes every band by its crossover mask, sums the bands and returns `n` samples per
     /// channel.
     pub(super) fn finish(self, planner: &mut RealFftPlanner<f32>) -> Vec<Vec<f32>> {
-        let forward = planner.plan_fft_forward(self.fft_len);
-        let inverse = planner.plan_fft_inverse(self.fft_len);
-        let n_bins = self.fft_len / 2 + 1;
-        let masks = crossover_masks(n_bins, self.fft_len, self.fs);
-        let mut spectrum = forward.make_output_vec();
-        let mut scratch = forward.make_scratch_vec();
-        let mut out = Vec::with_capacity(self.channels.len());
-        for mut bands in self.channels {
+        let t = self.tables;
+        let n_bins = t.fft_len / 2 + 1;
+        let inverse = planner.plan_fft_inverse(t.fft_len);
+        let forwards: Vec<_> = t
+            .decimation
+            .iter()
+            .map(|&d| planner.plan_fft_forward(t.fft_len / d))
+            .collect();
+        let mut out = Vec::with_capacity(self.data.len());
+        for mut bands in self.data {
             let mut sum = vec![Complex32::default(); n_bins];
             for (b, buf) in bands.iter_mut().enumerate() {
-                forward
-                    .process_with_scratch(buf, &mut spectrum, &mut scratch)
+                let fwd = &forwards[b];
+                let mut spectrum = fwd.make_output_vec();
+                fwd.process(buf, &mut spectrum)
                     .expect("lengths come from the plan");
-                for ((s, x), &(lo_band, w_lo, w_hi)) in sum.iter_mut().zip(&spectrum).zip(&masks) {
+                for ((s, x), &(lo_band, w_lo, w_hi)) in sum.iter_mut().zip(&spectrum).zip(&t.masks)
+                {
                     let w = if b == lo_band {
                         w_lo
                     } else if b == lo_band + 1 {
@@ -148,16 +206,15 @@ impl BandBuffers {
                     *s += *x * w;
                 }
             }
-            let scale = 1.0 / self.fft_len as f32;
+            let scale = 1.0 / t.fft_len as f32;
             for s in &mut sum {
                 *s *= scale;
             }
             sum[0].im = 0.0;
             sum[n_bins - 1].im = 0.0;
             let mut time = inverse.make_output_vec();
-            let mut iscratch = inverse.make_scratch_vec();
             inverse
-                .process_with_scratch(&mut sum, &mut time, &mut iscratch)
+                .process(&mut sum, &mut time)
                 .expect("lengths come from the plan");
             time.truncate(self.n);
             out.push(time);
