@@ -236,3 +236,98 @@ fn sounds_list_export_plot() {
     let out = avn(&["sounds", "plot", "no/such/dir/x.png"]);
     assert!(!out.status.success());
 }
+
+#[test]
+fn rir_box_and_plan() {
+    #[derive(serde::Deserialize)]
+    struct Rir {
+        sample_rate: u32,
+        channels: Vec<Vec<f32>>,
+    }
+    let out = avn(&[
+        "rir",
+        "--box",
+        "6x5x3",
+        "--absorption",
+        "0.25",
+        "--source",
+        "1.5,1.2,1.4",
+        "--receiver",
+        "4.2,3.1,1.5",
+        "--receiver-model",
+        "omni",
+        "--order",
+        "10",
+        "--no-tail",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rir: Rir = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((rir.sample_rate, rir.channels.len()), (16_000, 1));
+    // The direct path: 3.303 m at 343 m/s is 154.1 samples, amplitude 1 / 3.303.
+    let h = &rir.channels[0];
+    let peak = (0..h.len())
+        .max_by(|&a, &b| h[a].abs().total_cmp(&h[b].abs()))
+        .unwrap();
+    assert_eq!(peak, 154);
+    assert!((h[peak] - 0.3028).abs() < 0.01, "{}", h[peak]);
+
+    let dir = tempfile::tempdir().unwrap();
+    let wav = dir.path().join("rir.wav");
+    let out = avn(&[
+        "rir",
+        "--box",
+        "6x5x3",
+        "--absorption",
+        "0.25",
+        "--heading",
+        "-90",
+        "-o",
+        wav.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let b = read_wav(&wav, ChannelRule::Stereo).unwrap();
+    assert!(b.duration_s() > 0.3, "the tail runs to −60 dB");
+
+    let plan = dir.path().join("plan.json");
+    std::fs::write(&plan, r#"{"rooms": [{"name": "a", "min": [0, 0], "max": [4, 4], "height_m": 2.5, "wall": "plaster", "floor": "carpet", "ceiling": "plaster"},
+        {"name": "b", "min": [3, 0], "max": [7, 4], "height_m": 2.5, "wall": "plaster", "floor": "carpet", "ceiling": "plaster"}]}"#).unwrap();
+    let out = avn(&[
+        "rir",
+        "--plan",
+        plan.to_str().unwrap(),
+        "--source",
+        "1,1,1",
+        "--receiver",
+        "2,2,1",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("plan.json") && err.contains("overlap"),
+        "{err}"
+    );
+    let out = avn(&[
+        "rir",
+        "--box",
+        "6x5x3",
+        "--absorption",
+        "0.25",
+        "--source",
+        "9,1,1",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("outside every room"),
+        "{err}"
+    );
+}

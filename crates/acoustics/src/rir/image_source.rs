@@ -46,6 +46,8 @@ pub(super) fn box_images(
                 out.push((coord, order as u32, b));
             }
         }
+        // Sorted by order, so the loops below can stop at the first image of too high an order.
+        out.sort_by_key(|e| e.1);
         out
     };
     let xs = axis(size.x, src.x, &betas[0], &betas[1]);
@@ -53,14 +55,17 @@ pub(super) fn box_images(
     let zs = axis(size.z, src.z, &betas[4], &betas[5]);
     let mut next_order_min = f64::INFINITY;
     for &(x, ox, bx) in &xs {
+        if ox > max_order + 1 {
+            break;
+        }
         for &(y, oy, by) in &ys {
             if ox + oy > max_order + 1 {
-                continue;
+                break;
             }
             for &(z, oz, bz) in &zs {
                 let order = ox + oy + oz;
                 if order > max_order + 1 {
-                    continue;
+                    break;
                 }
                 let position = Vec3::new(x, y, z);
                 if order == max_order + 1 {

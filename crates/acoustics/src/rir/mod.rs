@@ -31,7 +31,7 @@ use crate::{Error, Result};
 use head::{Ear, Head};
 use image_source::{SurfaceBetas, box_images};
 use paths::path_sources;
-use synth::{BandBuffers, MAX_DECIMATION, SynthTables, TailSegment};
+use synth::{BandBuffers, MAX_DECIMATION, Mix, SynthTables, TailSegment};
 
 /// The receiver: one omnidirectional microphone, or two ears on a spherical head.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -126,7 +126,7 @@ impl RirConfig {
         Ok(RirRenderer {
             config: *self,
             planner: RealFftPlanner::new(),
-            tables: None,
+            tables: Vec::new(),
         })
     }
 }
@@ -135,8 +135,8 @@ impl RirConfig {
 pub struct RirRenderer {
     config: RirConfig,
     planner: RealFftPlanner<f32>,
-    /// Kernel and mask tables of the last FFT length, reused while it stays the same.
-    tables: Option<SynthTables>,
+    /// Kernel and mask tables by FFT length, reused between calls (a few lengths at most).
+    tables: Vec<SynthTables>,
 }
 
 impl std::fmt::Debug for RirRenderer {
@@ -151,6 +151,15 @@ impl std::fmt::Debug for RirRenderer {
 pub const POSITION_CLEARANCE_M: f64 = 0.01;
 
 impl RirRenderer {
+    fn ensure_tables(&mut self, fs: f64, fft_len: usize) {
+        if !self.tables.iter().any(|t| t.matches(fs, fft_len)) {
+            if self.tables.len() >= 8 {
+                self.tables.remove(0);
+            }
+            self.tables.push(SynthTables::new(fs, fft_len));
+        }
+    }
+
     /// The settings.
     pub fn config(&self) -> &RirConfig {
         &self.config
@@ -197,6 +206,8 @@ impl RirRenderer {
         let t60 = eyring_t60(plan, rr, c)?;
         let volume = room.volume_m3();
         let head = Head::new(heading_deg, cfg.head_radius_m, c);
+        // Diffuse-field energy per sample of the image method with amplitude-1/r sources.
+        let level = (4.0 * std::f64::consts::PI * c / (volume * fs)).sqrt();
         let rcv_local = receiver - corner;
 
         let mut arrivals: Vec<(f64, [f64; 6], Vec3)> = Vec::new();
@@ -224,10 +235,44 @@ impl RirRenderer {
             if cfg.tail {
                 let start_s = (ps.pre_len_m + next) / c;
                 local.retain(|a| a.0 < start_s);
+                let emit_s = ps.pre_len_m / c;
+                // The complete image set's energy just after the set ends, from a set of twice
+                // the order (energies only, nothing rendered).
+                let mut bins = [[0.0_f64; 6]; CONTINUITY_BINS];
+                let complete_m = box_images(
+                    size,
+                    ps.position - corner,
+                    rcv_local,
+                    &b,
+                    2 * order.max(1),
+                    |im| {
+                        let len = ps.pre_len_m + im.position.distance(rcv_local);
+                        let bin = ((len / c - start_s) / CONTINUITY_BIN_S).floor();
+                        if (0.0..CONTINUITY_BINS as f64).contains(&bin) {
+                            for (e, (&g, &beta)) in bins[bin as usize]
+                                .iter_mut()
+                                .zip(ps.gain.iter().zip(&im.beta))
+                            {
+                                *e += (g * beta / len.max(1e-3)).powi(2);
+                            }
+                        }
+                    },
+                );
+                let complete_until = (ps.pre_len_m + complete_m) / c;
+                let gain = continuity_gain(
+                    &bins,
+                    start_s,
+                    complete_until,
+                    emit_s,
+                    &ps.gain,
+                    &t60,
+                    level,
+                    fs,
+                );
                 tails.push(TailSegment {
                     start_s,
-                    emit_s: ps.pre_len_m / c,
-                    gain: ps.gain,
+                    emit_s,
+                    gain,
                 });
             }
             arrivals.extend(local);
@@ -243,41 +288,114 @@ impl RirRenderer {
             last_arrival + 2.0 * cfg.head_radius_m / c + 0.005
         };
         let n = ((t_end.min(cfg.max_len_s) * fs).ceil() as usize).max(16);
-        // A multiple of the largest band decimation, with room for the masks' ringing.
-        let fft_len = MAX_DECIMATION * next_fast_len((n + n / 8 + 64).div_ceil(MAX_DECIMATION));
         let n_channels = match cfg.receiver {
             ReceiverModel::Omni => 1,
             ReceiverModel::Binaural => 2,
         };
-        if !self.tables.as_ref().is_some_and(|t| t.matches(fs, fft_len)) {
-            self.tables = Some(SynthTables::new(fs, fft_len));
-        }
-        let tables = self.tables.as_ref().expect("just made");
-        let mut bands = BandBuffers::new(tables, n_channels, n);
+        // Arrivals and tail are synthesised apart: the arrivals need amplitude crossovers over a
+        // short buffer, the tail power crossovers over the whole response. FFT lengths are
+        // multiples of the largest band decimation, with room for the masks' ringing.
+        let fft_len_for = |len: usize| {
+            MAX_DECIMATION * next_fast_len((len + len / 8 + 64).div_ceil(MAX_DECIMATION))
+        };
+        let margin = 2.0 * cfg.head_radius_m / c + 0.005;
+        let n_early = (((last_arrival + margin) * fs).ceil() as usize).clamp(16, n);
+        let early_len = MAX_DECIMATION
+            * fft_len_for(n_early)
+                .div_ceil(MAX_DECIMATION)
+                .next_power_of_two();
+        self.ensure_tables(fs, early_len);
+        let mut early =
+            BandBuffers::new(tables_for(&self.tables, fs, early_len), n_channels, n_early);
         for (delay, gain, dir) in &arrivals {
             match cfg.receiver {
-                ReceiverModel::Omni => bands.add_arrival(0, *delay, gain),
+                ReceiverModel::Omni => early.add_arrival(0, *delay, gain),
                 ReceiverModel::Binaural => {
                     for (ch, ear) in [Ear::Left, Ear::Right].into_iter().enumerate() {
                         let (extra, shadow) = head.ear(*dir, ear);
                         let g: [f64; 6] = std::array::from_fn(|k| gain[k] * shadow[k]);
-                        bands.add_arrival(ch, delay + extra, &g);
+                        early.add_arrival(ch, delay + extra, &g);
                     }
                 }
             }
         }
-        // Diffuse-field energy per sample of the image method with amplitude-1/r sources.
-        let level = (4.0 * std::f64::consts::PI * c / (volume * fs)).sqrt();
-        for (i, seg) in tails.iter().enumerate() {
-            for ch in 0..n_channels {
-                let seed =
-                    avn_core::seed::derive(avn_core::seed::derive(cfg.seed, i as u64), ch as u64);
-                bands.add_tail(ch, seed, seg, &t60, level);
+        let mut channels = early.finish(Mix::Coherent, &mut self.planner);
+        for c in &mut channels {
+            c.resize(n, 0.0);
+        }
+        if !tails.is_empty() {
+            let tail_len = fft_len_for(n);
+            self.ensure_tables(fs, tail_len);
+            let mut diffuse =
+                BandBuffers::new(tables_for(&self.tables, fs, tail_len), n_channels, n);
+            for (i, seg) in tails.iter().enumerate() {
+                for ch in 0..n_channels {
+                    let seed = avn_core::seed::derive(
+                        avn_core::seed::derive(cfg.seed, i as u64),
+                        ch as u64,
+                    );
+                    diffuse.add_tail(ch, seed, seg, &t60, level);
+                }
+            }
+            for (out, tail) in channels
+                .iter_mut()
+                .zip(diffuse.finish(Mix::Diffuse, &mut self.planner))
+            {
+                out.iter_mut().zip(&tail).for_each(|(o, t)| *o += t);
             }
         }
-        let channels = bands.finish(&mut self.planner);
         Ok(AudioBuffer::new(cfg.sample_rate, channels)?)
     }
+}
+
+fn tables_for(tables: &[SynthTables], fs: f64, fft_len: usize) -> &SynthTables {
+    tables
+        .iter()
+        .find(|t| t.matches(fs, fft_len))
+        .expect("ensure_tables made it")
+}
+
+/// Width of the time bins in which the image energy after the image set's end is gathered.
+const CONTINUITY_BIN_S: f64 = 0.001;
+/// Number of bins: at most 20 ms are matched.
+const CONTINUITY_BINS: usize = 20;
+
+/// The tail gain per band that makes the tail's energy over the first milliseconds after
+/// `start_s` equal that of the complete image set there (`bins`: energy per 1 ms bin after
+/// `start_s`, complete up to `complete_until`; at least one bin is used).
+///
+/// The statistical level (`4πc / (V f_s)` per sample) assumes a diffuse field; in a box the
+/// image energy decays more slowly than Eyring's exponential at first (images along the axes
+/// meet few walls), and sits several dB above the statistical value by the time the image set
+/// ends. Matching the energies there makes the response continuous; the decay after it is
+/// Eyring's. With no image energy in the window the statistical level stands.
+#[allow(clippy::too_many_arguments)] // One private helper of `render`; its inputs are its locals.
+fn continuity_gain(
+    bins: &[[f64; 6]; CONTINUITY_BINS],
+    start_s: f64,
+    complete_until: f64,
+    emit_s: f64,
+    path_gain: &[f64; 6],
+    t60: &[f64; 6],
+    level: f64,
+    fs: f64,
+) -> [f64; 6] {
+    let n_bins = (((complete_until - start_s) / CONTINUITY_BIN_S).floor() as usize)
+        .clamp(1, CONTINUITY_BINS);
+    let to = start_s + n_bins as f64 * CONTINUITY_BIN_S;
+    std::array::from_fn(|b| {
+        let image_energy: f64 = bins[..n_bins].iter().map(|e| e[b]).sum();
+        // The window's integral of the statistical energy per second,
+        // level² · f_s · g² · e^{−13.8 (t − emit)/T60}.
+        let k = 13.815_51 / t60[b];
+        let decay = (-k * (start_s - emit_s)).exp() - (-k * (to - emit_s)).exp();
+        let stat = level * level * fs * path_gain[b].powi(2) * decay / k;
+        if image_energy > 0.0 && stat > 0.0 {
+            path_gain[b] * (image_energy / stat).sqrt()
+        } else {
+            path_gain[b]
+        }
+    })
 }
 
 /// The Eyring reverberation time per octave band of room `room` of `plan`, seconds:

@@ -88,19 +88,16 @@ fn door_chain(
     let n = plan.doors.len();
     let (mut dist, mut prev) = (vec![f64::INFINITY; n], vec![None; n]);
     let mut done = vec![false; n];
-    for i in 0..n {
+    for (i, d) in dist.iter_mut().enumerate() {
         if plan.doors[i].rooms.contains(&rs) {
-            dist[i] = src.distance(centre(i));
+            *d = src.distance(centre(i));
         }
     }
     let mut best_end: Option<(f64, usize)> = None;
-    loop {
-        let Some(u) = (0..n)
-            .filter(|&i| !done[i] && dist[i].is_finite())
-            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
-        else {
-            break;
-        };
+    while let Some(u) = (0..n)
+        .filter(|&i| !done[i] && dist[i].is_finite())
+        .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+    {
         done[u] = true;
         if plan.doors[u].rooms.contains(&rr) {
             let total = dist[u] + centre(u).distance(rcv);

@@ -28,6 +28,15 @@ const PHASES: usize = 512;
 /// Largest decimation of a band.
 pub(super) const MAX_DECIMATION: usize = 16;
 
+/// How the bands of a buffer combine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Mix {
+    /// Coherent content (arrivals): amplitude crossovers, `Σ M_b = 1`.
+    Coherent,
+    /// Independent noise per band (the diffuse tail): power crossovers, `Σ (√M_b)² = 1`.
+    Diffuse,
+}
+
 /// A decaying diffuse field: `gain_b · level · exp(−6.91 (t − t_emit)/T60_b)` for `t ≥ start`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct TailSegment {
@@ -45,6 +54,9 @@ pub(super) struct SynthTables {
     /// Per full-rate bin: the lower band with a non-zero mask and the weights of it and the next.
     masks: Vec<(usize, f32, f32)>,
     decimation: [usize; 6],
+    /// The same crossovers for power: `√M_b`, so that independent noises per band sum to a
+    /// flat power spectrum (`Σ_b (√M_b)² = 1`).
+    power_masks: Vec<(usize, f32, f32)>,
 }
 
 impl SynthTables {
@@ -71,11 +83,17 @@ impl SynthTables {
             }
             d
         });
+        let masks = crossover_masks(fft_len / 2 + 1, fft_len, fs);
+        let power_masks = masks
+            .iter()
+            .map(|&(b, lo, hi)| (b, lo.sqrt(), hi.sqrt()))
+            .collect();
         Self {
             fs,
             fft_len,
             kernels,
-            masks: crossover_masks(fft_len / 2 + 1, fft_len, fs),
+            masks,
+            power_masks,
             decimation,
         }
     }
@@ -157,7 +175,7 @@ impl<'t> BandBuffers<'t> {
             while i < n_b {
                 let len = BLOCK.min(n_b - i);
                 let e = env as f32;
-                for j in 0..len {
+                for (j, &step) in steps.iter().enumerate().take(len) {
                     let k = i + j;
                     let u = (avn_core::seed::splitmix64(band_seed.wrapping_add(k as u64)) >> 40)
                         as f32
@@ -167,7 +185,7 @@ impl<'t> BandBuffers<'t> {
                     } else {
                         1.0
                     };
-                    buf[k] += (2.0 * u - 1.0) * e * steps[j] * ramp;
+                    buf[k] += (2.0 * u - 1.0) * e * step * ramp;
                 }
                 env *= block_decay;
                 i += len;
@@ -177,8 +195,12 @@ impl<'t> BandBuffers<'t> {
 
     /// Shapes every band by its crossover mask, sums the bands and returns `n` samples per
     /// channel.
-    pub(super) fn finish(self, planner: &mut RealFftPlanner<f32>) -> Vec<Vec<f32>> {
+    pub(super) fn finish(self, mix: Mix, planner: &mut RealFftPlanner<f32>) -> Vec<Vec<f32>> {
         let t = self.tables;
+        let masks = match mix {
+            Mix::Coherent => &t.masks,
+            Mix::Diffuse => &t.power_masks,
+        };
         let n_bins = t.fft_len / 2 + 1;
         let inverse = planner.plan_fft_inverse(t.fft_len);
         let forwards: Vec<_> = t
@@ -194,8 +216,7 @@ impl<'t> BandBuffers<'t> {
                 let mut spectrum = fwd.make_output_vec();
                 fwd.process(buf, &mut spectrum)
                     .expect("lengths come from the plan");
-                for ((s, x), &(lo_band, w_lo, w_hi)) in sum.iter_mut().zip(&spectrum).zip(&t.masks)
-                {
+                for ((s, x), &(lo_band, w_lo, w_hi)) in sum.iter_mut().zip(&spectrum).zip(masks) {
                     let w = if b == lo_band {
                         w_lo
                     } else if b == lo_band + 1 {

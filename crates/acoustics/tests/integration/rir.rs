@@ -579,3 +579,73 @@ fn same_seed_same_bits() {
     assert_eq!(render(1), render(1));
     assert_ne!(render(1), render(2));
 }
+
+#[test]
+fn tail_continues_the_image_energy() {
+    // Just after the order-6 image set ends, the tail's energy equals that of a complete image
+    // set (order 24) over the same 20 ms, per octave band from 500 Hz to 4 kHz, within 2.5 dB
+    // (measured: −0.5, −1.1, −0.3 and −2.0 dB; the tail matches the images' incoherent energy
+    // sum, while the rendered images also add partly coherently).
+    // (Below that a 20 ms window cannot resolve an octave, and the all-positive image pulses
+    // pile up a mean that a real, DC-free response does not have.)
+    let (size, s, m) = (
+        Vec3::new(6.0, 5.0, 3.0),
+        Vec3::new(1.3, 1.1, 1.4),
+        Vec3::new(4.6, 3.8, 1.6),
+    );
+    let plan = FloorPlan::shoebox(size, 0.25).unwrap();
+    let fs = 16_000.0;
+    let with_tail = omni(6, true, 16_000)
+        .build()
+        .unwrap()
+        .render(&plan, s, m, 0.0)
+        .unwrap()
+        .into_channels()
+        .swap_remove(0);
+    let images = omni(24, false, 16_000)
+        .build()
+        .unwrap()
+        .render(&plan, s, m, 0.0)
+        .unwrap()
+        .into_channels()
+        .swap_remove(0);
+    // Where the order-6 set stops being complete: the nearest image of order 7.
+    let mut t0 = f64::INFINITY;
+    for nx in -4_i32..=4 {
+        for ny in -4_i32..=4 {
+            for nz in -4_i32..=4 {
+                for q in 0..8 {
+                    let bit = |i: i32| q >> i & 1;
+                    let order: i32 = [(nx, 0), (ny, 1), (nz, 2)]
+                        .iter()
+                        .map(|&(n, i)| (n - bit(i)).abs() + n.abs())
+                        .sum();
+                    if order == 7 {
+                        let img = |n: i32, i: i32, x: f64, l: f64| {
+                            2.0 * f64::from(n) * l + if bit(i) == 1 { -x } else { x }
+                        };
+                        let p = Vec3::new(
+                            img(nx, 0, s.x, size.x),
+                            img(ny, 1, s.y, size.y),
+                            img(nz, 2, s.z, size.z),
+                        );
+                        t0 = t0.min(p.distance(m) / 343.0);
+                    }
+                }
+            }
+        }
+    }
+    let window = |h: &[f32]| h[((t0 + 0.001) * fs) as usize..((t0 + 0.021) * fs) as usize].to_vec();
+    let (a, b) = (window(&with_tail), window(&images));
+    let energy = |h: &[f32]| 10.0 * h.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>().log10();
+    let broadband = energy(&a) - energy(&b);
+    eprintln!(
+        "tail vs complete images, 20 ms after {:.1} ms: broadband {broadband:+.2} dB",
+        t0 * 1e3
+    );
+    for f in [500.0, 1_000.0, 2_000.0, 4_000.0] {
+        let d = band_db(&a, fs, f) - band_db(&b, fs, f);
+        eprintln!("  {f} Hz: {d:+.2} dB");
+        assert!(d.abs() < 2.5, "{f} Hz: {d:+.2} dB");
+    }
+}
