@@ -1,26 +1,15 @@
 //! The `avn` binary, run as a user would.
 
-use std::path::Path;
 use std::process::{Command, Output};
 
 use avn::prelude::*;
+use avn_core::testing::testdata;
 
 fn avn(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_avn"))
         .args(args)
         .output()
         .unwrap()
-}
-
-fn testdata(relative: &str) -> Option<std::path::PathBuf> {
-    let root = std::env::var_os("AVN_TESTDATA")?;
-    let p = Path::new(&root).join(relative);
-    assert!(
-        p.exists(),
-        "AVN_TESTDATA is set but {} is missing",
-        p.display()
-    );
-    Some(p)
 }
 
 #[derive(serde::Deserialize)]
@@ -50,7 +39,6 @@ fn max_abs_diff(a: &[Vec<Vec<f32>>], b: &[Vec<Vec<f32>>]) -> f32 {
 #[test]
 fn spectrogram_json_matches_librosa() {
     let Some(path) = testdata("spectrogram/chirp_44100.json") else {
-        eprintln!("note: AVN_TESTDATA is unset; skipping the librosa parity check of the CLI");
         return;
     };
     let v: Vector = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

@@ -258,17 +258,14 @@ impl SpectrogramPlan {
     ) {
         assert_eq!(out.shape(), self.shape(channels.len()), "output shape");
         let per = self.n_freq * self.n_time;
-        let mut outs = out.data.chunks_exact_mut(per);
+        let mut outs = out.data.chunks_exact_mut(2 * per);
         let mut ins = channels.chunks_exact(2);
-        for pair in ins.by_ref() {
-            let (oa, ob) = (outs.next(), outs.next());
-            let (Some(oa), Some(ob)) = (oa, ob) else {
-                unreachable!("one output per channel")
-            };
+        for (pair, out_pair) in ins.by_ref().zip(outs.by_ref()) {
+            let (oa, ob) = out_pair.split_at_mut(per);
             self.process_pair_into(pair[0].as_ref(), pair[1].as_ref(), oa, ob, scratch);
         }
-        if let (Some(last), Some(o)) = (ins.remainder().first(), outs.next()) {
-            self.process_channel_into(last.as_ref(), o, scratch);
+        if let Some(last) = ins.remainder().first() {
+            self.process_channel_into(last.as_ref(), outs.into_remainder(), scratch);
         }
     }
 
