@@ -1,0 +1,58 @@
+//! Errors of `avn-env`.
+
+use std::path::PathBuf;
+
+/// Errors of scenes, graphs and episodes.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A scene has no navigable node.
+    #[error("scene {scene:?} has no navigable node")]
+    NoNavigableNode {
+        /// The scene's id.
+        scene: String,
+    },
+    /// A scene could not be generated with the asked parameters.
+    #[error("scene seed {seed}: {reason}")]
+    Generation {
+        /// The seed.
+        seed: u64,
+        /// What failed.
+        reason: &'static str,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A scene file is malformed.
+    #[error("{}: {reason}", path.display())]
+    SceneFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A value is out of range.
+    #[error("invalid {name} = {value}: {reason}")]
+    InvalidConfig {
+        /// The parameter.
+        name: &'static str,
+        /// The value, printed.
+        value: String,
+        /// What a valid value looks like.
+        reason: &'static str,
+    },
+    /// An error of the geometry layer.
+    #[error(transparent)]
+    Core(#[from] avn_core::Error),
+    /// An error of the acoustics layer.
+    #[error(transparent)]
+    Acoustics(#[from] avn_acoustics::Error),
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,73 @@
+//! Metric formulas on hand-worked tables (rust-analyzer's `check` style).
+
+use avn_env::metrics::{mean_ci, sna, soft_spl, spl};
+use avn_env::{Aggregate, EpisodeMetrics};
+
+fn check(got: f64, want: f64) {
+    assert!((got - want).abs() < 1e-12, "got {got}, want {want}");
+}
+
+#[test]
+fn spl_table() {
+    // (success, shortest, path) → SPL
+    for (s, d0, p, want) in [
+        (true, 5.0, 5.0, 1.0),
+        (true, 5.0, 10.0, 0.5),
+        (true, 4.0, 3.0, 1.0),
+        (false, 5.0, 5.0, 0.0),
+        (true, 0.0, 0.0, 1.0),
+    ] {
+        check(spl(s, d0, p), want);
+    }
+}
+
+#[test]
+fn soft_spl_table() {
+    // (shortest, final distance, path) → soft SPL
+    for (d0, dt, p, want) in [
+        (4.0, 0.0, 4.0, 1.0),
+        (4.0, 1.0, 4.0, 0.75),
+        (4.0, 1.0, 8.0, 0.375),
+        (4.0, 6.0, 2.0, 0.0),
+        (0.0, 0.0, 3.0, 1.0),
+    ] {
+        check(soft_spl(d0, dt, p), want);
+    }
+}
+
+#[test]
+fn sna_table() {
+    for (s, n_opt, n, want) in [
+        (true, 10, 10, 1.0),
+        (true, 10, 20, 0.5),
+        (true, 10, 5, 1.0),
+        (false, 10, 10, 0.0),
+    ] {
+        check(sna(s, n_opt, n), want);
+    }
+}
+
+#[test]
+fn episode_record_and_aggregate() {
+    let e = EpisodeMetrics::new(true, 6.0, 8.0, 0.0, 9, 12);
+    check(e.spl, 0.75);
+    check(e.sna, 0.75);
+    check(e.soft_spl, 0.75);
+    check(e.normalized_distance_to_goal, 0.0);
+    let f = EpisodeMetrics::new(false, 6.0, 3.0, 3.0, 9, 500);
+    check(f.spl, 0.0);
+    check(f.soft_spl, 0.5);
+    check(f.normalized_distance_to_goal, 0.5);
+    let agg = Aggregate::new(&[e, f], 1);
+    check(agg.success.mean, 0.5);
+    check(agg.spl.mean, 0.375);
+    assert!(agg.success.lo <= 0.5 && agg.success.hi >= 0.5);
+    // A constant sample has a zero-width interval; a spread one a non-trivial one.
+    let c = mean_ci(&[0.3; 50], 2);
+    check(c.lo, 0.3);
+    check(c.hi, 0.3);
+    let v: Vec<f64> = (0..200).map(|i| f64::from(i % 2)).collect();
+    let ci = mean_ci(&v, 3);
+    assert!(ci.lo < 0.5 && ci.hi > 0.5 && ci.hi - ci.lo < 0.2, "{ci:?}");
+    assert_eq!(mean_ci(&v, 3), ci, "seeded");
+}

@@ -1,0 +1,70 @@
+//! The scene generator and scene sets.
+
+use std::collections::HashSet;
+
+use avn_env::{Error, Preset, Scene, SceneSet};
+
+#[test]
+fn every_scene_of_every_set_is_connected_and_large_enough() {
+    for preset in [Preset::MpLike, Preset::ReplicaLike] {
+        let min_nodes = if preset == Preset::MpLike { 30 } else { 20 };
+        for set in [SceneSet::Train, SceneSet::Val, SceneSet::Test] {
+            for scene in set.scenes(preset).unwrap() {
+                let g = scene.graph();
+                assert!(g.len() >= min_nodes, "{}: {} nodes", scene.id(), g.len());
+                // Connected: every node reachable from the first.
+                let hops = g.hops_from(g.handles().next().unwrap());
+                assert!(
+                    hops.iter().all(|&h| h != u32::MAX),
+                    "{} is not connected",
+                    scene.id()
+                );
+                // Every room is reachable (the doors connect the home).
+                let rooms: HashSet<usize> = g.handles().map(|n| g.node(n).room).collect();
+                assert_eq!(
+                    rooms.len(),
+                    scene.plan().rooms.len(),
+                    "{}: rooms without nodes",
+                    scene.id()
+                );
+                assert!((2..=8).contains(&scene.plan().rooms.len()));
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_scene_and_sets_are_disjoint() {
+    let a = Scene::generate(5, Preset::MpLike).unwrap();
+    let b = Scene::generate(5, Preset::MpLike).unwrap();
+    assert_eq!(a.plan(), b.plan());
+    assert_ne!(a.plan(), Scene::generate(6, Preset::MpLike).unwrap().plan());
+    let (tr, va, te) = (
+        SceneSet::Train.seeds(),
+        SceneSet::Val.seeds(),
+        SceneSet::Test.seeds(),
+    );
+    assert!(tr.end <= va.start && va.end <= te.start);
+    assert!((tr.end - tr.start) >= 60 && va.end - va.start == 10 && te.end - te.start == 20);
+}
+
+#[test]
+fn scenes_round_trip_through_json_and_bad_files_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Scene::generate(3, Preset::ReplicaLike).unwrap();
+    let path = dir.path().join("scene.json");
+    scene.save(&path).unwrap();
+    let back = Scene::load(&path).unwrap();
+    assert_eq!(
+        (back.id(), back.plan(), back.graph().len()),
+        (scene.id(), scene.plan(), scene.graph().len())
+    );
+    std::fs::write(&path, "{ not json").unwrap();
+    let e = Scene::load(&path).unwrap_err();
+    assert!(
+        matches!(e, Error::SceneFile { .. }) && e.to_string().contains("scene.json"),
+        "{e}"
+    );
+    let e = Scene::load(dir.path().join("missing.json")).unwrap_err();
+    assert!(matches!(e, Error::Io { .. }) && e.to_string().contains("missing.json"));
+}
