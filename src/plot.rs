@@ -120,3 +120,135 @@ pub fn image_grid(
     root.present().map_err(|e| draw_err(&e))?;
     Ok(())
 }
+
+/// Draws a scene from above into a PNG: rooms (outlined, named), door openings (green),
+/// furniture (grey), the navigation graph's nodes and edges (blue), and optionally a path
+/// (a polyline of `(x, y)` points in metres, red) with its start and end.
+///
+/// # Errors
+/// [`PlotError::Draw`] when the file cannot be written.
+pub fn scene_top_down(
+    path: &Path,
+    scene: &avn_env::Scene,
+    trajectory: &[(f64, f64)],
+) -> Result<(), PlotError> {
+    register_font();
+    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
+    let plan = scene.plan();
+    let (x1, y1) = plan.rooms.iter().fold((0.0_f64, 0.0_f64), |(x, y), r| {
+        (x.max(r.max[0]), y.max(r.max[1]))
+    });
+    let scale = (900.0 / x1.max(y1)).min(120.0);
+    let (w, h) = ((x1 * scale) as u32 + 80, (y1 * scale) as u32 + 100);
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+    let g = scene.graph();
+    let title = format!(
+        "{}: {} rooms, {} nodes, {} edges",
+        scene.id(),
+        plan.rooms.len(),
+        g.len(),
+        g.n_edges()
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(25)
+        .y_label_area_size(30)
+        .build_cartesian_2d(0.0..x1, 0.0..y1)
+        .map_err(|e| draw_err(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(|e| draw_err(&e))?;
+    for f in &plan.furniture {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(f.min.x, f.min.y), (f.max.x, f.max.y)],
+                RGBColor(180, 180, 180).filled(),
+            )))
+            .map_err(|e| draw_err(&e))?;
+    }
+    for r in &plan.rooms {
+        let corners = vec![
+            (r.min[0], r.min[1]),
+            (r.max[0], r.min[1]),
+            (r.max[0], r.max[1]),
+            (r.min[0], r.max[1]),
+            (r.min[0], r.min[1]),
+        ];
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                corners,
+                BLACK.stroke_width(2),
+            )))
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                r.name.clone(),
+                (r.min[0] + 0.1, r.max[1] - 0.1),
+                ("sans-serif", 12),
+            )))
+            .map_err(|e| draw_err(&e))?;
+    }
+    for d in 0..plan.doors.len() {
+        if let Ok(geo) = plan.door_geometry(d) {
+            let seg = match geo.axis {
+                avn_core::geometry::WallAxis::X => [(geo.at, geo.span.0), (geo.at, geo.span.1)],
+                avn_core::geometry::WallAxis::Y => [(geo.span.0, geo.at), (geo.span.1, geo.at)],
+            };
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    seg.to_vec(),
+                    RGBColor(0, 170, 0).stroke_width(5),
+                )))
+                .map_err(|e| draw_err(&e))?;
+        }
+    }
+    let blue = RGBColor(60, 90, 200);
+    for n in g.handles() {
+        let p = g.node(n).position;
+        for hd in [avn_env::Heading::North, avn_env::Heading::East] {
+            if let Some(m) = g.neighbour(n, hd) {
+                let q = g.node(m).position;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(p.x, p.y), (q.x, q.y)],
+                        blue.mix(0.5),
+                    )))
+                    .map_err(|e| draw_err(&e))?;
+            }
+        }
+    }
+    chart
+        .draw_series(g.handles().map(|n| {
+            Circle::new(
+                (g.node(n).position.x, g.node(n).position.y),
+                3,
+                blue.filled(),
+            )
+        }))
+        .map_err(|e| draw_err(&e))?;
+    if let (Some(&first), Some(&last)) = (trajectory.first(), trajectory.last()) {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                trajectory.to_vec(),
+                RED.stroke_width(3),
+            )))
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .draw_series([
+                Circle::new(first, 7, GREEN.filled()),
+                Circle::new(last, 7, RED.filled()),
+            ])
+            .map_err(|e| draw_err(&e))?;
+    }
+    root.present().map_err(|e| draw_err(&e))?;
+    Ok(())
+}

@@ -2,6 +2,7 @@
 
 mod convolve;
 mod rir;
+mod scenes;
 mod sounds;
 mod spectrogram;
 
@@ -23,6 +24,9 @@ enum Command {
     Convolve(convolve::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
     Rir(rir::Args),
+    /// The procedural homes: list a scene set, draw a scene.
+    #[command(subcommand)]
+    Scenes(scenes::Command),
     /// The procedural sound catalog: list, export as WAV, plot.
     #[command(subcommand)]
     Sounds(sounds::Command),
@@ -34,6 +38,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
         Command::Rir(args) => rir::run(&args),
+        Command::Scenes(cmd) => scenes::run(&cmd),
         Command::Sounds(cmd) => sounds::run(&cmd),
     }
 }

@@ -319,3 +319,40 @@ fn rir_box_and_plan() {
         "{err}"
     );
 }
+
+#[test]
+fn scenes_list_and_show() {
+    let out = avn(&["scenes", "list", "--set", "test"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 21, "a header and 20 test scenes");
+    assert!(text.contains("mp3d-like-20019"));
+    let dir = tempfile::tempdir().unwrap();
+    let (png, json) = (dir.path().join("s.png"), dir.path().join("s.json"));
+    let out = avn(&[
+        "scenes",
+        "show",
+        "7",
+        "--preset",
+        "replica-like",
+        "-o",
+        png.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+    let scene = avn_env::Scene::load(&json).unwrap();
+    assert_eq!(scene.id(), "replica-like-7");
+    let out = avn(&["scenes", "list", "--set", "holdout"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("holdout"), "{err}");
+}
