@@ -6,3 +6,4 @@
 mod metrics_tables;
 mod nav_graph;
 mod scenes;
+mod task;

@@ -1,0 +1,9 @@
+//! The AudioGoal task: episodes and the task's transitions, reward and metrics.
+
+mod agents;
+mod audio_goal;
+mod episode;
+
+pub use agents::{NavAgent, OracleAgent, RandomAgent, evaluate};
+pub use audio_goal::{Action, AudioGoal, AudioGoalConfig, Transition};
+pub use episode::{EpisodeSampling, EpisodeSpec};
