@@ -1,6 +1,7 @@
 //! Subcommands of the `avn` tool.
 
 mod convolve;
+mod eval;
 mod rir;
 mod scenes;
 mod sounds;
@@ -22,6 +23,9 @@ enum Command {
     Spectrogram(spectrogram::Args),
     /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
     Convolve(convolve::Args),
+    /// Evaluate an agent without learning (random, oracle, direction follower) on the embedded
+    /// world.
+    Eval(eval::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
     Rir(rir::Args),
     /// The procedural homes: list a scene set, draw a scene.
@@ -37,6 +41,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
+        Command::Eval(args) => eval::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),
         Command::Sounds(cmd) => sounds::run(&cmd),

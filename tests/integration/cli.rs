@@ -356,3 +356,42 @@ fn scenes_list_and_show() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("holdout"), "{err}");
 }
+
+#[test]
+fn eval_prints_json_metrics() {
+    let run = |agent: &str| {
+        let out = avn(&[
+            "eval",
+            "--agent",
+            agent,
+            "--scenes",
+            "test",
+            "--sounds",
+            "heard",
+            "--episodes",
+            "40",
+            "--seed",
+            "3",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let oracle = run("oracle");
+    assert_eq!(oracle["episodes"], 40);
+    assert_eq!(
+        (oracle["success"].as_f64(), oracle["spl"].as_f64()),
+        (Some(1.0), Some(1.0))
+    );
+    let random = run("random");
+    assert!(random["success"].as_f64().unwrap() < 0.1);
+    for key in ["soft_spl", "sna", "distance_to_goal"] {
+        assert!(random[key].is_number(), "{key}");
+    }
+    let out = avn(&["eval", "--agent", "clever", "--episodes", "4"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("clever"));
+}

@@ -1,10 +1,14 @@
 #![doc = include_str!("../README.md")]
 
+mod env;
 mod error;
+pub mod listening;
 pub mod metrics;
 pub mod scene;
+pub mod sensors;
 pub mod task;
 
+pub use env::{AudioGoalEnv, Environment, Observation, Step};
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
 pub use scene::{Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};

@@ -3,6 +3,7 @@
 // Test code: a failed unwrap is a failed test, with its message.
 #![allow(clippy::unwrap_used)]
 
+mod audio_env;
 mod metrics_tables;
 mod nav_graph;
 mod scenes;

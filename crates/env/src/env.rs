@@ -1,0 +1,235 @@
+//! The AudioGoal environment: the task with binaural audio observations, and AFSO's hooks.
+
+use std::sync::Arc;
+
+use avn_acoustics::sources::SoundSet;
+use avn_acoustics::{SoundId, SourceSampler, Spectrogram};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+
+use crate::scene::{Heading, NodeHandle, Scene};
+use crate::sensors::{AudioKey, AudioSensor, RirSource};
+use crate::task::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
+use crate::{Error, Result};
+
+/// An environment: reset to an episode, step with actions.
+///
+/// `max_steps` is a runtime value (a config), not a constant.
+pub trait Environment {
+    /// What the agent perceives.
+    type Observation;
+    /// What the agent does.
+    type Action;
+
+    /// Starts `episode`.
+    ///
+    /// # Errors
+    /// An episode that does not fit the environment (another scene, a node off the graph, an
+    /// unknown sound), or a sensor error.
+    fn reset(&mut self, episode: &EpisodeSpec) -> Result<Self::Observation>;
+
+    /// Applies one action.
+    ///
+    /// # Errors
+    /// A sensor error (for example an impulse response file that cannot be read).
+    fn step(&mut self, action: &Self::Action) -> Result<Step<Self::Observation>>;
+
+    /// The episode limit in steps.
+    fn max_steps(&self) -> u32;
+}
+
+/// The result of one step.
+#[derive(Clone, Debug)]
+pub struct Step<O> {
+    /// The observation after the action.
+    pub observation: O,
+    /// The step's reward.
+    pub reward: f32,
+    /// Ended by STOP.
+    pub terminated: bool,
+    /// Ended by the step limit.
+    pub truncated: bool,
+    /// STOP on the goal.
+    pub success: bool,
+}
+
+/// What the agent perceives after each reset and step.
+#[derive(Clone, Debug)]
+pub struct Observation {
+    /// The binaural spectrogram `[2, freq, time]` (SoundSpaces' recipe).
+    pub spectrogram: Spectrogram,
+    /// The last FORWARD hit something.
+    pub collided: bool,
+    /// Where the agent stands.
+    pub node: NodeHandle,
+    /// Where it faces.
+    pub heading: Heading,
+    /// How the audio was made.
+    pub audio_key: AudioKey,
+    /// AFSO's positive view: the same impulse response rendered with a fresh source from the
+    /// sampler, and that source's id (only when the environment has a sampler).
+    pub extra_view: Option<(Spectrogram, SoundId)>,
+}
+
+/// The AudioGoal task on one scene with binaural spectrogram observations.
+pub struct AudioGoalEnv {
+    scene: Arc<Scene>,
+    sounds: SoundSet,
+    sensor: AudioSensor,
+    config: AudioGoalConfig,
+    task: Option<AudioGoal>,
+    signal: Vec<f32>,
+    sound: SoundId,
+    sampler: Option<Arc<dyn SourceSampler>>,
+    swap_sound_at_reset: bool,
+    rng: StdRng,
+}
+
+impl std::fmt::Debug for AudioGoalEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AudioGoalEnv")
+            .field("scene", &self.scene.id())
+            .field("sensor", &self.sensor)
+            .finish_non_exhaustive()
+    }
+}
+
+impl AudioGoalEnv {
+    /// An environment on `scene` whose episodes name sounds of `sounds` (at the RIR source's
+    /// rate), caching up to `cache_bytes` of impulse-response spectra. `seed` seeds the AFSO
+    /// hooks' draws.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when the sounds' rate differs from the impulse responses'.
+    pub fn new(
+        scene: Arc<Scene>,
+        sounds: SoundSet,
+        rirs: Arc<dyn RirSource>,
+        config: AudioGoalConfig,
+        cache_bytes: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        if sounds.sample_rate() != rirs.sample_rate() {
+            return Err(Error::InvalidConfig {
+                name: "sound sample rate",
+                value: sounds.sample_rate().to_string(),
+                reason: "must equal the impulse responses' rate",
+            });
+        }
+        let sensor = AudioSensor::new(rirs, cache_bytes)?;
+        if sounds.n_samples() != sensor.n_samples() {
+            return Err(Error::InvalidConfig {
+                name: "sound length",
+                value: sounds.n_samples().to_string(),
+                reason: "sounds must be one second long",
+            });
+        }
+        Ok(Self {
+            scene,
+            sounds,
+            sensor,
+            config,
+            task: None,
+            signal: Vec::new(),
+            sound: SoundId::named(""),
+            sampler: None,
+            swap_sound_at_reset: false,
+            rng: StdRng::seed_from_u64(seed),
+        })
+    }
+
+    /// Turns on AFSO's hooks (`reference/avwan_afso.md` §2.1): every observation carries an
+    /// extra view rendered with a fresh source from `sampler`, and with `swap_sound_at_reset`
+    /// (training only) each episode's own sound is replaced by a draw from the sampler.
+    pub fn with_sampler(
+        mut self,
+        sampler: Arc<dyn SourceSampler>,
+        swap_sound_at_reset: bool,
+    ) -> Self {
+        self.sampler = Some(sampler);
+        self.swap_sound_at_reset = swap_sound_at_reset;
+        self
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The task's state (after a reset).
+    pub fn task(&self) -> Option<&AudioGoal> {
+        self.task.as_ref()
+    }
+
+    fn observe(&mut self, collided: bool) -> Result<Observation> {
+        let task = self.task.as_ref().expect("observe after reset");
+        let (node, heading, goal) = (task.node(), task.heading(), task.episode().goal);
+        let spectrogram = self
+            .sensor
+            .observe(&self.scene, goal, node, heading, &self.signal)?;
+        let extra_view = match &self.sampler {
+            Some(sampler) => {
+                let alt = sampler.sample(&mut self.rng);
+                Some((
+                    self.sensor
+                        .observe(&self.scene, goal, node, heading, &alt.signal)?,
+                    alt.id,
+                ))
+            }
+            None => None,
+        };
+        let audio_key = AudioKey {
+            scene: self.scene.id().to_owned(),
+            source: goal,
+            receiver: node,
+            heading,
+            sound: self.sound.clone(),
+        };
+        Ok(Observation {
+            spectrogram,
+            collided,
+            node,
+            heading,
+            audio_key,
+            extra_view,
+        })
+    }
+}
+
+impl Environment for AudioGoalEnv {
+    type Observation = Observation;
+    type Action = Action;
+
+    fn reset(&mut self, episode: &EpisodeSpec) -> Result<Observation> {
+        self.task = Some(AudioGoal::reset(&self.scene, episode, self.config)?);
+        match (&self.sampler, self.swap_sound_at_reset) {
+            (Some(sampler), true) => {
+                let s = sampler.sample(&mut self.rng);
+                self.signal = s.signal;
+                self.sound = s.id;
+            }
+            _ => {
+                self.signal = self.sounds.get(&episode.sound)?.to_vec();
+                self.sound = SoundId::named(episode.sound.clone());
+            }
+        }
+        self.observe(false)
+    }
+
+    fn step(&mut self, action: &Action) -> Result<Step<Observation>> {
+        let task = self.task.as_mut().expect("step after reset");
+        let t = task.step(&self.scene, *action);
+        let observation = self.observe(t.collided)?;
+        Ok(Step {
+            observation,
+            reward: t.reward,
+            terminated: t.terminated,
+            truncated: t.truncated,
+            success: t.success,
+        })
+    }
+
+    fn max_steps(&self) -> u32 {
+        self.config.max_steps
+    }
+}

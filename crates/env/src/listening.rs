@@ -1,0 +1,123 @@
+//! Agents that listen: the direction follower, and evaluation through the environment.
+
+use crate::Result;
+use crate::env::{AudioGoalEnv, Environment, Observation};
+use crate::metrics::EpisodeMetrics;
+use crate::task::{Action, EpisodeSpec};
+
+/// An agent acting on observations.
+pub trait ListeningAgent {
+    /// Called at the start of every episode with its first observation.
+    fn reset(&mut self, first: &Observation);
+
+    /// The next action.
+    fn act(&mut self, obs: &Observation) -> Action;
+}
+
+/// The classic heuristic: turn toward the louder ear, walk forward, stop when the level stops
+/// rising.
+///
+/// The level of an ear is the mean of its spectrogram; the interaural difference is
+/// `(L − R)/(L + R)`. Above `threshold` (either way) it turns toward the louder side, at most
+/// two turns in a row; otherwise it walks forward. When a forward step did not raise the total
+/// level it has passed the loudest point: it turns around, steps back onto it and stops. After a
+/// collision it turns right.
+#[derive(Clone, Debug)]
+pub struct DirectionFollower {
+    threshold: f32,
+    before_forward: Option<f32>,
+    turns_in_a_row: u32,
+    queued: std::collections::VecDeque<Action>,
+}
+
+impl Default for DirectionFollower {
+    fn default() -> Self {
+        Self::new(0.03)
+    }
+}
+
+impl DirectionFollower {
+    /// A follower that turns when `|L − R|/(L + R)` exceeds `threshold`.
+    pub fn new(threshold: f32) -> Self {
+        Self {
+            threshold,
+            before_forward: None,
+            turns_in_a_row: 0,
+            queued: Default::default(),
+        }
+    }
+}
+
+fn ears(obs: &Observation) -> (f32, f32) {
+    let mean = |c: usize| {
+        let v = obs.spectrogram.channel(c);
+        v.iter().sum::<f32>() / v.len() as f32
+    };
+    (mean(0), mean(1))
+}
+
+impl ListeningAgent for DirectionFollower {
+    fn reset(&mut self, _: &Observation) {
+        self.before_forward = None;
+        self.turns_in_a_row = 0;
+        self.queued.clear();
+    }
+
+    fn act(&mut self, obs: &Observation) -> Action {
+        if let Some(a) = self.queued.pop_front() {
+            return a;
+        }
+        let (l, r) = ears(obs);
+        let level = l + r;
+        if let Some(before) = self.before_forward.take()
+            && !obs.collided
+            && level <= before
+        {
+            self.queued
+                .extend([Action::Right, Action::Forward, Action::Stop]);
+            return Action::Right;
+        }
+        if obs.collided {
+            self.turns_in_a_row += 1;
+            return Action::Right;
+        }
+        let ild = (l - r) / (l + r).max(1e-9);
+        if ild.abs() > self.threshold && self.turns_in_a_row < 2 {
+            self.turns_in_a_row += 1;
+            return if ild > 0.0 {
+                Action::Left
+            } else {
+                Action::Right
+            };
+        }
+        self.turns_in_a_row = 0;
+        self.before_forward = Some(level);
+        Action::Forward
+    }
+}
+
+/// Runs `agent` through `env` on every episode (all on the environment's scene).
+///
+/// # Errors
+/// Errors of the environment's reset and step.
+pub fn evaluate_listening(
+    env: &mut AudioGoalEnv,
+    episodes: &[EpisodeSpec],
+    agent: &mut dyn ListeningAgent,
+) -> Result<Vec<EpisodeMetrics>> {
+    let mut out = Vec::with_capacity(episodes.len());
+    for ep in episodes {
+        let mut obs = env.reset(ep)?;
+        agent.reset(&obs);
+        loop {
+            let a = agent.act(&obs);
+            let step = env.step(&a)?;
+            if step.terminated || step.truncated {
+                break;
+            }
+            obs = step.observation;
+        }
+        out.push(env.task().expect("reset made a task").metrics());
+    }
+    Ok(out)
+}

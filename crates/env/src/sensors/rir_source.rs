@@ -1,0 +1,82 @@
+//! The `RirSource` seam: where binaural impulse responses come from.
+
+use std::sync::Mutex;
+
+use avn_acoustics::{RirConfig, RirRenderer};
+use avn_core::{AudioBuffer, SampleRate, Vec3};
+
+use crate::Result;
+use crate::scene::{Heading, NodeHandle, Scene};
+
+/// Binaural impulse responses for (source node, receiver node, heading) of a scene: rendered
+/// from the geometry here, read from SoundSpaces' files by the data readers.
+pub trait RirSource: Send + Sync {
+    /// The response heard at `receiver` facing `heading` from a source standing at `source`.
+    ///
+    /// # Errors
+    /// Implementation-specific (a file that cannot be read, a position the renderer rejects).
+    fn rir(
+        &self,
+        scene: &Scene,
+        source: NodeHandle,
+        receiver: NodeHandle,
+        heading: Heading,
+    ) -> Result<AudioBuffer>;
+
+    /// The sample rate of every response.
+    fn sample_rate(&self) -> SampleRate;
+}
+
+/// Renders responses with [`RirRenderer`]: the source 1.0 m above its node (a phone on a
+/// table), the ears 1.5 m above the agent's (SoundSpaces' points sit 1.5 m above the floor).
+#[derive(Debug)]
+pub struct RenderedRirs {
+    renderer: Mutex<RirRenderer>,
+    sample_rate: SampleRate,
+}
+
+/// Height of the source above the floor, metres.
+pub const SOURCE_HEIGHT_M: f64 = 1.0;
+/// Height of the ears above the floor, metres.
+pub const EAR_HEIGHT_M: f64 = 1.5;
+
+impl RenderedRirs {
+    /// A source rendering with `config` (its receiver model should be binaural).
+    ///
+    /// # Errors
+    /// Invalid renderer settings.
+    pub fn new(config: RirConfig) -> Result<Self> {
+        Ok(Self {
+            renderer: Mutex::new(config.build()?),
+            sample_rate: config.sample_rate,
+        })
+    }
+}
+
+impl RirSource for RenderedRirs {
+    fn rir(
+        &self,
+        scene: &Scene,
+        source: NodeHandle,
+        receiver: NodeHandle,
+        heading: Heading,
+    ) -> Result<AudioBuffer> {
+        let g = scene.graph();
+        let lift = |p: Vec3, h: f64| Vec3::new(p.x, p.y, h);
+        let (s, r) = (
+            lift(g.node(source).position, SOURCE_HEIGHT_M),
+            lift(g.node(receiver).position, EAR_HEIGHT_M),
+        );
+        // A poisoned lock only means another thread panicked mid-render; the renderer holds no
+        // state that a panic could leave half-written (its tables are rebuilt on mismatch).
+        let mut renderer = self
+            .renderer
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        Ok(renderer.render(scene.plan(), s, r, heading.degrees())?)
+    }
+
+    fn sample_rate(&self) -> SampleRate {
+        self.sample_rate
+    }
+}

@@ -1,0 +1,147 @@
+//! The audio sensor, the environment and AFSO's hooks, with a mock sampler.
+
+use std::sync::Arc;
+
+use avn_acoustics::sources::{Catalog, ClipRef, SoundSet, Source};
+use avn_acoustics::{RirConfig, SoundId, SourceSampler};
+use avn_core::SampleRate;
+use avn_env::sensors::{AudioSensor, RenderedRirs, RirSource};
+use avn_env::{Action, AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSampling, Preset, Scene};
+use rand::RngExt;
+
+/// Draws one of two catalog sounds, reversed or not, from the RNG: a stand-in for
+/// `avn-augment`'s AFSO sampler (a sibling crate this one must not depend on).
+struct MockSampler(SoundSet);
+
+impl SourceSampler for MockSampler {
+    fn sample(&self, rng: &mut dyn rand::Rng) -> Source {
+        let (name, _) = self.0.at(rng.random_range(0..self.0.len()));
+        let id = SoundId::Clip(ClipRef {
+            name: name.to_owned(),
+            reversed: rng.random::<bool>(),
+        });
+        let signal = id.render(&self.0).unwrap();
+        Source { id, signal }
+    }
+
+    fn n_samples(&self) -> usize {
+        self.0.n_samples()
+    }
+}
+
+fn setup() -> (Arc<Scene>, SoundSet, Arc<dyn RirSource>) {
+    let scene = Arc::new(Scene::generate(20_001, Preset::MpLike).unwrap());
+    let sounds = Catalog
+        .sound_set(&["telephone", "bird_trill", "fan_desk"], SampleRate(16_000))
+        .unwrap();
+    let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig::default()).unwrap());
+    (scene, sounds, rirs)
+}
+
+#[test]
+fn observations_have_the_soundspaces_shape_and_keys() {
+    let (scene, sounds, rirs) = setup();
+    let ep = EpisodeSampling::default()
+        .sample(&scene, 1, &["telephone"], 3)
+        .unwrap()
+        .remove(0);
+    let mut env = AudioGoalEnv::new(
+        scene.clone(),
+        sounds,
+        rirs,
+        AudioGoalConfig::default(),
+        64 << 20,
+        1,
+    )
+    .unwrap();
+    let obs = env.reset(&ep).unwrap();
+    assert_eq!(obs.spectrogram.shape(), [2, 65, 26]);
+    assert!(obs.spectrogram.as_slice().iter().any(|&v| v > 0.0));
+    assert_eq!(
+        (
+            obs.audio_key.source,
+            obs.audio_key.receiver,
+            obs.audio_key.heading
+        ),
+        (ep.goal, ep.start, ep.heading)
+    );
+    assert_eq!(obs.audio_key.sound, SoundId::named("telephone"));
+    assert!(obs.extra_view.is_none(), "no sampler, no extra view");
+    let step = env.step(&Action::Left).unwrap();
+    assert_eq!(step.observation.heading, ep.heading.left());
+    assert_ne!(
+        step.observation.spectrogram, obs.spectrogram,
+        "turning changes what the ears hear"
+    );
+    let mut bad = ep.clone();
+    bad.sound = "no_such_sound".into();
+    let e = env.reset(&bad).unwrap_err().to_string();
+    assert!(e.contains("no_such_sound"), "{e}");
+}
+
+#[test]
+fn afso_hooks_share_the_rir_and_are_reproducible() {
+    let (scene, sounds, rirs) = setup();
+    let ep = EpisodeSampling::default()
+        .sample(&scene, 1, &["telephone"], 4)
+        .unwrap()
+        .remove(0);
+    let run = |seed| {
+        let sampler = Arc::new(MockSampler(sounds.clone()));
+        let mut env = AudioGoalEnv::new(
+            scene.clone(),
+            sounds.clone(),
+            rirs.clone(),
+            AudioGoalConfig::default(),
+            64 << 20,
+            seed,
+        )
+        .unwrap()
+        .with_sampler(sampler, true);
+        let first = env.reset(&ep).unwrap();
+        let second = env.step(&Action::Right).unwrap().observation;
+        (first, second)
+    };
+    let (a, b) = run(7);
+    // The episode's own sound was swapped at reset for a sampled one.
+    assert!(matches!(a.audio_key.sound, SoundId::Clip(_)));
+    // The extra view is the same RIR with a different source: re-rendering it from its id
+    // with the sensor gives the same spectrogram.
+    let (view, id) = a.extra_view.clone().unwrap();
+    let mut sensor = AudioSensor::new(rirs.clone(), 64 << 20).unwrap();
+    let again = sensor
+        .observe(
+            &scene,
+            a.audio_key.source,
+            a.audio_key.receiver,
+            a.audio_key.heading,
+            &id.render(&sounds).unwrap(),
+        )
+        .unwrap();
+    assert_eq!(view, again);
+    assert!(b.extra_view.is_some());
+    // Same seed, same draws.
+    let (a2, _) = run(7);
+    assert_eq!(a2.extra_view.unwrap().1, id);
+    assert_eq!(a2.audio_key.sound, a.audio_key.sound);
+}
+
+#[test]
+fn the_rir_cache_respects_its_cap() {
+    let (scene, _, rirs) = setup();
+    let g = scene.graph();
+    let mut sensor = AudioSensor::new(rirs, 600_000).unwrap();
+    let signal = vec![0.1_f32; 16_000];
+    let goal = g.handles().next().unwrap();
+    for n in g.handles().take(6) {
+        sensor
+            .observe(&scene, goal, n, avn_env::Heading::North, &signal)
+            .unwrap();
+        assert!(
+            sensor.cache_bytes() <= 600_000 || sensor.cache_bytes() < 400_000,
+            "{}",
+            sensor.cache_bytes()
+        );
+    }
+    assert!(sensor.cache_bytes() <= 600_000);
+}

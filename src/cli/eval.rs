@@ -1,0 +1,157 @@
+//! `avn eval`: the agents without learning on an episode set of the embedded world.
+
+use std::io::Write;
+use std::sync::Arc;
+
+use anyhow::Context;
+use avn_acoustics::RirConfig;
+use avn_acoustics::sources::{Catalog, SoundBank, SoundSet, Split};
+use avn_env::listening::{DirectionFollower, evaluate_listening};
+use avn_env::metrics::MeanCi;
+use avn_env::sensors::RenderedRirs;
+use avn_env::task::{OracleAgent, RandomAgent, evaluate};
+use avn_env::{
+    Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSampling, EpisodeSpec, Preset, SceneSet,
+};
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// `random`, `oracle` (shortest path; knows the goal) or `direction-follower` (listens).
+    #[arg(long)]
+    agent: String,
+    /// Scene set: `train`, `val` or `test`.
+    #[arg(long, default_value = "test")]
+    scenes: String,
+    /// Sounds: `heard` (telephone), `train`, `val`, `test` (the catalog splits) or `dir:PATH`
+    /// (every WAV in a folder).
+    #[arg(long, default_value = "test")]
+    sounds: String,
+    /// Number of episodes, spread evenly over the scenes.
+    #[arg(long, default_value_t = 200)]
+    episodes: usize,
+    /// Seed of the episodes and of the random agent.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// World preset: `mp3d-like` or `replica-like`.
+    #[arg(long, default_value = "mp3d-like")]
+    preset: String,
+    /// Print one JSON object (means in [0, 1], distance in metres, with 95 % intervals).
+    #[arg(long)]
+    json: bool,
+}
+
+fn sound_set(spec: &str, preset: Preset) -> anyhow::Result<SoundSet> {
+    let rate = preset.params().sample_rate;
+    Ok(match spec {
+        "heard" => Catalog.sound_set(&["telephone"], rate)?,
+        "train" | "val" | "test" => Catalog.split_set(spec.parse::<Split>()?, rate)?,
+        other => match other.strip_prefix("dir:") {
+            Some(dir) => SoundBank
+                .load_dir(dir, rate)
+                .with_context(|| format!("loading the sounds in {dir}"))?,
+            None => anyhow::bail!(
+                "unknown sound set {other:?}: use heard, train, val, test or dir:PATH"
+            ),
+        },
+    })
+}
+
+pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
+    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    let preset: Preset = args.preset.parse()?;
+    let set: SceneSet = args.scenes.parse()?;
+    let sounds = sound_set(&args.sounds, preset)?;
+    let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
+    let scenes = set.scenes(preset)?;
+    let per_scene = args.episodes.div_ceil(scenes.len());
+    let mut episodes: Vec<EpisodeSpec> = Vec::new();
+    for s in &scenes {
+        episodes.extend(EpisodeSampling::default().sample(s, per_scene, &names, args.seed)?);
+    }
+    episodes.truncate(args.episodes);
+    let cfg = AudioGoalConfig::default();
+    let metrics = match args.agent.as_str() {
+        "random" => evaluate(&scenes, &episodes, &mut RandomAgent::new(args.seed), cfg)?,
+        "oracle" => evaluate(&scenes, &episodes, &mut OracleAgent::default(), cfg)?,
+        "direction-follower" => {
+            let rirs = Arc::new(RenderedRirs::new(RirConfig {
+                sample_rate: preset.params().sample_rate,
+                ..RirConfig::default()
+            })?);
+            let mut all = Vec::new();
+            for scene in scenes {
+                let id = scene.id().to_owned();
+                let mine: Vec<EpisodeSpec> = episodes
+                    .iter()
+                    .filter(|e| e.scene_id == id)
+                    .cloned()
+                    .collect();
+                let mut env = AudioGoalEnv::new(
+                    Arc::new(scene),
+                    sounds.clone(),
+                    rirs.clone(),
+                    cfg,
+                    256 << 20,
+                    args.seed,
+                )?;
+                all.extend(evaluate_listening(
+                    &mut env,
+                    &mine,
+                    &mut DirectionFollower::default(),
+                )?);
+            }
+            all
+        }
+        other => anyhow::bail!("unknown agent {other:?}: use random, oracle or direction-follower"),
+    };
+    let agg = Aggregate::new(&metrics, args.seed);
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        #[derive(serde::Serialize)]
+        struct Json<'a> {
+            agent: &'a str,
+            scenes: &'a str,
+            sounds: &'a str,
+            episodes: usize,
+            success: f64,
+            spl: f64,
+            soft_spl: f64,
+            sna: f64,
+            distance_to_goal: f64,
+            ci95: &'a Aggregate,
+        }
+        let j = Json {
+            agent: &args.agent,
+            scenes: &args.scenes,
+            sounds: &args.sounds,
+            episodes: agg.episodes,
+            success: agg.success.mean,
+            spl: agg.spl.mean,
+            soft_spl: agg.soft_spl.mean,
+            sna: agg.sna.mean,
+            distance_to_goal: agg.distance_to_goal.mean,
+            ci95: &agg,
+        };
+        serde_json::to_writer(&mut out, &j)?;
+        writeln!(out)?;
+    } else {
+        let row = |name: &str, m: &MeanCi| {
+            format!("{name:<18} {:>7.3}  [{:.3}, {:.3}]", m.mean, m.lo, m.hi)
+        };
+        writeln!(
+            out,
+            "{} on {} episodes ({} scenes, {} sounds), mean [95 % bootstrap interval]",
+            args.agent, agg.episodes, args.scenes, args.sounds
+        )?;
+        for (name, m) in [
+            ("success", &agg.success),
+            ("SPL", &agg.spl),
+            ("soft SPL", &agg.soft_spl),
+            ("SNA", &agg.sna),
+            ("distance to goal m", &agg.distance_to_goal),
+        ] {
+            writeln!(out, "{}", row(name, m))?;
+        }
+    }
+    Ok(())
+}
