@@ -8,7 +8,7 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 
 use crate::scene::{Heading, NodeHandle, Scene};
-use crate::sensors::{AudioKey, AudioSensor, RirSource};
+use crate::sensors::{AudioKey, AudioSensor, DepthCamera, RirSource};
 use crate::task::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
 use crate::{Error, Result};
 
@@ -66,10 +66,16 @@ pub struct Observation {
     pub heading: Heading,
     /// How the audio was made.
     pub audio_key: AudioKey,
+    /// The depth image (`size × size`, row-major, in `[0, 1]`), when the environment has a
+    /// depth camera.
+    pub depth: Option<Arc<[f32]>>,
     /// AFSO's positive view: the same impulse response rendered with a fresh source from the
     /// sampler, and that source's id (only when the environment has a sampler).
     pub extra_view: Option<(Spectrogram, SoundId)>,
 }
+
+/// Depth images by (node, heading): they depend on nothing else.
+type DepthCache = std::collections::HashMap<(NodeHandle, Heading), Arc<[f32]>>;
 
 /// The AudioGoal task on one scene with binaural spectrogram observations.
 pub struct AudioGoalEnv {
@@ -83,6 +89,7 @@ pub struct AudioGoalEnv {
     sampler: Option<Arc<dyn SourceSampler>>,
     swap_sound_at_reset: bool,
     rng: StdRng,
+    depth: Option<(DepthCamera, DepthCache)>,
 }
 
 impl std::fmt::Debug for AudioGoalEnv {
@@ -135,6 +142,7 @@ impl AudioGoalEnv {
             sampler: None,
             swap_sound_at_reset: false,
             rng: StdRng::seed_from_u64(seed),
+            depth: None,
         })
     }
 
@@ -148,6 +156,13 @@ impl AudioGoalEnv {
     ) -> Self {
         self.sampler = Some(sampler);
         self.swap_sound_at_reset = swap_sound_at_reset;
+        self
+    }
+
+    /// Adds a depth camera; images are cached per (node, heading), since they depend on
+    /// nothing else.
+    pub fn with_depth(mut self, camera: DepthCamera) -> Self {
+        self.depth = Some((camera, Default::default()));
         self
     }
 
@@ -185,12 +200,21 @@ impl AudioGoalEnv {
             heading,
             sound: self.sound.clone(),
         };
+        let scene = &self.scene;
+        let depth = self.depth.as_mut().map(|(cam, cache)| {
+            Arc::clone(
+                cache
+                    .entry((node, heading))
+                    .or_insert_with(|| cam.render(scene, node, heading).into()),
+            )
+        });
         Ok(Observation {
             spectrogram,
             collided,
             node,
             heading,
             audio_key,
+            depth,
             extra_view,
         })
     }

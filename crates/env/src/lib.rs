@@ -7,9 +7,11 @@ pub mod metrics;
 pub mod scene;
 pub mod sensors;
 pub mod task;
+mod vec_env;
 
 pub use env::{AudioGoalEnv, Environment, Observation, Step};
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
 pub use scene::{Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
 pub use task::{Action, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Transition};
+pub use vec_env::{EpisodeIter, VecEnv};

@@ -1,7 +1,10 @@
-//! Sensors: the binaural audio observation and where its impulse responses come from.
+//! Sensors: the binaural audio observation and where its impulse responses come from, and
+//! depth images by ray casting.
 
 mod audio;
+mod depth;
 mod rir_source;
 
 pub use audio::{AudioKey, AudioSensor};
+pub use depth::{DepthCamera, DepthConfig};
 pub use rir_source::{EAR_HEIGHT_M, RenderedRirs, RirSource, SOURCE_HEIGHT_M};

@@ -145,3 +145,64 @@ fn the_rir_cache_respects_its_cap() {
     }
     assert!(sensor.cache_bytes() <= 600_000);
 }
+
+#[test]
+fn vec_env_is_deterministic_and_auto_resets() {
+    use avn_env::{EpisodeIter, VecEnv};
+    let (scene, sounds, rirs) = setup();
+    let episodes = EpisodeSampling::default()
+        .sample(&scene, 4, &["telephone", "fan_desk"], 2)
+        .unwrap();
+    let make = || {
+        let envs = (0..3)
+            .map(|i| {
+                AudioGoalEnv::new(
+                    scene.clone(),
+                    sounds.clone(),
+                    rirs.clone(),
+                    AudioGoalConfig::default(),
+                    64 << 20,
+                    i,
+                )
+                .unwrap()
+                .with_depth(avn_env::sensors::DepthConfig::small().build().unwrap())
+            })
+            .collect();
+        let iters = (0..3)
+            .map(|i| EpisodeIter::new(episodes.clone(), 100 + i).unwrap())
+            .collect();
+        VecEnv::new(envs, iters).unwrap()
+    };
+    let run = |mut v: VecEnv<AudioGoalEnv>| {
+        let mut trace = Vec::new();
+        for o in v.reset().unwrap() {
+            trace.push((o.node, o.heading, o.spectrogram.as_slice()[100].to_bits()));
+        }
+        let mut ends = 0;
+        for t in 0..30 {
+            let actions = [
+                Action::Forward,
+                Action::Left,
+                if t % 7 == 6 {
+                    Action::Stop
+                } else {
+                    Action::Right
+                },
+            ];
+            for s in v.step(&actions).unwrap() {
+                ends += usize::from(s.terminated || s.truncated);
+                assert_eq!(s.observation.depth.as_ref().unwrap().len(), 64 * 64);
+                trace.push((
+                    s.observation.node,
+                    s.observation.heading,
+                    s.observation.spectrogram.as_slice()[100].to_bits(),
+                ));
+            }
+        }
+        (trace, ends)
+    };
+    let (a, ends) = run(make());
+    let (b, _) = run(make());
+    assert_eq!(a, b, "same seeds, same run");
+    assert_eq!(ends, 4, "the third env stops every 7 steps and is reset");
+}

@@ -112,3 +112,66 @@ fn headings_turn_and_step() {
     assert_eq!(Heading::from_degrees(181.0), Heading::South);
     assert_eq!(Heading::South.degrees(), 180.0);
 }
+
+#[test]
+fn depth_sees_walls_and_boxes_at_their_distance() {
+    use avn_env::sensors::DepthConfig;
+    let mut plan = two_rooms();
+    plan.doors.clear();
+    plan.rooms.truncate(1);
+    let scene = Scene::from_plan("depth", plan.clone(), Preset::MpLike).unwrap();
+    let cam = DepthConfig {
+        size: 64,
+        ..DepthConfig::default()
+    }
+    .build()
+    .unwrap();
+    let g = scene.graph();
+    // Room a is 3 × 2 m; at (0.5, 0.5) facing east the wall at x = 3 is 2.5 m ahead.
+    let n = g.node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
+    let img = cam.render(&scene, n, Heading::East);
+    let centre = |img: &[f32]| img[32 * 64 + 32];
+    assert!((centre(&img) - 0.25).abs() < 1e-4, "{}", centre(&img));
+    // Facing north: the wall at y = 2 is 1.5 m ahead.
+    assert!((centre(&cam.render(&scene, n, Heading::North)) - 0.15).abs() < 1e-4);
+    // A tall box 1 m ahead shows at 1 m; a low one (0.3 m) does not hide the wall at eye level.
+    plan.furniture.push(avn_core::geometry::Furniture {
+        room: 0,
+        min: Vec3::new(1.5, 0.1, 0.0),
+        max: Vec3::new(1.8, 0.9, 1.6),
+    });
+    let with_box = Scene::from_plan("box", plan.clone(), Preset::MpLike).unwrap();
+    let n = with_box.graph().node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
+    assert!((centre(&cam.render(&with_box, n, Heading::East)) - 0.1).abs() < 1e-4);
+    plan.furniture[0].max.z = 0.3;
+    let low = Scene::from_plan("low", plan, Preset::MpLike).unwrap();
+    let n = low.graph().node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
+    let img = cam.render(&low, n, Heading::East);
+    assert!((centre(&img) - 0.25).abs() < 1e-4);
+    assert!(
+        img[63 * 64 + 32] < 0.2,
+        "the bottom row sees the floor or the low box close by"
+    );
+}
+
+#[test]
+fn depth_looks_through_an_open_door() {
+    use avn_env::sensors::DepthConfig;
+    let scene = Scene::from_plan("door", two_rooms(), Preset::MpLike).unwrap();
+    let cam = DepthConfig {
+        size: 64,
+        ..DepthConfig::default()
+    }
+    .build()
+    .unwrap();
+    let n = scene.graph().node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
+    // Facing east along y = 0.5 through the door at x = 3: the far wall of room b at x = 6.
+    let img = cam.render(&scene, n, Heading::East);
+    assert!(
+        (img[32 * 64 + 32] - 0.55).abs() < 1e-4,
+        "{}",
+        img[32 * 64 + 32]
+    );
+    // Above the door (2 m) the lintel: the top row looks up at 45°, hitting the wall at x = 3.
+    assert!(img[0] < 0.3);
+}
