@@ -90,6 +90,7 @@ pub struct AudioGoalEnv {
     swap_sound_at_reset: bool,
     rng: StdRng,
     depth: Option<(DepthCamera, DepthCache)>,
+    spectrograms: std::collections::HashMap<(NodeHandle, Heading), Spectrogram>,
 }
 
 impl std::fmt::Debug for AudioGoalEnv {
@@ -143,6 +144,7 @@ impl AudioGoalEnv {
             swap_sound_at_reset: false,
             rng: StdRng::seed_from_u64(seed),
             depth: None,
+            spectrograms: Default::default(),
         })
     }
 
@@ -179,9 +181,18 @@ impl AudioGoalEnv {
     fn observe(&mut self, collided: bool) -> Result<Observation> {
         let task = self.task.as_ref().expect("observe after reset");
         let (node, heading, goal) = (task.node(), task.heading(), task.episode().goal);
-        let spectrogram = self
-            .sensor
-            .observe(&self.scene, goal, node, heading, &self.signal)?;
+        // The episode's source and sound are fixed, so its spectrograms depend on the pose only
+        // (SoundSpaces' `_spectrogram_cache`); the cache is cleared at every reset.
+        let spectrogram = match self.spectrograms.get(&(node, heading)) {
+            Some(s) => s.clone(),
+            None => {
+                let s = self
+                    .sensor
+                    .observe(&self.scene, goal, node, heading, &self.signal)?;
+                self.spectrograms.insert((node, heading), s.clone());
+                s
+            }
+        };
         let extra_view = match &self.sampler {
             Some(sampler) => {
                 let alt = sampler.sample(&mut self.rng);
@@ -226,6 +237,7 @@ impl Environment for AudioGoalEnv {
 
     fn reset(&mut self, episode: &EpisodeSpec) -> Result<Observation> {
         self.task = Some(AudioGoal::reset(&self.scene, episode, self.config)?);
+        self.spectrograms.clear();
         match (&self.sampler, self.swap_sound_at_reset) {
             (Some(sampler), true) => {
                 let s = sampler.sample(&mut self.rng);
