@@ -17,7 +17,7 @@ pub trait ListeningAgent {
 /// The classic heuristic: turn toward the louder ear, walk forward, stop when the level stops
 /// rising.
 ///
-/// The level of an ear is the mean of its spectrogram; the interaural difference is
+/// The level of an ear is the mean of its spectrogram above `first_band`; the interaural difference is
 /// `(L − R)/(L + R)`. Above `threshold` (either way) it turns toward the louder side, at most
 /// two turns in a row; otherwise it walks forward. When a forward step did not raise the total
 /// level it has passed the loudest point: it turns around, steps back onto it and stops. After a
@@ -25,6 +25,7 @@ pub trait ListeningAgent {
 #[derive(Clone, Debug)]
 pub struct DirectionFollower {
     threshold: f32,
+    first_band: usize,
     before_forward: Option<f32>,
     turns_in_a_row: u32,
     queued: std::collections::VecDeque<Action>,
@@ -32,15 +33,18 @@ pub struct DirectionFollower {
 
 impl Default for DirectionFollower {
     fn default() -> Self {
-        Self::new(0.03)
+        Self::new(0.02, 10)
     }
 }
 
 impl DirectionFollower {
-    /// A follower that turns when `|L − R|/(L + R)` exceeds `threshold`.
-    pub fn new(threshold: f32) -> Self {
+    /// A follower that turns when `|L − R|/(L + R)` exceeds `threshold`, with the levels taken
+    /// over the pooled frequency rows from `first_band` up (row 10 is 1.25 kHz at 16 kHz, where
+    /// the head shadow starts to matter). The default is `new(0.02, 10)`.
+    pub fn new(threshold: f32, first_band: usize) -> Self {
         Self {
             threshold,
+            first_band,
             before_forward: None,
             turns_in_a_row: 0,
             queued: Default::default(),
@@ -48,9 +52,11 @@ impl DirectionFollower {
     }
 }
 
-fn ears(obs: &Observation) -> (f32, f32) {
+/// Mean spectrogram value per ear over the bands from `first_band` up (pooled frequency rows).
+fn ears(obs: &Observation, first_band: usize) -> (f32, f32) {
+    let [_, n_freq, n_time] = obs.spectrogram.shape();
     let mean = |c: usize| {
-        let v = obs.spectrogram.channel(c);
+        let v = &obs.spectrogram.channel(c)[first_band.min(n_freq - 1) * n_time..];
         v.iter().sum::<f32>() / v.len() as f32
     };
     (mean(0), mean(1))
@@ -67,7 +73,7 @@ impl ListeningAgent for DirectionFollower {
         if let Some(a) = self.queued.pop_front() {
             return a;
         }
-        let (l, r) = ears(obs);
+        let (l, r) = ears(obs, self.first_band);
         let level = l + r;
         if let Some(before) = self.before_forward.take()
             && !obs.collided
