@@ -123,7 +123,8 @@ pub fn image_grid(
 
 /// Draws a scene from above into a PNG: rooms (outlined, named), door openings (green),
 /// furniture (grey), the navigation graph's nodes and edges (blue), and optionally a path
-/// (a polyline of `(x, y)` points in metres, red) with its start and end.
+/// (a polyline of `(x, y)` points in metres, red) with its start (green dot) and end (red dot),
+/// and a sound source (a black-ringed orange dot).
 ///
 /// # Errors
 /// [`PlotError::Draw`] when the file cannot be written.
@@ -131,6 +132,7 @@ pub fn scene_top_down(
     path: &Path,
     scene: &avn_env::Scene,
     trajectory: &[(f64, f64)],
+    source: Option<(f64, f64)>,
 ) -> Result<(), PlotError> {
     register_font();
     let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
@@ -246,6 +248,14 @@ pub fn scene_top_down(
             .draw_series([
                 Circle::new(first, 7, GREEN.filled()),
                 Circle::new(last, 7, RED.filled()),
+            ])
+            .map_err(|e| draw_err(&e))?;
+    }
+    if let Some(src) = source {
+        chart
+            .draw_series([
+                Circle::new(src, 10, BLACK.filled()),
+                Circle::new(src, 7, RGBColor(255, 150, 0).filled()),
             ])
             .map_err(|e| draw_err(&e))?;
     }

@@ -2,6 +2,7 @@
 
 mod convolve;
 mod eval;
+mod render_episode;
 mod rir;
 mod scenes;
 mod sounds;
@@ -26,6 +27,8 @@ enum Command {
     /// Evaluate an agent without learning (random, oracle, direction follower) on the embedded
     /// world.
     Eval(eval::Args),
+    /// Run one episode with an agent and draw the home, the graph and the trajectory.
+    RenderEpisode(render_episode::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
     Rir(rir::Args),
     /// The procedural homes: list a scene set, draw a scene.
@@ -42,6 +45,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::RenderEpisode(args) => render_episode::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),
         Command::Sounds(cmd) => sounds::run(&cmd),

@@ -62,7 +62,7 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
             json,
         } => {
             let scene = Scene::generate(*seed, preset.parse()?)?;
-            avn::plot::scene_top_down(output, &scene, &[])?;
+            avn::plot::scene_top_down(output, &scene, &[], None)?;
             eprintln!("wrote {}", output.display());
             if let Some(path) = json {
                 scene.save(path)?;

@@ -395,3 +395,29 @@ fn eval_prints_json_metrics() {
     let out = avn(&["eval", "--agent", "clever", "--episodes", "4"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("clever"));
 }
+
+#[test]
+fn render_episode_draws_a_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("ep.png");
+    for agent in ["oracle", "direction-follower"] {
+        let out = avn(&[
+            "render-episode",
+            "--scene",
+            "20003",
+            "--agent",
+            agent,
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{err}");
+        assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+        if agent == "oracle" {
+            assert!(
+                err.contains("success 1") && err.contains("SPL 1.000"),
+                "{err}"
+            );
+        }
+    }
+}

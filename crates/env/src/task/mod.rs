@@ -3,7 +3,9 @@
 mod agents;
 mod audio_goal;
 mod episode;
+mod episode_file;
 
 pub use agents::{NavAgent, OracleAgent, RandomAgent, evaluate};
 pub use audio_goal::{Action, AudioGoal, AudioGoalConfig, Transition};
 pub use episode::{EpisodeSampling, EpisodeSpec};
+pub use episode_file::{read_episodes, write_episodes};

@@ -202,3 +202,49 @@ fn episode_sampling_is_seeded() {
     assert!(ratio_ok >= 10, "{ratio_ok} of 20");
     assert!(EpisodeSampling::default().sample(&s, 1, &[], 0).is_err());
 }
+
+#[test]
+fn episodes_round_trip_through_soundspaces_json() {
+    use avn_env::task::{read_episodes, write_episodes};
+    let scenes = vec![
+        Scene::generate(20_000, Preset::MpLike).unwrap(),
+        Scene::generate(20_001, Preset::MpLike).unwrap(),
+    ];
+    let mut eps = Vec::new();
+    for s in &scenes {
+        eps.extend(
+            EpisodeSampling::default()
+                .sample(s, 5, &["telephone"], 2)
+                .unwrap(),
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["test.json", "test.json.gz"] {
+        let path = dir.path().join(name);
+        write_episodes(&path, &scenes, &eps).unwrap();
+        assert_eq!(read_episodes(&path, &scenes).unwrap(), eps, "{name}");
+    }
+    // The schema is SoundSpaces': habitat coordinates (y up), a yaw quaternion, info fields.
+    let text = std::fs::read_to_string(dir.path().join("test.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let e = &v["episodes"][0];
+    assert!(
+        e["start_position"][1].as_f64() == Some(0.0)
+            && e["start_rotation"].as_array().unwrap().len() == 4
+    );
+    assert!(e["info"]["geodesic_distance"].is_number() && e["info"]["sound"] == "telephone");
+    // A position off the graph is a clear error naming the file.
+    let bad = text.replacen(
+        &format!("\"start_position\":[{}", e["start_position"][0]),
+        "\"start_position\":[123.456",
+        1,
+    );
+    std::fs::write(dir.path().join("bad.json"), bad).unwrap();
+    let err = read_episodes(dir.path().join("bad.json"), &scenes)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bad.json") && err.contains("misalignment"),
+        "{err}"
+    );
+}
