@@ -5,7 +5,6 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use avn_acoustics::RirConfig;
-use avn_acoustics::sources::{Catalog, SoundBank, SoundSet, Split};
 use avn_env::listening::{DirectionFollower, evaluate_listening};
 use avn_env::metrics::MeanCi;
 use avn_env::sensors::RenderedRirs;
@@ -40,27 +39,12 @@ pub(crate) struct Args {
     json: bool,
 }
 
-fn sound_set(spec: &str, preset: Preset) -> anyhow::Result<SoundSet> {
-    let rate = preset.params().sample_rate;
-    Ok(match spec {
-        "heard" => Catalog.sound_set(&["telephone"], rate)?,
-        "train" | "val" | "test" => Catalog.split_set(spec.parse::<Split>()?, rate)?,
-        other => match other.strip_prefix("dir:") {
-            Some(dir) => SoundBank
-                .load_dir(dir, rate)
-                .with_context(|| format!("loading the sounds in {dir}"))?,
-            None => anyhow::bail!(
-                "unknown sound set {other:?}: use heard, train, val, test or dir:PATH"
-            ),
-        },
-    })
-}
-
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let preset: Preset = args.preset.parse()?;
     let set: SceneSet = args.scenes.parse()?;
-    let sounds = sound_set(&args.sounds, preset)?;
+    let sounds = avn_env::sound_set_by_name(&args.sounds, preset.params().sample_rate)
+        .with_context(|| format!("--sounds {}", args.sounds))?;
     let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
     let scenes = set.scenes(preset)?;
     let per_scene = args.episodes.div_ceil(scenes.len());

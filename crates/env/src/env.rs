@@ -66,6 +66,9 @@ pub struct Observation {
     pub heading: Heading,
     /// How the audio was made.
     pub audio_key: AudioKey,
+    /// The goal relative to the agent, `[ρ, −φ]` (metres, radians) with `φ = atan2(dx, −dz)` of
+    /// habitat's agent frame, for point-goal ablations (habitat's `PointGoalSensor`).
+    pub pointgoal: [f32; 2],
     /// The depth image (`size × size`, row-major, in `[0, 1]`), when the environment has a
     /// depth camera.
     pub depth: Option<Arc<[f32]>>,
@@ -168,6 +171,32 @@ impl AudioGoalEnv {
         self
     }
 
+    /// The binaural waveform of the last rendered observation (`[left, right]`, one second):
+    /// the episode's sound through the impulse response, before the spectrogram. Cached poses
+    /// re-use their spectrogram, so after a cache hit this is the waveform of the last miss;
+    /// use [`AudioGoalEnv::render_key`] for the waveform of a given key.
+    pub fn last_waveform(&self) -> &[Vec<f32>; 2] {
+        self.sensor.last_waveform()
+    }
+
+    /// Renders the audio of `key` with any source `signal` (one second): the spectrogram, with
+    /// the waveform then in [`AudioGoalEnv::last_waveform`]. This is how an observation is
+    /// re-made from its [`AudioKey`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] for a key of another scene; errors of the RIR source.
+    pub fn render_key(&mut self, key: &AudioKey, signal: &[f32]) -> Result<Spectrogram> {
+        if key.scene != self.scene.id() {
+            return Err(Error::InvalidConfig {
+                name: "audio key scene",
+                value: key.scene.clone(),
+                reason: "belongs to another environment's scene",
+            });
+        }
+        self.sensor
+            .observe(&self.scene, key.source, key.receiver, key.heading, signal)
+    }
+
     /// The scene.
     pub fn scene(&self) -> &Scene {
         &self.scene
@@ -219,12 +248,14 @@ impl AudioGoalEnv {
                     .or_insert_with(|| cam.render(scene, node, heading).into()),
             )
         });
+        let pointgoal = pointgoal(&self.scene, node, heading, goal);
         Ok(Observation {
             spectrogram,
             collided,
             node,
             heading,
             audio_key,
+            pointgoal,
             depth,
             extra_view,
         })
@@ -268,4 +299,18 @@ impl Environment for AudioGoalEnv {
     fn max_steps(&self) -> u32 {
         self.config.max_steps
     }
+}
+
+/// Habitat's polar point goal `[ρ, −φ]` of the goal seen from `node` facing `heading`.
+fn pointgoal(scene: &Scene, node: NodeHandle, heading: Heading, goal: NodeHandle) -> [f32; 2] {
+    let g = scene.graph();
+    let d = g.node(goal).position - g.node(node).position;
+    let h = heading.degrees().to_radians();
+    // In the agent frame: forward (habitat −z) and right (habitat +x).
+    let forward = d.x * h.sin() + d.y * h.cos();
+    let right = d.x * h.cos() - d.y * h.sin();
+    let rho = (forward * forward + right * right).sqrt();
+    // habitat: φ = atan2(dx, −dz) with dx = right and −dz = forward; the sensor returns −φ.
+    let phi = right.atan2(forward);
+    [rho as f32, -phi as f32]
 }

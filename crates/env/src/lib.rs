@@ -6,6 +6,7 @@ pub mod listening;
 pub mod metrics;
 pub mod scene;
 pub mod sensors;
+mod sound_sets;
 pub mod task;
 mod vec_env;
 
@@ -13,5 +14,6 @@ pub use env::{AudioGoalEnv, Environment, Observation, Step};
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
 pub use scene::{Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
+pub use sound_sets::sound_set_by_name;
 pub use task::{Action, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Transition};
 pub use vec_env::{EpisodeIter, VecEnv};

@@ -98,6 +98,12 @@ impl AudioSensor {
         self.spectrogram.shape(2)
     }
 
+    /// The binaural waveform (`[left, right]`, one second each) of the last observation: the
+    /// raw audio SoundSpaces' `AudioGoalSensor` returns.
+    pub fn last_waveform(&self) -> &[Vec<f32>; 2] {
+        &self.ears
+    }
+
     /// Bytes of RIR spectra held.
     pub fn cache_bytes(&self) -> usize {
         self.cache_bytes

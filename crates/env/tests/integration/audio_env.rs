@@ -206,3 +206,44 @@ fn vec_env_is_deterministic_and_auto_resets() {
     assert_eq!(a, b, "same seeds, same run");
     assert_eq!(ends, 4, "the third env stops every 7 steps and is reset");
 }
+
+#[test]
+fn keys_re_render_and_pointgoal_points_at_the_goal() {
+    let (scene, sounds, rirs) = setup();
+    let ep = EpisodeSampling::default()
+        .sample(&scene, 1, &["telephone"], 8)
+        .unwrap()
+        .remove(0);
+    let mut env = AudioGoalEnv::new(
+        scene.clone(),
+        sounds.clone(),
+        rirs,
+        AudioGoalConfig::default(),
+        64 << 20,
+        0,
+    )
+    .unwrap();
+    let obs = env.reset(&ep).unwrap();
+    let again = env
+        .render_key(&obs.audio_key, sounds.get("telephone").unwrap())
+        .unwrap();
+    assert_eq!(again, obs.spectrogram, "a key re-makes its observation");
+    let [l, r] = env.last_waveform();
+    assert_eq!((l.len(), r.len()), (16_000, 16_000));
+    let g = scene.graph();
+    let (p, q) = (g.node(ep.start).position, g.node(ep.goal).position);
+    assert!((f64::from(obs.pointgoal[0]) - p.distance(q)).abs() < 1e-4);
+    // Turning right by 90° moves the goal 90° to the left in the agent frame (−φ grows by π/2).
+    let turned = env.step(&Action::Right).unwrap().observation;
+    let mut diff = f64::from(turned.pointgoal[1] - obs.pointgoal[1]);
+    if diff < -std::f64::consts::PI {
+        diff += std::f64::consts::TAU;
+    }
+    if diff > std::f64::consts::PI {
+        diff -= std::f64::consts::TAU;
+    }
+    assert!(
+        (diff - std::f64::consts::FRAC_PI_2).abs() < 1e-4 || obs.pointgoal[0] < 1e-6,
+        "{diff}"
+    );
+}

@@ -68,3 +68,26 @@ fn scenes_round_trip_through_json_and_bad_files_are_errors() {
     let e = Scene::load(dir.path().join("missing.json")).unwrap_err();
     assert!(matches!(e, Error::Io { .. }) && e.to_string().contains("missing.json"));
 }
+
+#[test]
+fn sound_sets_by_name() {
+    use avn_core::SampleRate;
+    let rate = SampleRate(16_000);
+    assert_eq!(
+        avn_env::sound_set_by_name("heard", rate).unwrap().names(),
+        ["telephone"]
+    );
+    assert_eq!(avn_env::sound_set_by_name("test", rate).unwrap().len(), 18);
+    let e = avn_env::sound_set_by_name("loud", rate)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("loud"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let clip = avn_core::AudioBuffer::mono(SampleRate(44_100), vec![0.1; 44_100]).unwrap();
+    avn_acoustics::write_wav(dir.path().join("hum.wav"), &clip).unwrap();
+    let set = avn_env::sound_set_by_name(&format!("dir:{}", dir.path().display()), rate).unwrap();
+    assert_eq!(
+        (set.names(), set.n_samples()),
+        (&["hum".to_owned()][..], 16_000)
+    );
+}
