@@ -414,15 +414,7 @@ fn in_a_room_the_source_side_stays_louder_at_high_frequencies() {
 }
 
 fn room(name: &str, min: [f64; 2], max: [f64; 2]) -> Room {
-    Room {
-        name: name.into(),
-        min,
-        max,
-        height_m: 2.6,
-        wall: "plaster".into(),
-        floor: "wood_floor".into(),
-        ceiling: "plaster".into(),
-    }
+    Room::new(name, min, max, 2.6)
 }
 
 fn two_rooms(door: bool, wall_type: &str) -> FloorPlan {

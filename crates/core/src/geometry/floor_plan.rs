@@ -31,6 +31,19 @@ pub struct Room {
 }
 
 impl Room {
+    /// A room with plaster walls and ceiling and a wood floor.
+    pub fn new(name: impl Into<String>, min: [f64; 2], max: [f64; 2], height_m: f64) -> Self {
+        Self {
+            name: name.into(),
+            min,
+            max,
+            height_m,
+            wall: "plaster".into(),
+            floor: "wood_floor".into(),
+            ceiling: "plaster".into(),
+        }
+    }
+
     /// Width along x, metres.
     pub fn size_x(&self) -> f64 {
         self.max[0] - self.min[0]

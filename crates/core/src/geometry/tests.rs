@@ -4,15 +4,7 @@ use super::*;
 use crate::Error;
 
 fn room(name: &str, min: [f64; 2], max: [f64; 2]) -> Room {
-    Room {
-        name: name.into(),
-        min,
-        max,
-        height_m: 2.5,
-        wall: "plaster".into(),
-        floor: "wood_floor".into(),
-        ceiling: "plaster".into(),
-    }
+    Room::new(name, min, max, 2.5)
 }
 
 fn two_rooms() -> FloorPlan {

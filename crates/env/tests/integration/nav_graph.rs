@@ -5,15 +5,7 @@ use avn_core::{FloorPlan, Vec3};
 use avn_env::{Error, Heading, NavGraph, Preset, Scene};
 
 fn room(name: &str, min: [f64; 2], max: [f64; 2]) -> Room {
-    Room {
-        name: name.into(),
-        min,
-        max,
-        height_m: 2.6,
-        wall: "plaster".into(),
-        floor: "wood_floor".into(),
-        ceiling: "plaster".into(),
-    }
+    Room::new(name, min, max, 2.6)
 }
 
 /// Two 3 × 2 m rooms side by side, a 1 m door in the middle cell of the shared wall.
