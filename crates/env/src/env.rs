@@ -72,6 +72,9 @@ pub struct Observation {
     /// The depth image (`size × size`, row-major, in `[0, 1]`), when the environment has a
     /// depth camera.
     pub depth: Option<Arc<[f32]>>,
+    /// The flat-shaded colour image (`size × size × 3` bytes, RGB), when the environment has a
+    /// colour camera.
+    pub rgb: Option<Arc<[u8]>>,
     /// AFSO's positive view: the same impulse response rendered with a fresh source from the
     /// sampler, and that source's id (only when the environment has a sampler).
     pub extra_view: Option<(Spectrogram, SoundId)>,
@@ -79,6 +82,8 @@ pub struct Observation {
 
 /// Depth images by (node, heading): they depend on nothing else.
 type DepthCache = std::collections::HashMap<(NodeHandle, Heading), Arc<[f32]>>;
+/// Colour images by (node, heading).
+type RgbCache = std::collections::HashMap<(NodeHandle, Heading), Arc<[u8]>>;
 
 /// The AudioGoal task on one scene with binaural spectrogram observations.
 pub struct AudioGoalEnv {
@@ -93,6 +98,7 @@ pub struct AudioGoalEnv {
     swap_sound_at_reset: bool,
     rng: StdRng,
     depth: Option<(DepthCamera, DepthCache)>,
+    rgb: Option<(DepthCamera, RgbCache)>,
     spectrograms: std::collections::HashMap<(NodeHandle, Heading), Spectrogram>,
 }
 
@@ -147,6 +153,7 @@ impl AudioGoalEnv {
             swap_sound_at_reset: false,
             rng: StdRng::seed_from_u64(seed),
             depth: None,
+            rgb: None,
             spectrograms: Default::default(),
         })
     }
@@ -168,6 +175,12 @@ impl AudioGoalEnv {
     /// nothing else.
     pub fn with_depth(mut self, camera: DepthCamera) -> Self {
         self.depth = Some((camera, Default::default()));
+        self
+    }
+
+    /// Adds a flat-shaded colour camera (the same pinhole geometry as depth), cached per pose.
+    pub fn with_rgb(mut self, camera: DepthCamera) -> Self {
+        self.rgb = Some((camera, Default::default()));
         self
     }
 
@@ -248,6 +261,13 @@ impl AudioGoalEnv {
                     .or_insert_with(|| cam.render(scene, node, heading).into()),
             )
         });
+        let rgb = self.rgb.as_mut().map(|(cam, cache)| {
+            Arc::clone(
+                cache
+                    .entry((node, heading))
+                    .or_insert_with(|| cam.render_rgb(scene, node, heading).into()),
+            )
+        });
         let pointgoal = pointgoal(&self.scene, node, heading, goal);
         Ok(Observation {
             spectrogram,
@@ -257,6 +277,7 @@ impl AudioGoalEnv {
             audio_key,
             pointgoal,
             depth,
+            rgb,
             extra_view,
         })
     }

@@ -117,6 +117,40 @@ impl DepthCamera {
 
     /// The depth image at `node` facing `heading`: `size × size` values, row-major.
     pub fn render(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Vec<f32> {
+        let max = self.config.max_depth_m;
+        self.cast(scene, node, heading)
+            .iter()
+            .map(|h| (h.t.min(max) / max) as f32)
+            .collect()
+    }
+
+    /// A flat-shaded colour image at `node` facing `heading`: `size × size × 3` bytes, row-major,
+    /// RGB. Each material has a base colour ([`material_colour`]); walls facing x, walls facing
+    /// y, floors and ceilings are shaded differently, furniture gets one colour per piece, and
+    /// nothing within range is black.
+    pub fn render_rgb(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Vec<u8> {
+        let plan = scene.plan();
+        let mut out = Vec::with_capacity(self.config.size * self.config.size * 3);
+        for hit in self.cast(scene, node, heading) {
+            let (base, shade) = match hit.surface {
+                Surface::Nothing => ([0, 0, 0], 1.0),
+                Surface::Furniture(i) => {
+                    ([[150, 90, 60], [90, 110, 150], [120, 140, 80]][i % 3], 1.0)
+                }
+                Surface::Wall(room, axis) => (
+                    material_colour(&plan.rooms[room].wall),
+                    if axis == 0 { 0.85 } else { 0.7 },
+                ),
+                Surface::Floor(room) => (material_colour(&plan.rooms[room].floor), 0.9),
+                Surface::Ceiling(room) => (material_colour(&plan.rooms[room].ceiling), 1.0),
+            };
+            out.extend(base.map(|c: u8| (f64::from(c) * shade) as u8));
+        }
+        out
+    }
+
+    /// One ray per pixel: the planar depth and what it hit.
+    fn cast(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Vec<Hit> {
         let c = &self.config;
         let plan = scene.plan();
         let g = scene.graph();
@@ -138,19 +172,26 @@ impl DepthCamera {
             .collect();
         let start_room = g.node(node).room;
         let n = c.size;
-        let mut out = vec![0.0_f32; n * n];
+        let mut out = Vec::with_capacity(n * n);
         for row in 0..n {
             let y = (1.0 - 2.0 * (row as f64 + 0.5) / n as f64) * tan;
             for col in 0..n {
                 let x = (2.0 * (col as f64 + 0.5) / n as f64 - 1.0) * tan;
                 // Planar depth: the ray's forward component is 1, so the ray parameter is depth.
                 let d = fwd + right * x + up * y;
-                let mut t_hit = c.max_depth_m;
-                for f in &plan.furniture {
+                let mut hit = Hit {
+                    t: c.max_depth_m,
+                    surface: Surface::Nothing,
+                };
+                for (i, f) in plan.furniture.iter().enumerate() {
                     if let Some((t0, _, _)) = slab(origin, d, f.min, f.max)
                         && t0 > 0.0
+                        && t0 < hit.t
                     {
-                        t_hit = t_hit.min(t0);
+                        hit = Hit {
+                            t: t0,
+                            surface: Surface::Furniture(i),
+                        };
                     }
                 }
                 // Walk through rooms while the ray leaves through a door opening.
@@ -165,7 +206,7 @@ impl DepthCamera {
                     ) else {
                         break;
                     };
-                    if t_exit >= t_hit {
+                    if t_exit >= hit.t {
                         break;
                     }
                     let q = origin + d * t_exit;
@@ -189,14 +230,55 @@ impl DepthCamera {
                             room = if rooms[0] == room { rooms[1] } else { rooms[0] }
                         }
                         None => {
-                            t_hit = t_exit;
+                            let surface = match axis {
+                                2 if d.z > 0.0 => Surface::Ceiling(room),
+                                2 => Surface::Floor(room),
+                                a => Surface::Wall(room, a),
+                            };
+                            hit = Hit { t: t_exit, surface };
                             break;
                         }
                     }
                 }
-                out[row * n + col] = (t_hit.min(c.max_depth_m) / c.max_depth_m) as f32;
+                out.push(hit);
             }
         }
         out
+    }
+}
+
+/// What a ray hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Surface {
+    Nothing,
+    Furniture(usize),
+    /// A wall of a room, perpendicular to axis 0 (x) or 1 (y).
+    Wall(usize, usize),
+    Floor(usize),
+    Ceiling(usize),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Hit {
+    t: f64,
+    surface: Surface,
+}
+
+/// The base colour of a material in [`DepthCamera::render_rgb`] (unknown names are grey).
+pub fn material_colour(name: &str) -> [u8; 3] {
+    match name {
+        "plaster" => [225, 220, 210],
+        "gypsum_board" => [210, 210, 200],
+        "brick_painted" => [190, 120, 100],
+        "concrete" => [160, 160, 160],
+        "wood_floor" => [170, 120, 70],
+        "carpet" => [120, 60, 60],
+        "linoleum" => [180, 190, 150],
+        "tile" => [200, 215, 225],
+        "glass_window" => [170, 200, 230],
+        "acoustic_tile" => [240, 240, 235],
+        "curtain" => [110, 90, 140],
+        "wood_panel" => [150, 100, 60],
+        _ => [128, 128, 128],
     }
 }

@@ -6,5 +6,5 @@ mod depth;
 mod rir_source;
 
 pub use audio::{AudioKey, AudioSensor};
-pub use depth::{DepthCamera, DepthConfig};
+pub use depth::{DepthCamera, DepthConfig, material_colour};
 pub use rir_source::{EAR_HEIGHT_M, RenderedRirs, RirSource, SOURCE_HEIGHT_M};

@@ -167,3 +167,34 @@ fn depth_looks_through_an_open_door() {
     // Above the door (2 m) the lintel: the top row looks up at 45°, hitting the wall at x = 3.
     assert!(img[0] < 0.3);
 }
+
+#[test]
+fn rgb_is_flat_shaded_by_material() {
+    use avn_env::sensors::{DepthConfig, material_colour};
+    let scene = Scene::from_plan("rgb", two_rooms(), Preset::MpLike).unwrap();
+    let cam = DepthConfig {
+        size: 32,
+        ..DepthConfig::default()
+    }
+    .build()
+    .unwrap();
+    let n = scene.graph().node_at(Vec3::new(0.5, 1.5, 0.0)).unwrap();
+    // Facing east at y = 1.5 (no door in that row): the plaster wall at x = 3, a wall facing x.
+    let img = cam.render_rgb(&scene, n, Heading::East);
+    assert_eq!(img.len(), 32 * 32 * 3);
+    let px = |row: usize, col: usize| {
+        [
+            img[(row * 32 + col) * 3],
+            img[(row * 32 + col) * 3 + 1],
+            img[(row * 32 + col) * 3 + 2],
+        ]
+    };
+    let shade = |c: [u8; 3], k: f64| c.map(|v| (f64::from(v) * k) as u8);
+    assert_eq!(px(16, 16), shade(material_colour("plaster"), 0.85));
+    assert_eq!(px(31, 16), shade(material_colour("wood_floor"), 0.9));
+    assert_eq!(
+        px(0, 16),
+        material_colour("plaster"),
+        "the ceiling, unshaded"
+    );
+}
