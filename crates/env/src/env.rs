@@ -30,8 +30,15 @@ pub trait Environment {
 
     /// Applies one action.
     ///
+    /// `step` returns a `Result` (not the infallible step of the design sketch) because an
+    /// impulse-response source backed by files can fail mid-episode, and SoundSpaces treats a
+    /// missing file as an error.
+    ///
     /// # Errors
     /// A sensor error (for example an impulse response file that cannot be read).
+    ///
+    /// # Panics
+    /// Implementations may panic when called before the first `reset` (a programming error).
     fn step(&mut self, action: &Self::Action) -> Result<Step<Self::Observation>>;
 
     /// The episode limit in steps.
