@@ -171,3 +171,27 @@ impl Biquad {
         self.y = other.y;
     }
 }
+
+/// `input` through a band-pass of quality `q` whose centre is re-tuned every 5 ms (keeping the
+/// filter's state, so without clicks): `centre(start)` gives the centre in hertz for the block
+/// that starts at sample `start`, and `gain(start)` the gain applied to that block's output.
+pub(super) fn swept_bandpass(
+    input: &[f32],
+    sr: f32,
+    q: f32,
+    centre: impl Fn(usize) -> f32,
+    gain: impl Fn(usize) -> f32,
+) -> Vec<f32> {
+    let block = ((sr / 200.0) as usize).max(1);
+    let mut out = Vec::with_capacity(input.len());
+    let mut filt = Biquad::bandpass(centre(0), q, sr);
+    for (b, chunk) in input.chunks(block).enumerate() {
+        let start = b * block;
+        let state = filt;
+        filt = Biquad::bandpass(centre(start), q, sr);
+        filt.carry_state_from(&state);
+        let g = gain(start);
+        out.extend(chunk.iter().map(|&s| filt.process(s) * g));
+    }
+    out
+}

@@ -7,7 +7,7 @@
 
 use std::f32::consts::TAU;
 
-use super::dsp::{Biquad, Noise, add_strike, gate, harmonics, sweep};
+use super::dsp::{Biquad, Noise, add_strike, gate, harmonics, sweep, swept_bandpass};
 
 fn time(i: usize, sr: f32) -> f32 {
     i as f32 / sr
@@ -291,17 +291,13 @@ pub(super) fn water(v: usize, sr: f32, n: usize, rng: &mut Noise) -> Vec<f32> {
     if v == 5 {
         // Pouring into a glass: noise through a resonance that rises as the glass fills.
         let w = noise(n, rng);
-        let block = ((sr / 200.0) as usize).max(1);
-        let mut filt = Biquad::bandpass(lo, 4.0, sr);
-        for (b, (out, chunk)) in x.chunks_mut(block).zip(w.chunks(block)).enumerate() {
-            let f = lo + (hi - lo) * (b * block) as f32 / n as f32;
-            let state = filt;
-            filt = Biquad::bandpass(f, 4.0, sr);
-            filt.carry_state_from(&state);
-            for (o, &s) in out.iter_mut().zip(chunk) {
-                *o = bed * filt.process(s);
-            }
-        }
+        x = swept_bandpass(
+            &w,
+            sr,
+            4.0,
+            |start| lo + (hi - lo) * start as f32 / n as f32,
+            |_| bed,
+        );
     } else if bed > 0.0 {
         x = noise(n, rng);
         Biquad::highpass(lo, 0.7, sr).run(&mut x);
@@ -402,20 +398,14 @@ pub(super) fn wind(v: usize, sr: f32, n: usize, rng: &mut Noise) -> Vec<f32> {
         (2_500.0, 12.0, 300.0, 1.0),
     ][v];
     let w = noise(n, rng);
-    let block = (sr / 200.0) as usize; // Re-tune the resonance every 5 ms.
-    let mut out = Vec::with_capacity(n);
-    let mut filt = Biquad::bandpass(centre, q, sr);
-    for (b, chunk) in w.chunks(block.max(1)).enumerate() {
-        let t = (b * block) as f32 / sr;
-        let f = centre + depth * (TAU * 0.4 * t).sin();
-        let state = filt;
-        filt = Biquad::bandpass(f, q, sr);
-        filt.carry_state_from(&state);
-        for &s in chunk {
-            out.push(filt.process(s) * (1.0 + 0.6 * (TAU * gust * t).sin()));
-        }
-    }
-    out
+    let t = |start: usize| start as f32 / sr;
+    swept_bandpass(
+        &w,
+        sr,
+        q,
+        |s| centre + depth * (TAU * 0.4 * t(s)).sin(),
+        |s| 1.0 + 0.6 * (TAU * gust * t(s)).sin(),
+    )
 }
 
 /// Bells: inharmonic partials with long decays (minor-third bell ratios, after Rossing 2000).
