@@ -142,27 +142,27 @@ fn through_doors(
         .iter()
         .map(|&i| doors[i].shortest_crossing(src, rcv))
         .collect();
-    // Refine each crossing given its neighbours; the chain's path length only decreases.
-    for _ in 0..4 {
-        for k in 0..points.len() {
-            let p = if k == 0 { src } else { points[k - 1] };
-            let q = if k + 1 == points.len() {
-                rcv
-            } else {
-                points[k + 1]
-            };
-            points[k] = doors[chain[k]].shortest_crossing(p, q);
-        }
-    }
-    let mut gain = [1.0; 6];
-    let mut pre = 0.0;
-    for k in 0..points.len() {
+    // The points before and after crossing `k`.
+    let around = |points: &[Vec3], k: usize| {
         let p = if k == 0 { src } else { points[k - 1] };
         let q = if k + 1 == points.len() {
             rcv
         } else {
             points[k + 1]
         };
+        (p, q)
+    };
+    // Refine each crossing given its neighbours; the chain's path length only decreases.
+    for _ in 0..4 {
+        for k in 0..points.len() {
+            let (p, q) = around(&points, k);
+            points[k] = doors[chain[k]].shortest_crossing(p, q);
+        }
+    }
+    let mut gain = [1.0; 6];
+    let mut pre = 0.0;
+    for k in 0..points.len() {
+        let (p, q) = around(&points, k);
         pre += p.distance(points[k]);
         if !doors[chain[k]].is_interior(points[k]) {
             let delta = p.distance(points[k]) + points[k].distance(q) - p.distance(q);
@@ -224,17 +224,9 @@ fn through_walls(
         .into_iter()
         .filter(|&(t, axis, at)| {
             let p = src + d * t;
-            let u = match axis {
-                WallAxis::X => p.y,
-                WallAxis::Y => p.x,
-            };
-            !doors.iter().any(|g| {
-                g.axis == axis
-                    && (g.at - at).abs() < 1e-9
-                    && u >= g.span.0
-                    && u <= g.span.1
-                    && p.z <= g.height_m
-            })
+            !doors
+                .iter()
+                .any(|g| g.axis == axis && (g.at - at).abs() < 1e-9 && g.contains(p, 0.0))
         })
         .collect();
     let Some(&(t_last, axis, at)) = walls.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {

@@ -7,6 +7,16 @@ use avn_core::testing::testdata;
 use avn_core::{FloorPlan, SampleRate, Vec3};
 use realfft::RealFftPlanner;
 
+/// Renders with `cfg` and returns the single (omni) channel.
+fn mono(cfg: RirConfig, plan: &FloorPlan, s: Vec3, r: Vec3, heading: f64) -> Vec<f32> {
+    cfg.build()
+        .unwrap()
+        .render(plan, s, r, heading)
+        .unwrap()
+        .into_channels()
+        .swap_remove(0)
+}
+
 fn omni(order: u32, tail: bool, fs: u32) -> RirConfig {
     RirConfig {
         sample_rate: SampleRate(fs),
@@ -107,13 +117,7 @@ fn shoebox_matches_pyroomacoustics() {
             Vec3::new(pra.source_m[0], pra.source_m[1], pra.source_m[2]),
             Vec3::new(pra.mic_m[0], pra.mic_m[1], pra.mic_m[2]),
         );
-        let ours = cfg
-            .build()
-            .unwrap()
-            .render(&plan, s, m, 0.0)
-            .unwrap()
-            .into_channels()
-            .swap_remove(0);
+        let ours = mono(cfg, &plan, s, m, 0.0);
         let fs = f64::from(pra.sample_rate);
         let offset = 40.0; // pyroomacoustics' 81-tap fractional delay is centred on tap 40.
         // Direct path and the six first-order images, with their amplitudes β^k / r.
@@ -443,13 +447,13 @@ fn two_rooms(door: bool, wall_type: &str) -> FloorPlan {
 fn line_of_sight(d: f64, fs: u32) -> Vec<f32> {
     let plan = FloorPlan::shoebox(Vec3::new(40.0, 40.0, 20.0), 0.5).unwrap();
     let rcv = Vec3::new(20.0, 20.0, 10.0);
-    omni(0, false, fs)
-        .build()
-        .unwrap()
-        .render(&plan, rcv + Vec3::new(d, 0.0, 0.0), rcv, 0.0)
-        .unwrap()
-        .into_channels()
-        .swap_remove(0)
+    mono(
+        omni(0, false, fs),
+        &plan,
+        rcv + Vec3::new(d, 0.0, 0.0),
+        rcv,
+        0.0,
+    )
 }
 
 #[test]
@@ -457,13 +461,7 @@ fn sound_goes_around_the_door_edge() {
     let fs = 16_000;
     let plan = two_rooms(true, "masonry");
     let (s, r) = (Vec3::new(2.0, 1.0, 1.5), Vec3::new(6.0, 1.0, 1.5));
-    let h = omni(6, true, fs)
-        .build()
-        .unwrap()
-        .render(&plan, s, r, 0.0)
-        .unwrap()
-        .into_channels()
-        .swap_remove(0);
+    let h = mono(omni(6, true, fs), &plan, s, r, 0.0);
     // Shortest path around the door's lower edge (y = 3.0) at the source height.
     let edge = Vec3::new(4.0, 3.0, 1.5);
     let path = s.distance(edge) + edge.distance(r);
@@ -505,13 +503,7 @@ fn a_closed_door_leaves_the_transmission_loss() {
     let fs = 16_000;
     let plan = two_rooms(false, "stud");
     let (s, r) = (Vec3::new(2.0, 1.0, 1.5), Vec3::new(6.0, 1.0, 1.5));
-    let h = omni(6, true, fs)
-        .build()
-        .unwrap()
-        .render(&plan, s, r, 0.0)
-        .unwrap()
-        .into_channels()
-        .swap_remove(0);
+    let h = mono(omni(6, true, fs), &plan, s, r, 0.0);
     let d = s.distance(r);
     let t = d / 343.0 * f64::from(fs);
     let los = line_of_sight(d, fs);
@@ -587,20 +579,8 @@ fn tail_continues_the_image_energy() {
     );
     let plan = FloorPlan::shoebox(size, 0.25).unwrap();
     let fs = 16_000.0;
-    let with_tail = omni(6, true, 16_000)
-        .build()
-        .unwrap()
-        .render(&plan, s, m, 0.0)
-        .unwrap()
-        .into_channels()
-        .swap_remove(0);
-    let images = omni(24, false, 16_000)
-        .build()
-        .unwrap()
-        .render(&plan, s, m, 0.0)
-        .unwrap()
-        .into_channels()
-        .swap_remove(0);
+    let with_tail = mono(omni(6, true, 16_000), &plan, s, m, 0.0);
+    let images = mono(omni(24, false, 16_000), &plan, s, m, 0.0);
     // Where the order-6 set stops being complete: the nearest image of order 7.
     let mut t0 = f64::INFINITY;
     for nx in -4_i32..=4 {

@@ -141,12 +141,28 @@ impl DoorGeometry {
         }
     }
 
+    /// `p`'s coordinates relative to the wall: `(across, along)`, the coordinate on the wall's
+    /// axis (equal to `at` on the wall plane) and the one along the wall.
+    pub fn wall_coords(&self, p: Vec3) -> (f64, f64) {
+        match self.axis {
+            WallAxis::X => (p.x, p.y),
+            WallAxis::Y => (p.y, p.x),
+        }
+    }
+
+    /// Whether `p` is on the wall plane (within [`GEOMETRY_EPS_M`]) inside the opening, at
+    /// least `margin_m` from its sides (also within [`GEOMETRY_EPS_M`]) and not above it.
+    pub fn contains(&self, p: Vec3, margin_m: f64) -> bool {
+        let (across, u) = self.wall_coords(p);
+        (across - self.at).abs() < GEOMETRY_EPS_M
+            && u - margin_m >= self.span.0 - GEOMETRY_EPS_M
+            && u + margin_m <= self.span.1 + GEOMETRY_EPS_M
+            && p.z <= self.height_m
+    }
+
     /// Whether `e` lies strictly inside the opening (not on its edge).
     pub fn is_interior(&self, e: Vec3) -> bool {
-        let u = match self.axis {
-            WallAxis::X => e.y,
-            WallAxis::Y => e.x,
-        };
+        let (_, u) = self.wall_coords(e);
         let tol = 1e-4;
         u > self.span.0 + tol && u < self.span.1 - tol && e.z > tol && e.z < self.height_m - tol
     }

@@ -3,7 +3,7 @@
 
 use std::collections::{HashMap, VecDeque};
 
-use avn_core::geometry::{GEOMETRY_EPS_M, WallAxis};
+use avn_core::geometry::GEOMETRY_EPS_M;
 use avn_core::{FloorPlan, Vec3};
 
 use crate::{Error, Result};
@@ -181,19 +181,7 @@ impl NavGraph {
             }
             let mid = (a.position + b.position) * 0.5;
             doors.iter().zip(&plan.doors).any(|(g, d)| {
-                let joins = d.rooms.contains(&a.room) && d.rooms.contains(&b.room);
-                let u = match g.axis {
-                    WallAxis::X => mid.y,
-                    WallAxis::Y => mid.x,
-                };
-                let across = match g.axis {
-                    WallAxis::X => mid.x,
-                    WallAxis::Y => mid.y,
-                };
-                joins
-                    && (across - g.at).abs() < GEOMETRY_EPS_M + 1e-9
-                    && u - r >= g.span.0 - GEOMETRY_EPS_M
-                    && u + r <= g.span.1 + GEOMETRY_EPS_M
+                d.rooms.contains(&a.room) && d.rooms.contains(&b.room) && g.contains(mid, r)
             })
         };
         let mut neighbours = vec![[None; 4]; nodes.len()];

@@ -212,17 +212,8 @@ impl DepthCamera {
                     let q = origin + d * t_exit;
                     let through = (axis < 2).then(|| {
                         doors.iter().find(|(geo, rooms)| {
-                            let (at, u) = match geo.axis {
-                                WallAxis::X => (q.x, q.y),
-                                WallAxis::Y => (q.y, q.x),
-                            };
                             let on_axis = (axis == 0) == (geo.axis == WallAxis::X);
-                            rooms.contains(&room)
-                                && on_axis
-                                && (at - geo.at).abs() < 1e-6
-                                && u >= geo.span.0
-                                && u <= geo.span.1
-                                && q.z <= geo.height_m
+                            rooms.contains(&room) && on_axis && geo.contains(q, 0.0)
                         })
                     });
                     match through.flatten() {
