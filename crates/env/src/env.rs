@@ -4,8 +4,7 @@ use std::sync::Arc;
 
 use avn_acoustics::sources::SoundSet;
 use avn_acoustics::{SoundId, SourceSampler, Spectrogram};
-use rand::SeedableRng;
-use rand::rngs::StdRng;
+use avn_core::seed::SplitMixRng;
 
 use crate::scene::{Heading, NodeHandle, Scene};
 use crate::sensors::{AudioKey, AudioSensor, DepthCamera, RirSource};
@@ -43,6 +42,35 @@ pub trait Environment {
 
     /// The episode limit in steps.
     fn max_steps(&self) -> u32;
+}
+
+/// An environment whose episode in progress can be saved and restored exactly (for
+/// checkpoints that resume a training run bit for bit).
+pub trait Resumable: Environment {
+    /// The saved state of an episode in progress.
+    type Snapshot: Clone + serde::Serialize + serde::de::DeserializeOwned;
+
+    /// The episode in progress, or `None` before the first reset.
+    fn snapshot(&self) -> Option<Self::Snapshot>;
+
+    /// Puts the environment back where `snapshot` was taken and returns the observation the
+    /// agent saw there.
+    ///
+    /// # Errors
+    /// A snapshot that does not fit the environment; sensor errors.
+    fn restore(&mut self, snapshot: &Self::Snapshot) -> Result<Self::Observation>;
+}
+
+/// An [`AudioGoalEnv`]'s episode in progress: the episode, the RNG state at its reset and the
+/// actions since. Restoring replays them, which re-makes every observation and draw exactly.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AudioGoalSnapshot {
+    /// The episode.
+    pub episode: EpisodeSpec,
+    /// The environment RNG's state just before the episode's reset.
+    pub rng_at_reset: u64,
+    /// The actions taken since the reset.
+    pub actions: Vec<Action>,
 }
 
 /// The result of one step.
@@ -103,7 +131,9 @@ pub struct AudioGoalEnv {
     sound: SoundId,
     sampler: Option<Arc<dyn SourceSampler>>,
     swap_sound_at_reset: bool,
-    rng: StdRng,
+    rng: SplitMixRng,
+    rng_at_reset: u64,
+    actions: Vec<Action>,
     depth: Option<(DepthCamera, DepthCache)>,
     rgb: Option<(DepthCamera, RgbCache)>,
     spectrograms: std::collections::HashMap<(NodeHandle, Heading), Spectrogram>,
@@ -158,7 +188,9 @@ impl AudioGoalEnv {
             sound: SoundId::named(""),
             sampler: None,
             swap_sound_at_reset: false,
-            rng: StdRng::seed_from_u64(seed),
+            rng: SplitMixRng::new(seed),
+            rng_at_reset: 0,
+            actions: Vec::new(),
             depth: None,
             rgb: None,
             spectrograms: Default::default(),
@@ -296,6 +328,8 @@ impl Environment for AudioGoalEnv {
 
     fn reset(&mut self, episode: &EpisodeSpec) -> Result<Observation> {
         self.task = Some(AudioGoal::reset(&self.scene, episode, self.config)?);
+        self.rng_at_reset = self.rng.state();
+        self.actions.clear();
         self.spectrograms.clear();
         match (&self.sampler, self.swap_sound_at_reset) {
             (Some(sampler), true) => {
@@ -314,6 +348,7 @@ impl Environment for AudioGoalEnv {
     fn step(&mut self, action: &Action) -> Result<Step<Observation>> {
         let task = self.task.as_mut().expect("step after reset");
         let t = task.step(&self.scene, *action);
+        self.actions.push(*action);
         let observation = self.observe(t.collided)?;
         Ok(Step {
             observation,
@@ -326,6 +361,34 @@ impl Environment for AudioGoalEnv {
 
     fn max_steps(&self) -> u32 {
         self.config.max_steps
+    }
+}
+
+impl Resumable for AudioGoalEnv {
+    type Snapshot = AudioGoalSnapshot;
+
+    fn snapshot(&self) -> Option<AudioGoalSnapshot> {
+        self.task.as_ref().map(|t| AudioGoalSnapshot {
+            episode: t.episode().clone(),
+            rng_at_reset: self.rng_at_reset,
+            actions: self.actions.clone(),
+        })
+    }
+
+    fn restore(&mut self, snapshot: &AudioGoalSnapshot) -> Result<Observation> {
+        self.rng = SplitMixRng::from_state(snapshot.rng_at_reset);
+        let mut obs = self.reset(&snapshot.episode)?;
+        for a in &snapshot.actions {
+            if self.task.as_ref().is_some_and(AudioGoal::is_done) {
+                return Err(Error::InvalidConfig {
+                    name: "snapshot actions",
+                    value: format!("{} actions", snapshot.actions.len()),
+                    reason: "the episode ends before the last of them",
+                });
+            }
+            obs = self.step(a)?.observation;
+        }
+        Ok(obs)
     }
 }
 

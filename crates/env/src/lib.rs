@@ -10,10 +10,10 @@ mod sound_sets;
 pub mod task;
 mod vec_env;
 
-pub use env::{AudioGoalEnv, Environment, Observation, Step};
+pub use env::{AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, Step};
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
 pub use scene::{Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
 pub use sound_sets::sound_set_by_name;
 pub use task::{Action, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Transition};
-pub use vec_env::{EpisodeIter, VecEnv};
+pub use vec_env::{EpisodeIter, EpisodeIterState, VecEnv, VecEnvSlot};

@@ -1,10 +1,9 @@
 //! `VecEnv`: N environments stepped in parallel, with automatic resets.
 
-use rand::rngs::StdRng;
-use rand::{RngExt, SeedableRng};
+use avn_core::seed::SplitMixRng;
 use rayon::prelude::*;
 
-use crate::env::{Environment, Step};
+use crate::env::{Environment, Resumable, Step};
 use crate::task::EpisodeSpec;
 use crate::{Error, Result};
 
@@ -14,7 +13,18 @@ pub struct EpisodeIter {
     episodes: Vec<EpisodeSpec>,
     order: Vec<usize>,
     pos: usize,
-    rng: StdRng,
+    rng: SplitMixRng,
+}
+
+/// Where an [`EpisodeIter`] stands: enough to continue it exactly after a restart.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeIterState {
+    /// The current pass's order of episode indices.
+    pub order: Vec<usize>,
+    /// Episodes handed out in this pass.
+    pub pos: usize,
+    /// The shuffle RNG's state.
+    pub rng: u64,
 }
 
 impl EpisodeIter {
@@ -33,7 +43,7 @@ impl EpisodeIter {
             episodes,
             order,
             pos: 0,
-            rng: StdRng::seed_from_u64(seed),
+            rng: SplitMixRng::new(seed),
         };
         it.shuffle();
         Ok(it)
@@ -41,9 +51,44 @@ impl EpisodeIter {
 
     fn shuffle(&mut self) {
         for i in (1..self.order.len()).rev() {
-            self.order.swap(i, self.rng.random_range(0..=i));
+            self.order.swap(i, self.rng.below(i + 1));
         }
         self.pos = 0;
+    }
+
+    /// Where the iterator stands.
+    pub fn state(&self) -> EpisodeIterState {
+        EpisodeIterState {
+            order: self.order.clone(),
+            pos: self.pos,
+            rng: self.rng.state(),
+        }
+    }
+
+    /// Continues from a saved state of an iterator over the same episodes.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when the state does not fit this episode list (another length,
+    /// an index out of range, a position past the end).
+    pub fn restore(&mut self, state: &EpisodeIterState) -> Result<()> {
+        let n = self.episodes.len();
+        let mut seen = vec![false; n];
+        let permutation = state.order.len() == n
+            && state
+                .order
+                .iter()
+                .all(|&i| i < n && !std::mem::replace(&mut seen[i], true));
+        if !permutation || state.pos > n {
+            return Err(Error::InvalidConfig {
+                name: "episode iterator state",
+                value: format!("order of {} at {}", state.order.len(), state.pos),
+                reason: "does not fit this episode list (another episode set?)",
+            });
+        }
+        self.order.clone_from(&state.order);
+        self.pos = state.pos;
+        self.rng = SplitMixRng::from_state(state.rng);
+        Ok(())
     }
 
     /// The next episode.
@@ -141,6 +186,68 @@ where
                     step.observation = env.reset(eps.next_episode())?;
                 }
                 Ok(step)
+            })
+            .collect()
+    }
+}
+
+/// One environment's part of a [`VecEnv`] snapshot.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct VecEnvSlot<S> {
+    /// The environment's episode in progress.
+    pub env: S,
+    /// Its episode iterator.
+    pub episodes: EpisodeIterState,
+}
+
+impl<E> VecEnv<E>
+where
+    E: Resumable<Action = crate::task::Action> + Send,
+    E::Observation: Send,
+    E::Snapshot: Send + Sync,
+{
+    /// Every environment's episode in progress and iterator, for a checkpoint.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when an environment has not been reset yet.
+    pub fn snapshot(&self) -> Result<Vec<VecEnvSlot<E::Snapshot>>> {
+        self.envs
+            .iter()
+            .zip(&self.episodes)
+            .map(|(env, eps)| {
+                Ok(VecEnvSlot {
+                    env: env.snapshot().ok_or(Error::InvalidConfig {
+                        name: "snapshot",
+                        value: "an environment before its first reset".into(),
+                        reason: "reset the environments before taking a snapshot",
+                    })?,
+                    episodes: eps.state(),
+                })
+            })
+            .collect()
+    }
+
+    /// Puts every environment back where a [`VecEnv::snapshot`] left it and returns their
+    /// current observations (the same ones the snapshot's run saw).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when the snapshot has another number of environments or does
+    /// not fit their episodes; environment errors.
+    pub fn restore(&mut self, slots: &[VecEnvSlot<E::Snapshot>]) -> Result<Vec<E::Observation>> {
+        if slots.len() != self.envs.len() {
+            return Err(Error::InvalidConfig {
+                name: "snapshot environments",
+                value: slots.len().to_string(),
+                reason: "differs from the number of environments",
+            });
+        }
+        self.envs
+            .par_iter_mut()
+            .zip(self.episodes.par_iter_mut())
+            .zip(slots.par_iter())
+            .map(|((env, eps), slot)| {
+                eps.restore(&slot.episodes)?;
+                env.restore(&slot.env)
             })
             .collect()
     }

@@ -247,3 +247,121 @@ fn keys_re_render_and_pointgoal_points_at_the_goal() {
         "{diff}"
     );
 }
+
+#[test]
+fn a_vec_env_snapshot_restores_the_same_run() {
+    use avn_env::{EpisodeIter, VecEnv};
+    let (scene, sounds, rirs) = setup();
+    let episodes = EpisodeSampling::default()
+        .sample(&scene, 3, &["telephone", "fan_desk"], 5)
+        .unwrap();
+    let make = || {
+        let envs = (0..2)
+            .map(|i| {
+                AudioGoalEnv::new(
+                    scene.clone(),
+                    sounds.clone(),
+                    rirs.clone(),
+                    AudioGoalConfig::default(),
+                    64 << 20,
+                    i,
+                )
+                .unwrap()
+                .with_sampler(Arc::new(MockSampler(sounds.clone())), true)
+            })
+            .collect();
+        let iters = (0..2)
+            .map(|i| EpisodeIter::new(episodes.clone(), 7 + i).unwrap())
+            .collect();
+        VecEnv::new(envs, iters).unwrap()
+    };
+    let actions = |t: usize| {
+        [
+            if t % 5 == 4 {
+                Action::Stop
+            } else {
+                Action::Forward
+            },
+            Action::ALL[t % 4],
+        ]
+    };
+    let fingerprint = |o: &avn_env::Observation| {
+        let (extra, id) = o.extra_view.as_ref().unwrap();
+        (
+            o.node,
+            o.heading,
+            o.audio_key.sound.clone(),
+            o.spectrogram
+                .as_slice()
+                .iter()
+                .map(|v| v.to_bits())
+                .sum::<u32>(),
+            extra.as_slice()[77].to_bits(),
+            id.clone(),
+        )
+    };
+    let mut a = make();
+    a.reset().unwrap();
+    for t in 0..12 {
+        a.step(&actions(t)).unwrap();
+    }
+    let snap = a.snapshot().unwrap();
+    let json = serde_json::to_string(&snap).unwrap();
+    let mut b = make();
+    let restored = b
+        .restore(&serde_json::from_str::<Vec<_>>(&json).unwrap())
+        .unwrap();
+    let last_a: Vec<_> = a.step(&actions(12)).unwrap();
+    let last_b: Vec<_> = b.step(&actions(12)).unwrap();
+    assert_eq!(restored.len(), 2);
+    for t in 13..30 {
+        for (x, y) in a
+            .step(&actions(t))
+            .unwrap()
+            .iter()
+            .zip(&b.step(&actions(t)).unwrap())
+        {
+            assert_eq!(
+                fingerprint(&x.observation),
+                fingerprint(&y.observation),
+                "step {t}"
+            );
+            assert_eq!(x.reward.to_bits(), y.reward.to_bits());
+        }
+    }
+    for (x, y) in last_a.iter().zip(&last_b) {
+        assert_eq!(fingerprint(&x.observation), fingerprint(&y.observation));
+    }
+    // A snapshot of other episodes is refused.
+    let other = EpisodeSampling::default()
+        .sample(&scene, 2, &["telephone"], 9)
+        .unwrap();
+    let mut c = VecEnv::new(
+        vec![
+            AudioGoalEnv::new(
+                scene.clone(),
+                sounds.clone(),
+                rirs.clone(),
+                AudioGoalConfig::default(),
+                1 << 20,
+                0,
+            )
+            .unwrap(),
+            AudioGoalEnv::new(
+                scene.clone(),
+                sounds.clone(),
+                rirs.clone(),
+                AudioGoalConfig::default(),
+                1 << 20,
+                1,
+            )
+            .unwrap(),
+        ],
+        vec![
+            EpisodeIter::new(other.clone(), 0).unwrap(),
+            EpisodeIter::new(other, 1).unwrap(),
+        ],
+    )
+    .unwrap();
+    assert!(c.restore(&snap).is_err());
+}
