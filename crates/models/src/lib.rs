@@ -1,1 +1,18 @@
 #![doc = include_str!("../README.md")]
+
+mod av_nav;
+mod cnn;
+mod error;
+mod gru;
+pub mod init;
+mod layers;
+mod policy;
+
+pub use av_nav::{AvNav, AvNavConfig, Visual};
+pub use cnn::{ConvEncoder, audio_cnn, audio_kernel_rule, visual_cnn};
+pub use error::{Error, Result};
+pub use gru::MaskedGru;
+pub use layers::{Conv, Dense};
+pub use policy::{
+    ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, ObsBatch, Policy,
+};

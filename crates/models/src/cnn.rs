@@ -1,0 +1,139 @@
+//! SoundSpaces' two encoders (`reference/soundspaces.md` §6): the visual SimpleCNN and the
+//! AudioCNN with its kernel rule for small spectrograms.
+
+use avn_core::seed::SplitMixRng;
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+
+use crate::init::kaiming_normal_a_sqrt2;
+use crate::layers::{Conv, Dense};
+use crate::{Error, Result};
+
+/// Three convolutions (ReLU after the first two only, as SoundSpaces), flatten (channel-major),
+/// a linear layer and a ReLU: the shape of both SoundSpaces encoders.
+///
+/// # Shapes
+/// `[batch, channels, h, w]` → `[batch, out]`.
+#[derive(Module, Debug)]
+pub struct ConvEncoder {
+    c1: Conv,
+    c2: Conv,
+    c3: Conv,
+    fc: Dense,
+}
+
+/// `(kernel, stride, out channels)` of the three convolutions.
+type Stack = [(usize, usize, usize); 3];
+
+impl ConvEncoder {
+    fn new(
+        what: &'static str,
+        in_channels: usize,
+        [h, w]: [usize; 2],
+        stack: Stack,
+        out: usize,
+        rng: &mut SplitMixRng,
+        device: &Device,
+    ) -> Result<Self> {
+        let (mut h_o, mut w_o, mut c_in) = (h, w, in_channels);
+        let mut convs = Vec::with_capacity(3);
+        for (k, s, c) in stack {
+            let (Some(hh), Some(ww)) = (Conv::out_side(h_o, k, s), Conv::out_side(w_o, k, s))
+            else {
+                return Err(Error::InvalidConfig {
+                    name: what,
+                    value: format!("{h}×{w}"),
+                    reason: "too small for the encoder's kernels",
+                });
+            };
+            let fan_in = c_in * k * k;
+            let weight = kaiming_normal_a_sqrt2(c * fan_in, fan_in, rng);
+            convs.push(Conv::from_weights(
+                weight,
+                vec![0.0; c],
+                [c, c_in, k, k],
+                s,
+                device,
+            ));
+            (h_o, w_o, c_in) = (hh, ww, c);
+        }
+        let flat = c_in * h_o * w_o;
+        let fc = Dense::from_torch(
+            &kaiming_normal_a_sqrt2(out * flat, flat, rng),
+            vec![0.0; out],
+            flat,
+            device,
+        );
+        let [c1, c2, c3] = <[Conv; 3]>::try_from(convs).expect("three layers");
+        Ok(Self { c1, c2, c3, fc })
+    }
+
+    /// The output width.
+    pub fn d_out(&self) -> usize {
+        self.fc.d_out()
+    }
+
+    /// Encodes a batch.
+    pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
+        let x = relu(self.c1.forward(x));
+        let x = relu(self.c2.forward(x));
+        let x = self.c3.forward(x);
+        relu(self.fc.forward(x.flatten::<2>(1, 3)))
+    }
+}
+
+/// The visual SimpleCNN: 32 × 8×8/4, 64 × 4×4/2, 64 × 3×3/2, then a linear layer to `out`.
+/// `channels` is 1 for depth, 3 for RGB, 4 for both (RGB first).
+///
+/// # Errors
+/// [`Error::InvalidConfig`] for an image too small for the kernels.
+pub fn visual_cnn(
+    channels: usize,
+    size: usize,
+    out: usize,
+    rng: &mut SplitMixRng,
+    device: &Device,
+) -> Result<ConvEncoder> {
+    ConvEncoder::new(
+        "image size",
+        channels,
+        [size, size],
+        [(8, 4, 32), (4, 2, 64), (3, 2, 64)],
+        out,
+        rng,
+        device,
+    )
+}
+
+/// The kernels and strides SoundSpaces' AudioCNN picks for a `[freq, time]` spectrogram: if
+/// either side is below 30 (MP3D's 65×26), kernels 5, 3, 3 with strides 2, 2, 1; otherwise
+/// (Replica's 65×69) kernels 8, 4, 3 with strides 4, 2, 1. Channels 32, 64, 64.
+pub fn audio_kernel_rule([f, t]: [usize; 2]) -> Stack {
+    if f < 30 || t < 30 {
+        [(5, 2, 32), (3, 2, 64), (3, 1, 64)]
+    } else {
+        [(8, 4, 32), (4, 2, 64), (3, 1, 64)]
+    }
+}
+
+/// The AudioCNN on the 2-channel `[freq, time]` spectrogram, with SoundSpaces' kernel rule,
+/// then a linear layer to `out`.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] for a spectrogram too small for the kernels.
+pub fn audio_cnn(
+    spectrogram: [usize; 2],
+    out: usize,
+    rng: &mut SplitMixRng,
+    device: &Device,
+) -> Result<ConvEncoder> {
+    ConvEncoder::new(
+        "spectrogram size",
+        2,
+        spectrogram,
+        audio_kernel_rule(spectrogram),
+        out,
+        rng,
+        device,
+    )
+}

@@ -1,0 +1,90 @@
+//! The two parametrised layers of the SoundSpaces networks, with their weights made on the host
+//! (see [`crate::init`]) so that initialisation is seeded and backend-independent.
+
+use burn::module::Param;
+use burn::prelude::*;
+use burn::tensor::module::conv2d;
+use burn::tensor::ops::ConvOptions;
+
+/// A 2-D convolution without padding (all SoundSpaces convolutions are "valid").
+///
+/// # Shapes
+/// `[batch, in, h, w]` → `[batch, out, (h − k)/stride + 1, (w − k)/stride + 1]`.
+#[derive(Module, Debug)]
+pub struct Conv {
+    /// `[out, in, k, k]`.
+    pub weight: Param<Tensor<4>>,
+    /// `[out]`.
+    pub bias: Param<Tensor<1>>,
+    /// The stride, both axes.
+    pub stride: usize,
+}
+
+impl Conv {
+    /// A layer from PyTorch-layout weights `[out, in, k, k]` and a bias.
+    pub fn from_weights(
+        weight: Vec<f32>,
+        bias: Vec<f32>,
+        shape: [usize; 4],
+        stride: usize,
+        device: &Device,
+    ) -> Self {
+        Self {
+            weight: Param::from_data(TensorData::new(weight, shape), device),
+            bias: Param::from_data(TensorData::new(bias, [shape[0]]), device),
+            stride,
+        }
+    }
+
+    /// The output side for an input side (`None` when the kernel does not fit).
+    pub fn out_side(side: usize, kernel: usize, stride: usize) -> Option<usize> {
+        (side >= kernel).then(|| (side - kernel) / stride + 1)
+    }
+
+    /// Applies the convolution.
+    pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        let s = self.stride;
+        conv2d(
+            x,
+            self.weight.val(),
+            Some(self.bias.val()),
+            ConvOptions::new([s, s], [0, 0], [1, 1], 1),
+        )
+    }
+}
+
+/// A fully connected layer, `y = x·W + b` with `W` stored `[in, out]` (burn's layout; PyTorch
+/// stores `[out, in]`).
+///
+/// # Shapes
+/// `[batch, in]` → `[batch, out]`.
+#[derive(Module, Debug)]
+pub struct Dense {
+    /// `[in, out]`.
+    pub weight: Param<Tensor<2>>,
+    /// `[out]`.
+    pub bias: Param<Tensor<1>>,
+}
+
+impl Dense {
+    /// A layer from PyTorch-layout weights `[out, in]` (transposed here) and a bias.
+    pub fn from_torch(weight_out_in: &[f32], bias: Vec<f32>, d_in: usize, device: &Device) -> Self {
+        let d_out = bias.len();
+        assert_eq!(weight_out_in.len(), d_in * d_out, "weight is [out, in]");
+        let w = crate::init::transpose(weight_out_in, d_out, d_in);
+        Self {
+            weight: Param::from_data(TensorData::new(w, [d_in, d_out]), device),
+            bias: Param::from_data(TensorData::new(bias, [d_out]), device),
+        }
+    }
+
+    /// The output width.
+    pub fn d_out(&self) -> usize {
+        self.bias.dims()[0]
+    }
+
+    /// Applies the layer.
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        x.matmul(self.weight.val()) + self.bias.val().unsqueeze::<2>()
+    }
+}

@@ -1,0 +1,89 @@
+//! The AV-NAV network: parameter counts against SoundSpaces, shapes, seeding.
+
+use avn_models::{AudioEmbedder, AvNavConfig, ObsBatch, Policy, Visual};
+use burn::prelude::*;
+
+#[test]
+fn paper_parameter_counts_match_soundspaces() {
+    let dev = Device::flex();
+    // reference/soundspaces.md §6; Replica's count is the one SoundSpaces' own log prints.
+    let mp3d = AvNavConfig::paper([65, 26]).init(0, &dev).unwrap();
+    assert_eq!(mp3d.num_params(), 4_952_453);
+    let replica = AvNavConfig::paper([65, 69]).init(0, &dev).unwrap();
+    assert_eq!(replica.num_params(), 4_346_693);
+    let blind = AvNavConfig {
+        visual: Visual::Blind,
+        ..AvNavConfig::paper([65, 69])
+    };
+    assert_eq!(blind.init(0, &dev).unwrap().num_params(), 2_308_261);
+}
+
+#[test]
+fn forward_shapes_and_seeded_weights() {
+    let dev = Device::flex();
+    let cfg = AvNavConfig::cpu([65, 26]);
+    let net = cfg.init(7, &dev).unwrap();
+    let (steps, n) = (3, 2);
+    let b = steps * n;
+    let obs = ObsBatch {
+        visual: Some(Tensor::random(
+            [b, 1, 64, 64],
+            burn::tensor::Distribution::Default,
+            &dev,
+        )),
+        spectrogram: Tensor::random([b, 2, 65, 26], burn::tensor::Distribution::Default, &dev),
+        pointgoal: None,
+    };
+    let out = net.forward(
+        obs.clone(),
+        Tensor::zeros([n, 128], &dev),
+        Tensor::ones([b, 1], &dev),
+        n,
+    );
+    assert_eq!(out.logits.dims(), [b, 4]);
+    assert_eq!(out.values.dims(), [b, 1]);
+    assert_eq!(out.hidden.dims(), [n, 128]);
+    assert_eq!(out.audio_features.dims(), [b, 128]);
+    assert_eq!(net.embed_audio(obs.spectrogram.clone()).dims(), [b, 128]);
+    // The actor's gain of 0.01 makes the initial policy nearly uniform.
+    let p: Vec<f32> = burn::tensor::activation::softmax(out.logits, 1)
+        .into_data()
+        .to_vec()
+        .unwrap();
+    assert!(p.iter().all(|&x| (x - 0.25).abs() < 0.02), "{p:?}");
+    // Same seed, same weights; another seed, others.
+    let again = cfg.init(7, &dev).unwrap();
+    let other = cfg.init(8, &dev).unwrap();
+    // (Records also hold the random parameter ids, so compare the values.)
+    let values = |m: &avn_models::AvNav| {
+        struct All(Vec<u32>);
+        impl burn::module::ModuleVisitor for All {
+            fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+                let v: Vec<f32> = p.val().into_data().to_vec().unwrap();
+                self.0.extend(v.iter().map(|x| x.to_bits()));
+            }
+        }
+        let mut all = All(Vec::new());
+        m.visit(&mut all);
+        all.0
+    };
+    assert!(values(&net) == values(&again), "same seed, same weights");
+    assert!(
+        values(&net) != values(&other),
+        "another seed, other weights"
+    );
+}
+
+#[test]
+fn sizes_the_encoders_cannot_take_are_errors() {
+    let dev = Device::flex();
+    let e = AvNavConfig::cpu([8, 8]).init(0, &dev).unwrap_err();
+    assert!(e.to_string().contains("spectrogram size = 8×8"), "{e}");
+    let e = AvNavConfig {
+        image_size: 16,
+        ..AvNavConfig::cpu([65, 26])
+    }
+    .init(0, &dev)
+    .unwrap_err();
+    assert!(e.to_string().contains("image size"), "{e}");
+}

@@ -1,0 +1,5 @@
+//! avn-models' integration tests (one binary: burn links once).
+#![allow(clippy::unwrap_used)]
+
+mod av_nav;
+mod gru;
