@@ -92,6 +92,20 @@ impl Spectrogram {
         }
     }
 
+    /// A spectrogram from its values, `[channel][freq][time]` row-major (for tests and for
+    /// spectrograms made elsewhere).
+    ///
+    /// # Panics
+    /// If `data` does not hold `channels · freq · time` values.
+    pub fn from_vec(shape: [usize; 3], data: Vec<f32>) -> Self {
+        assert_eq!(
+            data.len(),
+            shape.iter().product::<usize>(),
+            "{shape:?} needs as many values"
+        );
+        Self { shape, data }
+    }
+
     /// `[channels, freq, time]`.
     pub fn shape(&self) -> [usize; 3] {
         self.shape

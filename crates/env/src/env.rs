@@ -6,6 +6,7 @@ use avn_acoustics::sources::SoundSet;
 use avn_acoustics::{SoundId, SourceSampler, Spectrogram};
 use avn_core::seed::SplitMixRng;
 
+use crate::metrics::EpisodeMetrics;
 use crate::scene::{Heading, NodeHandle, Scene};
 use crate::sensors::{AudioKey, AudioSensor, DepthCamera, RirSource};
 use crate::task::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
@@ -86,6 +87,8 @@ pub struct Step<O> {
     pub truncated: bool,
     /// STOP on the goal.
     pub success: bool,
+    /// The ended episode's metrics, on the step that ends it (`terminated` or `truncated`).
+    pub metrics: Option<EpisodeMetrics>,
 }
 
 /// What the agent perceives after each reset and step.
@@ -348,6 +351,7 @@ impl Environment for AudioGoalEnv {
     fn step(&mut self, action: &Action) -> Result<Step<Observation>> {
         let task = self.task.as_mut().expect("step after reset");
         let t = task.step(&self.scene, *action);
+        let metrics = (t.terminated || t.truncated).then(|| task.metrics());
         self.actions.push(*action);
         let observation = self.observe(t.collided)?;
         Ok(Step {
@@ -356,6 +360,7 @@ impl Environment for AudioGoalEnv {
             terminated: t.terminated,
             truncated: t.truncated,
             success: t.success,
+            metrics,
         })
     }
 

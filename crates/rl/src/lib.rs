@@ -1,1 +1,26 @@
 #![doc = include_str!("../README.md")]
+
+pub mod advantage;
+mod checkpoint;
+mod error;
+mod evaluate;
+mod grad_clip;
+mod obs;
+mod ppo;
+mod ppo_loss;
+mod rollout;
+mod sample;
+mod trainer;
+mod window;
+
+pub use checkpoint::{load_model, write_atomic};
+pub use error::{Error, Result};
+pub use evaluate::{EvalConfig, evaluate_policy};
+pub use grad_clip::clip_global_norm;
+pub use obs::{ObsLayout, ObsSlots};
+pub use ppo::{Ppo, PpoConfig, UpdateStats, WeightedAux};
+pub use ppo_loss::{PpoBatch, PpoLoss, ppo_loss};
+pub use rollout::Rollout;
+pub use sample::sample_actions;
+pub use trainer::{Trainer, TrainerConfig, UpdateReport};
+pub use window::EpisodeWindow;

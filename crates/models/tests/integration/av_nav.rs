@@ -48,7 +48,7 @@ fn forward_shapes_and_seeded_weights() {
     // The actor's gain of 0.01 makes the initial policy nearly uniform.
     let p: Vec<f32> = burn::tensor::activation::softmax(out.logits, 1)
         .into_data()
-        .to_vec()
+        .try_to_vec::<f32>()
         .unwrap();
     assert!(p.iter().all(|&x| (x - 0.25).abs() < 0.02), "{p:?}");
     // Same seed, same weights; another seed, others.
@@ -59,7 +59,7 @@ fn forward_shapes_and_seeded_weights() {
         struct All(Vec<u32>);
         impl burn::module::ModuleVisitor for All {
             fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
-                let v: Vec<f32> = p.val().into_data().to_vec().unwrap();
+                let v: Vec<f32> = p.val().into_data().try_to_vec::<f32>().unwrap();
                 self.0.extend(v.iter().map(|x| x.to_bits()));
             }
         }

@@ -5,7 +5,7 @@ use avn_models::MaskedGru;
 use burn::prelude::*;
 
 fn vec2(t: Tensor<2>) -> Vec<f32> {
-    t.into_data().to_vec().unwrap()
+    t.into_data().try_to_vec::<f32>().unwrap()
 }
 
 /// One GRU step computed by hand from the weights (PyTorch's equations, `W` stored `[in, out]`).
@@ -56,7 +56,8 @@ fn steps_follow_pytorch_and_masks_reset_the_state() {
         }
         fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
             let key = self.1.join(".");
-            self.0.insert(key, p.val().into_data().to_vec().unwrap());
+            self.0
+                .insert(key, p.val().into_data().try_to_vec::<f32>().unwrap());
         }
     }
     gru.visit(&mut Collect(&mut params, vec![]));

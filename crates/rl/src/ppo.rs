@@ -1,0 +1,381 @@
+//! PPO as SoundSpaces runs it (`reference/soundspaces.md` §7): GAE, normalised advantages,
+//! epochs over recurrent minibatches split by environment, clipped losses, global-norm
+//! clipping, Adam, linear decay of the learning rate and the clip.
+
+use avn_core::seed::SplitMixRng;
+use avn_models::{AuxContext, AuxiliaryLoss, Policy};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+
+use crate::advantage::{gae, normalise};
+use crate::grad_clip::clip_global_norm;
+use crate::ppo_loss::{PpoBatch, ppo_loss};
+use crate::rollout::Rollout;
+use crate::{Error, Result};
+
+/// PPO's settings; the defaults are SoundSpaces' AV-NAV values.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Initial clip ε (0.1), decayed linearly to 0 over the run when `linear_clip_decay`.
+    pub clip: f32,
+    /// Epochs per update (4).
+    pub epochs: usize,
+    /// Minibatches per epoch, split by environment (1).
+    pub minibatches: usize,
+    /// Weight of the value loss (0.5).
+    pub value_coef: f32,
+    /// Weight of the entropy bonus (0.20).
+    pub entropy_coef: f32,
+    /// Initial Adam learning rate (2.5e-4), decayed linearly when `linear_lr_decay`.
+    pub lr: f64,
+    /// Adam's ε (1e-5).
+    pub adam_eps: f32,
+    /// Global gradient-norm limit (0.5).
+    pub max_grad_norm: f32,
+    /// Discount γ (0.99).
+    pub gamma: f32,
+    /// GAE λ (0.95).
+    pub gae_lambda: f32,
+    /// Decay the learning rate linearly (true).
+    pub linear_lr_decay: bool,
+    /// Decay the clip linearly (true).
+    pub linear_clip_decay: bool,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            clip: 0.1,
+            epochs: 4,
+            minibatches: 1,
+            value_coef: 0.5,
+            entropy_coef: 0.20,
+            lr: 2.5e-4,
+            adam_eps: 1e-5,
+            max_grad_norm: 0.5,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            linear_lr_decay: true,
+            linear_clip_decay: true,
+        }
+    }
+}
+
+impl PpoConfig {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first value out of range.
+    pub fn validate(&self, n_envs: usize) -> Result<()> {
+        let bad = |name, value: String, reason| {
+            Err(Error::InvalidConfig {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.clip > 0.0 && self.clip < 1.0) {
+            return bad("ppo.clip", self.clip.to_string(), "must be in (0, 1)");
+        }
+        if self.epochs == 0 {
+            return bad("ppo.epochs", "0".into(), "must be at least 1");
+        }
+        if self.minibatches == 0 || self.minibatches > n_envs {
+            return bad(
+                "ppo.minibatches",
+                self.minibatches.to_string(),
+                "must be between 1 and the number of environments",
+            );
+        }
+        if !(self.lr > 0.0 && self.lr.is_finite()) {
+            return bad("ppo.lr", self.lr.to_string(), "must be positive");
+        }
+        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
+            return bad(
+                "ppo.gamma / ppo.gae_lambda",
+                format!("{} / {}", self.gamma, self.gae_lambda),
+                "must be in [0, 1]",
+            );
+        }
+        if self.max_grad_norm <= 0.0 || self.entropy_coef < 0.0 || self.value_coef < 0.0 {
+            return bad(
+                "ppo.max_grad_norm / entropy_coef / value_coef",
+                format!(
+                    "{} / {} / {}",
+                    self.max_grad_norm, self.entropy_coef, self.value_coef
+                ),
+                "the limit must be positive, the weights non-negative",
+            );
+        }
+        Ok(())
+    }
+
+    /// The learning rate of update `u` (0-based) of `total`: SoundSpaces steps its `LambdaLR`
+    /// before the update, so update `u` uses `lr·(1 − (u+1)/total)`.
+    pub fn lr_at(&self, u: u64, total: u64) -> f64 {
+        if self.linear_lr_decay {
+            self.lr * (1.0 - (u + 1) as f64 / total.max(1) as f64).max(0.0)
+        } else {
+            self.lr
+        }
+    }
+
+    /// The clip of update `u` of `total`: `clip·(1 − u/total)`.
+    pub fn clip_at(&self, u: u64, total: u64) -> f32 {
+        if self.linear_clip_decay {
+            self.clip * (1.0 - u as f32 / total.max(1) as f32)
+        } else {
+            self.clip
+        }
+    }
+}
+
+/// What one update did, averaged over its minibatches.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct UpdateStats {
+    /// The clipped policy loss.
+    pub policy_loss: f32,
+    /// The clipped value loss (before its weight).
+    pub value_loss: f32,
+    /// The mean entropy.
+    pub entropy: f32,
+    /// The global gradient norm before clipping.
+    pub grad_norm: f32,
+    /// The learning rate used.
+    pub lr: f64,
+    /// The clip used.
+    pub clip: f32,
+    /// Each auxiliary loss by name (before its weight), with its weight.
+    pub aux: Vec<(String, f32, f32)>,
+}
+
+/// A weighted auxiliary loss.
+pub type WeightedAux<A> = (f32, Box<dyn AuxiliaryLoss<A>>);
+
+/// The PPO learner: the model on the autodiff device, Adam, and the auxiliary losses (none by
+/// default: an empty list is the opt-out).
+pub struct Ppo<A> {
+    pub(crate) model: A,
+    pub(crate) optim: ModuleOptimizer,
+    pub(crate) config: PpoConfig,
+    pub(crate) aux: Vec<WeightedAux<A>>,
+    pub(crate) device: Device,
+}
+
+impl<A> std::fmt::Debug for Ppo<A> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Ppo")
+            .field("config", &self.config)
+            .field(
+                "aux",
+                &self
+                    .aux
+                    .iter()
+                    .map(|(w, a)| (w, a.name()))
+                    .collect::<Vec<_>>(),
+            )
+            .finish_non_exhaustive()
+    }
+}
+
+impl<A: Policy + 'static> Ppo<A> {
+    /// A learner for `model`, which must live on an autodiff `device`.
+    pub fn new(config: PpoConfig, model: A, device: Device) -> Self {
+        Self {
+            model,
+            optim: AdamConfig::new().with_epsilon(config.adam_eps).init(),
+            config,
+            aux: Vec::new(),
+            device,
+        }
+    }
+
+    /// Adds an auxiliary loss with `weight`.
+    pub fn with_aux(mut self, weight: f32, loss: Box<dyn AuxiliaryLoss<A>>) -> Self {
+        self.aux.push((weight, loss));
+        self
+    }
+
+    /// The model (autodiff).
+    pub fn model(&self) -> &A {
+        &self.model
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &PpoConfig {
+        &self.config
+    }
+
+    /// One update on `rollout`, whose `bootstrap` values are `V(s_steps)`: `epochs` passes over
+    /// `minibatches` groups of environments (shuffled with `rng`), each one optimiser step.
+    pub fn update(
+        &mut self,
+        rollout: &Rollout,
+        bootstrap: &[f32],
+        update: u64,
+        total_updates: u64,
+        rng: &mut SplitMixRng,
+    ) -> UpdateStats {
+        let cfg = self.config;
+        let (steps, n) = (rollout.steps, rollout.n_envs);
+        // masks_next[t·n + i] is the mask of slot t+1.
+        let masks_next = &rollout.masks[n..(steps + 1) * n];
+        let (adv, returns) = gae(
+            &rollout.rewards,
+            &rollout.values,
+            bootstrap,
+            masks_next,
+            cfg.gamma,
+            cfg.gae_lambda,
+        );
+        let adv = normalise(&adv);
+        let lr = cfg.lr_at(update, total_updates);
+        let clip = cfg.clip_at(update, total_updates);
+        let mut stats = UpdateStats {
+            lr,
+            clip,
+            aux: self
+                .aux
+                .iter()
+                .map(|(w, a)| (a.name().to_owned(), 0.0, *w))
+                .collect(),
+            ..Default::default()
+        };
+        let mut count = 0f32;
+        for _ in 0..cfg.epochs {
+            let mut perm: Vec<usize> = (0..n).collect();
+            for i in (1..n).rev() {
+                perm.swap(i, rng.below(i + 1));
+            }
+            let per = n / cfg.minibatches;
+            for mb in 0..cfg.minibatches {
+                let envs = &perm[mb * per..if mb + 1 == cfg.minibatches {
+                    n
+                } else {
+                    (mb + 1) * per
+                }];
+                let (parts, aux_values) =
+                    self.step_minibatch(rollout, envs, &adv, &returns, clip, lr, rng);
+                stats.policy_loss += parts[0];
+                stats.value_loss += parts[1];
+                stats.entropy += parts[2];
+                stats.grad_norm += parts[3];
+                for (s, v) in stats.aux.iter_mut().zip(aux_values) {
+                    s.1 += v;
+                }
+                count += 1.0;
+            }
+        }
+        stats.policy_loss /= count;
+        stats.value_loss /= count;
+        stats.entropy /= count;
+        stats.grad_norm /= count;
+        for s in &mut stats.aux {
+            s.1 /= count;
+        }
+        stats
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step_minibatch(
+        &mut self,
+        r: &Rollout,
+        envs: &[usize],
+        adv: &[f32],
+        returns: &[f32],
+        clip: f32,
+        lr: f64,
+        rng: &mut SplitMixRng,
+    ) -> ([f32; 4], Vec<f32>) {
+        let dev = &self.device;
+        let (steps, n, m) = (r.steps, r.n_envs, envs.len());
+        let rows = steps * m;
+        let (sl, vl) = (r.layout.spec_len(), r.layout.visual_len());
+        let pl = if r.layout.pointgoal { 2 } else { 0 };
+        let el = if r.layout.extra_views { sl } else { 0 };
+        let mut spec = Vec::with_capacity(rows * sl);
+        let mut visual = Vec::with_capacity(rows * vl);
+        let mut pg = Vec::with_capacity(rows * pl);
+        let mut extra = Vec::with_capacity(rows * el);
+        let (mut masks, mut acts, mut old_lp, mut old_v, mut a, mut ret) = (
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+        );
+        for t in 0..steps {
+            for &i in envs {
+                let k = t * n + i;
+                spec.extend_from_slice(&r.spec[k * sl..(k + 1) * sl]);
+                visual.extend_from_slice(&r.visual[k * vl..(k + 1) * vl]);
+                pg.extend_from_slice(&r.pointgoal[k * pl..(k + 1) * pl]);
+                extra.extend_from_slice(&r.extra[k * el..(k + 1) * el]);
+                masks.push(r.masks[k]);
+                acts.push(r.actions[k]);
+                old_lp.push(r.log_probs[k]);
+                old_v.push(r.values[k]);
+                a.push(adv[k]);
+                ret.push(returns[k]);
+            }
+        }
+        let h = r.hidden_size;
+        let h0: Vec<f32> = envs
+            .iter()
+            .flat_map(|&i| r.hidden0[i * h..(i + 1) * h].iter().copied())
+            .collect();
+        let col = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [rows, 1]), dev);
+        let obs = r.layout.batch(&spec, &visual, &pg, rows, dev);
+        let eval = self.model.evaluate_actions(
+            obs,
+            Tensor::from_data(TensorData::new(h0, [m, h]), dev),
+            col(masks),
+            m,
+            Tensor::from_data(TensorData::new(acts, [rows, 1]), dev),
+        );
+        let loss = ppo_loss(
+            PpoBatch {
+                log_probs: eval.log_probs,
+                values: eval.values,
+                entropy: eval.entropy,
+                old_log_probs: col(old_lp),
+                old_values: col(old_v),
+                advantages: col(a),
+                returns: col(ret),
+            },
+            clip,
+            self.config.value_coef,
+            self.config.entropy_coef,
+        );
+        let mut total = loss.total;
+        let mut aux_values = Vec::with_capacity(self.aux.len());
+        if !self.aux.is_empty() {
+            let [f, t] = r.layout.spectrogram;
+            let extra_t = r
+                .layout
+                .extra_views
+                .then(|| Tensor::<4>::from_data(TensorData::new(extra, [rows, 2, f, t]), dev));
+            let ctx = AuxContext {
+                audio_features: &eval.audio_features,
+                extra_views: extra_t.as_ref(),
+            };
+            for (w, aux) in &self.aux {
+                let l = aux.loss(&self.model, ctx, rng);
+                aux_values.push(l.clone().into_scalar::<f32>());
+                total = total + l.mul_scalar(*w);
+            }
+        }
+        let scalars = [
+            loss.policy.into_scalar::<f32>(),
+            loss.value.into_scalar::<f32>(),
+            loss.entropy.into_scalar::<f32>(),
+        ];
+        let mut grads = GradientsParams::from_grads(total.backward(), &self.model);
+        let norm = clip_global_norm(&self.model, &mut grads, self.config.max_grad_norm);
+        let model = self.model.clone();
+        self.model = self.optim.step(lr, model, grads);
+        ([scalars[0], scalars[1], scalars[2], norm], aux_values)
+    }
+}

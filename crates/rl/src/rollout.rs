@@ -1,0 +1,135 @@
+//! Rollout storage: `steps + 1` observation slots per environment, with the actions, rewards,
+//! masks, values and log-probabilities of `steps` steps, on the host (SoundSpaces'
+//! `RolloutStorage`, `reference/soundspaces.md` §7).
+
+use avn_env::Observation;
+
+use crate::Result;
+use crate::obs::{ObsLayout, ObsSlots};
+
+/// One rollout of `steps × n_envs`, time-major (index `t·n_envs + i`).
+///
+/// Slot `t` holds the observation the agent acted on at step `t`; `masks[t]` is 0 when that
+/// observation starts an episode (it multiplies the GRU state before step `t`); `hidden0` is
+/// the GRU state before step 0. After an update, [`Rollout::roll_over`] moves slot `steps` to 0.
+#[derive(Clone, Debug)]
+pub struct Rollout {
+    pub(crate) layout: ObsLayout,
+    pub(crate) steps: usize,
+    pub(crate) n_envs: usize,
+    pub(crate) hidden_size: usize,
+    pub(crate) spec: Vec<f32>,
+    pub(crate) visual: Vec<f32>,
+    pub(crate) pointgoal: Vec<f32>,
+    pub(crate) extra: Vec<f32>,
+    pub(crate) masks: Vec<f32>,
+    pub(crate) hidden0: Vec<f32>,
+    pub(crate) hidden_last: Vec<f32>,
+    pub(crate) actions: Vec<i64>,
+    pub(crate) log_probs: Vec<f32>,
+    pub(crate) values: Vec<f32>,
+    pub(crate) rewards: Vec<f32>,
+}
+
+impl Rollout {
+    /// Empty storage (zero observations, masks 0, zero states).
+    pub fn new(layout: ObsLayout, steps: usize, n_envs: usize, hidden_size: usize) -> Self {
+        let slots = (steps + 1) * n_envs;
+        Self {
+            layout,
+            steps,
+            n_envs,
+            hidden_size,
+            spec: vec![0.0; slots * layout.spec_len()],
+            visual: vec![0.0; slots * layout.visual_len()],
+            pointgoal: vec![0.0; slots * if layout.pointgoal { 2 } else { 0 }],
+            extra: vec![
+                0.0;
+                slots
+                    * if layout.extra_views {
+                        layout.spec_len()
+                    } else {
+                        0
+                    }
+            ],
+            masks: vec![0.0; slots],
+            hidden0: vec![0.0; n_envs * hidden_size],
+            hidden_last: vec![0.0; n_envs * hidden_size],
+            actions: vec![0; steps * n_envs],
+            log_probs: vec![0.0; steps * n_envs],
+            values: vec![0.0; steps * n_envs],
+            rewards: vec![0.0; steps * n_envs],
+        }
+    }
+
+    /// Steps per rollout.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Environments.
+    pub fn n_envs(&self) -> usize {
+        self.n_envs
+    }
+
+    /// Writes environment `env`'s observation into slot `t` with its mask.
+    ///
+    /// # Errors
+    /// An observation that does not fit the layout.
+    pub fn insert_obs(&mut self, t: usize, env: usize, obs: &Observation, mask: f32) -> Result<()> {
+        let k = t * self.n_envs + env;
+        let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
+        let pl = if self.layout.pointgoal { 2 } else { 0 };
+        let el = if self.layout.extra_views { sl } else { 0 };
+        self.masks[k] = mask;
+        self.layout.write(
+            obs,
+            ObsSlots {
+                spec: &mut self.spec[k * sl..(k + 1) * sl],
+                visual: &mut self.visual[k * vl..(k + 1) * vl],
+                pointgoal: &mut self.pointgoal[k * pl..(k + 1) * pl],
+                extra: &mut self.extra[k * el..(k + 1) * el],
+            },
+        )
+    }
+
+    /// The host rows of slot `t` (all environments): spectrograms, images, point goals, masks.
+    pub(crate) fn slot(&self, t: usize) -> (&[f32], &[f32], &[f32], &[f32]) {
+        let n = self.n_envs;
+        let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
+        let pl = if self.layout.pointgoal { 2 } else { 0 };
+        (
+            &self.spec[t * n * sl..(t + 1) * n * sl],
+            &self.visual[t * n * vl..(t + 1) * n * vl],
+            &self.pointgoal[t * n * pl..(t + 1) * n * pl],
+            &self.masks[t * n..(t + 1) * n],
+        )
+    }
+
+    /// Moves the last slot to the first, and the last state to the initial one.
+    pub fn roll_over(&mut self) {
+        let n = self.n_envs;
+        let t = self.steps;
+        let mv = |v: &mut Vec<f32>, per: usize| {
+            v.copy_within(t * n * per..(t + 1) * n * per, 0);
+        };
+        mv(&mut self.spec, self.layout.spec_len());
+        mv(&mut self.visual, self.layout.visual_len());
+        mv(
+            &mut self.pointgoal,
+            if self.layout.pointgoal { 2 } else { 0 },
+        );
+        mv(&mut self.masks, 1);
+        // Extra views are per step, and step 0's is rewritten with slot 0's observation only
+        // when it is inserted; carry the last one over as well.
+        mv(
+            &mut self.extra,
+            if self.layout.extra_views {
+                self.layout.spec_len()
+            } else {
+                0
+            },
+        );
+        self.hidden0.copy_from_slice(&self.hidden_last);
+    }
+}

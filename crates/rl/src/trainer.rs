@@ -1,0 +1,261 @@
+//! The training loop over a [`VecEnv`]: rollouts with a non-autodiff copy of the model, actions
+//! drawn on the host, then a PPO update.
+
+use std::time::Instant;
+
+use avn_core::seed::{SplitMixRng, derive};
+use avn_env::{Action, Observation, Resumable, VecEnv};
+use avn_models::Policy;
+use burn::prelude::*;
+use burn::tensor::activation::log_softmax;
+
+use crate::obs::ObsLayout;
+use crate::ppo::{Ppo, PpoConfig, UpdateStats};
+use crate::rollout::Rollout;
+use crate::sample::sample_actions;
+use crate::window::EpisodeWindow;
+use crate::{Error, Result};
+
+/// The loop's settings.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainerConfig {
+    /// PPO.
+    pub ppo: PpoConfig,
+    /// Steps per environment per rollout (150).
+    pub num_steps: usize,
+    /// Updates of the whole run; the linear decays run over them (40 000 in SoundSpaces).
+    pub num_updates: u64,
+}
+
+impl Default for TrainerConfig {
+    fn default() -> Self {
+        Self {
+            ppo: PpoConfig::default(),
+            num_steps: 150,
+            num_updates: 40_000,
+        }
+    }
+}
+
+/// What one call of [`Trainer::update`] did.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct UpdateReport {
+    /// The update's index (0-based).
+    pub update: u64,
+    /// Environment steps so far, all environments.
+    pub frames: u64,
+    /// PPO's statistics.
+    pub stats: UpdateStats,
+    /// Mean return, success and SPL of the last 50 training episodes.
+    pub window: Option<(f32, f64, f64)>,
+    /// Training episodes ended so far.
+    pub episodes: u64,
+    /// Seconds spent stepping environments, in rollout inference, and learning.
+    pub seconds: [f64; 3],
+}
+
+/// PPO on a vector of environments.
+pub struct Trainer<A, E> {
+    pub(crate) ppo: Ppo<A>,
+    pub(crate) envs: VecEnv<E>,
+    pub(crate) rollout: Rollout,
+    pub(crate) layout: ObsLayout,
+    pub(crate) config: TrainerConfig,
+    pub(crate) rng: SplitMixRng,
+    pub(crate) update: u64,
+    pub(crate) frames: u64,
+    pub(crate) window: EpisodeWindow,
+    pub(crate) episode_return: Vec<f32>,
+    pub(crate) infer_device: Device,
+}
+
+impl<A, E> std::fmt::Debug for Trainer<A, E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Trainer")
+            .field("update", &self.update)
+            .field("frames", &self.frames)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<A, E> Trainer<A, E>
+where
+    A: Policy + 'static,
+    E: Resumable<Observation = Observation, Action = Action> + Send,
+    E::Snapshot: Send + Sync,
+{
+    /// A trainer whose learner is `ppo` (model on an autodiff device), stepping `envs`, with
+    /// its own RNG (action draws, minibatch shuffles, auxiliary losses) from `seed`. Resets the
+    /// environments.
+    ///
+    /// # Errors
+    /// Invalid settings; environment errors; observations that do not fit `layout`.
+    pub fn new(
+        config: TrainerConfig,
+        ppo: Ppo<A>,
+        mut envs: VecEnv<E>,
+        layout: ObsLayout,
+        seed: u64,
+    ) -> Result<Self> {
+        config.ppo.validate(envs.len())?;
+        if config.num_steps == 0 || config.num_updates == 0 {
+            return Err(Error::InvalidConfig {
+                name: "num_steps / num_updates",
+                value: format!("{} / {}", config.num_steps, config.num_updates),
+                reason: "must be positive",
+            });
+        }
+        let n = envs.len();
+        let mut rollout = Rollout::new(layout, config.num_steps, n, ppo.model.hidden_size());
+        for (i, obs) in envs.reset()?.iter().enumerate() {
+            rollout.insert_obs(0, i, obs, 0.0)?;
+        }
+        Ok(Self {
+            ppo,
+            envs,
+            rollout,
+            layout,
+            config,
+            rng: SplitMixRng::new(derive(seed, 0x7EA1)),
+            update: 0,
+            frames: 0,
+            window: EpisodeWindow::new(50),
+            episode_return: vec![0.0; n],
+            infer_device: Device::flex(),
+        })
+    }
+
+    /// Updates done so far.
+    pub fn updates_done(&self) -> u64 {
+        self.update
+    }
+
+    /// Environment steps so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &TrainerConfig {
+        &self.config
+    }
+
+    /// The learner.
+    pub fn ppo(&self) -> &Ppo<A> {
+        &self.ppo
+    }
+
+    /// The observation layout.
+    pub fn layout(&self) -> ObsLayout {
+        self.layout
+    }
+
+    /// A copy of the model for inference (no autodiff).
+    pub fn inference_model(&self) -> A {
+        self.ppo.model.valid()
+    }
+
+    /// Collects one rollout and runs one PPO update.
+    ///
+    /// # Errors
+    /// Environment errors.
+    pub fn update(&mut self) -> Result<UpdateReport> {
+        let (steps, n) = (self.config.num_steps, self.envs.len());
+        let model = self.ppo.model.valid();
+        let dev = self.infer_device.clone();
+        let h = model.hidden_size();
+        let n_actions = model.n_actions();
+        let mut hidden = self.rollout.hidden0.clone();
+        let (mut t_env, mut t_infer) = (0.0, 0.0);
+        for t in 0..steps {
+            let clock = Instant::now();
+            let (log_probs, values, h_next) = self.infer(&model, t, &hidden, &dev);
+            hidden = h_next;
+            let actions = sample_actions(&log_probs, n_actions, false, &mut self.rng);
+            for (i, &a) in actions.iter().enumerate() {
+                let k = t * n + i;
+                self.rollout.actions[k] = a as i64;
+                self.rollout.log_probs[k] = log_probs[i * n_actions + a];
+                self.rollout.values[k] = values[i];
+            }
+            t_infer += clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let acts: Vec<Action> = actions
+                .iter()
+                .map(|&a| Action::from_index(a))
+                .collect::<avn_env::Result<_>>()?;
+            let results = self.envs.step(&acts)?;
+            for (i, s) in results.iter().enumerate() {
+                self.rollout.rewards[t * n + i] = s.reward;
+                self.episode_return[i] += s.reward;
+                let done = s.terminated || s.truncated;
+                if let Some(m) = &s.metrics {
+                    self.window.push(self.episode_return[i], m);
+                }
+                if done {
+                    self.episode_return[i] = 0.0;
+                }
+                self.rollout
+                    .insert_obs(t + 1, i, &s.observation, if done { 0.0 } else { 1.0 })?;
+            }
+            t_env += clock.elapsed().as_secs_f64();
+        }
+        let clock = Instant::now();
+        self.rollout.hidden_last.clone_from(&hidden);
+        let (_, bootstrap, _) = self.infer(&model, steps, &hidden, &dev);
+        t_infer += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let stats = self.ppo.update(
+            &self.rollout,
+            &bootstrap,
+            self.update,
+            self.config.num_updates,
+            &mut self.rng,
+        );
+        self.rollout.roll_over();
+        let t_learn = clock.elapsed().as_secs_f64();
+        debug_assert_eq!(hidden.len(), n * h);
+        self.update += 1;
+        self.frames += (steps * n) as u64;
+        Ok(UpdateReport {
+            update: self.update - 1,
+            frames: self.frames,
+            stats,
+            window: self.window.means(),
+            episodes: self.window.total(),
+            seconds: [t_env, t_infer, t_learn],
+        })
+    }
+
+    /// Rollout inference on slot `t`: log-probabilities `[n, n_actions]`, values `[n]` and the
+    /// next GRU state `[n, hidden]`, on the host.
+    fn infer(
+        &self,
+        model: &A,
+        t: usize,
+        hidden: &[f32],
+        dev: &Device,
+    ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let n = self.envs.len();
+        let h = model.hidden_size();
+        let (spec, visual, pg, masks) = self.rollout.slot(t);
+        let obs = self.layout.batch(spec, visual, pg, n, dev);
+        let out = model.forward(
+            obs,
+            Tensor::from_data(TensorData::new(hidden.to_vec(), [n, h]), dev),
+            Tensor::from_data(TensorData::new(masks.to_vec(), [n, 1]), dev),
+            n,
+        );
+        let host = |x: Tensor<2>| -> Vec<f32> {
+            x.into_data()
+                .try_to_vec::<f32>()
+                .expect("the model computes in f32")
+        };
+        (
+            host(log_softmax(out.logits, 1)),
+            host(out.values),
+            host(out.hidden),
+        )
+    }
+}

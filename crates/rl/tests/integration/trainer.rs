@@ -1,0 +1,266 @@
+//! The trainer on the cue environment: PPO learns, resume is exact, checkpoints fail loudly,
+//! auxiliary losses get this forward pass's features and the minibatch's extra views.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use avn_env::{EpisodeIter, EpisodeSpec, Heading, NodeHandle, VecEnv};
+use avn_models::{AudioEmbedder, AuxContext, AuxiliaryLoss, AvNav, AvNavConfig, Visual};
+use avn_rl::{ObsLayout, Ppo, PpoConfig, Trainer, TrainerConfig};
+use burn::prelude::*;
+
+use crate::cue_env::{CueEnv, LEN, SIDE};
+
+fn episodes() -> Vec<EpisodeSpec> {
+    vec![EpisodeSpec {
+        episode_id: "0".into(),
+        scene_id: "cue".into(),
+        start: NodeHandle(0),
+        heading: Heading::ALL[0],
+        goal: NodeHandle(0),
+        sound: "cue".into(),
+        geodesic_m: 1.0,
+        num_action: LEN,
+    }]
+}
+
+fn model_config() -> AvNavConfig {
+    AvNavConfig {
+        visual: Visual::Blind,
+        image_size: 0,
+        spectrogram: [SIDE, SIDE],
+        hidden: 32,
+        pointgoal: false,
+        n_actions: 4,
+    }
+}
+
+fn layout(extra_views: bool) -> ObsLayout {
+    ObsLayout {
+        visual: Visual::Blind,
+        image_size: 0,
+        spectrogram: [SIDE, SIDE],
+        pointgoal: false,
+        extra_views,
+    }
+}
+
+fn trainer(
+    seed: u64,
+    ppo: PpoConfig,
+    num_steps: usize,
+    updates: u64,
+    aux: Option<Box<dyn AuxiliaryLoss<AvNav>>>,
+) -> Trainer<AvNav, CueEnv> {
+    let dev = Device::flex().autodiff();
+    let model = model_config().init(seed, &dev).unwrap();
+    let mut learner = Ppo::new(ppo, model, dev);
+    let extra = aux.is_some();
+    if let Some(a) = aux {
+        learner = learner.with_aux(0.1, a);
+    }
+    let n = 4;
+    let envs = (0..n).map(|i| CueEnv::new(seed * 100 + i)).collect();
+    let iters = (0..n)
+        .map(|i| EpisodeIter::new(episodes(), i).unwrap())
+        .collect();
+    let cfg = TrainerConfig {
+        ppo,
+        num_steps,
+        num_updates: updates,
+    };
+    Trainer::new(
+        cfg,
+        learner,
+        VecEnv::new(envs, iters).unwrap(),
+        layout(extra),
+        seed,
+    )
+    .unwrap()
+}
+
+fn fast_ppo() -> PpoConfig {
+    PpoConfig {
+        lr: 2.5e-3,
+        entropy_coef: 0.0,
+        clip: 0.2,
+        linear_lr_decay: false,
+        linear_clip_decay: false,
+        ..PpoConfig::default()
+    }
+}
+
+#[test]
+fn ppo_learns_a_visible_cue() {
+    // 4 envs × 32 steps = 128 frames per update.
+    let mut t = trainer(1, fast_ppo(), 32, 40, None);
+    let mut first = None;
+    let mut last = None;
+    for _ in 0..40 {
+        let r = t.update().unwrap();
+        if first.is_none() {
+            first = r.window;
+        }
+        last = r.window;
+        if r.frames >= 2048 && last.is_some_and(|w| w.0 >= 0.95 * LEN as f32) {
+            break;
+        }
+    }
+    let (start, end) = (first.unwrap().0, last.unwrap().0);
+    assert!(
+        start < 0.5 * LEN as f32,
+        "a fresh policy is near random: {start}"
+    );
+    assert!(
+        end >= 0.95 * LEN as f32,
+        "reached {end} of {LEN} after {} frames",
+        t.frames()
+    );
+    assert!(t.frames() <= 5120, "took {} frames", t.frames());
+}
+
+/// Every float parameter's bits.
+fn param_bits(m: &AvNav) -> Vec<u32> {
+    struct All(Vec<u32>);
+    impl burn::module::ModuleVisitor for All {
+        fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+            let v: Vec<f32> = p.val().into_data().try_to_vec::<f32>().unwrap();
+            self.0.extend(v.iter().map(|x| x.to_bits()));
+        }
+    }
+    let mut all = All(Vec::new());
+    m.visit(&mut all);
+    all.0
+}
+
+#[test]
+fn resume_gives_the_same_parameters_bit_for_bit() {
+    // One thread: rayon's float reductions are not ordered across threads.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let ppo = PpoConfig::default();
+        let mut straight = trainer(3, ppo, 12, 10, None);
+        for _ in 0..3 {
+            straight.update().unwrap();
+        }
+        let mut first = trainer(3, ppo, 12, 10, None);
+        for _ in 0..2 {
+            first.update().unwrap();
+        }
+        let path = dir.path().join("ckpt-2.avnckpt");
+        first
+            .save_checkpoint(&path, serde_json::json!({"best": 0.5}))
+            .unwrap();
+        drop(first);
+        // A fresh trainer from another seed: everything must come from the checkpoint.
+        let mut resumed = trainer(99, ppo, 12, 10, None);
+        let extra = resumed.load_checkpoint(&path).unwrap();
+        assert_eq!(extra["best"], 0.5);
+        assert_eq!(resumed.updates_done(), 2);
+        let r = resumed.update().unwrap();
+        assert_eq!(r.update, 2);
+        assert_eq!(resumed.frames(), straight.frames());
+        assert!(
+            param_bits(resumed.ppo().model()) == param_bits(straight.ppo().model()),
+            "the resumed run's parameters differ from the uninterrupted run's"
+        );
+    });
+}
+
+#[test]
+fn a_truncated_checkpoint_is_a_clear_error_and_the_previous_one_survives() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = trainer(4, PpoConfig::default(), 6, 10, None);
+    t.update().unwrap();
+    let one = dir.path().join("ckpt-1.avnckpt");
+    t.save_checkpoint(&one, serde_json::Value::Null).unwrap();
+    t.update().unwrap();
+    let two = dir.path().join("ckpt-2.avnckpt");
+    t.save_checkpoint(&two, serde_json::Value::Null).unwrap();
+    let bytes = std::fs::read(&two).unwrap();
+    std::fs::write(&two, &bytes[..bytes.len() / 2]).unwrap();
+    let mut fresh = trainer(4, PpoConfig::default(), 6, 10, None);
+    let e = fresh.load_checkpoint(&two).unwrap_err().to_string();
+    assert!(
+        e.contains("ckpt-2.avnckpt") && e.contains("truncated"),
+        "{e}"
+    );
+    fresh.load_checkpoint(&one).unwrap();
+    assert_eq!(fresh.updates_done(), 1);
+    // Not a checkpoint at all; a flipped byte; another run shape.
+    std::fs::write(&two, b"hello").unwrap();
+    assert!(
+        fresh
+            .load_checkpoint(&two)
+            .unwrap_err()
+            .to_string()
+            .contains("not an avn checkpoint")
+    );
+    let mut flipped = bytes.clone();
+    let k = flipped.len() - 10;
+    flipped[k] ^= 1;
+    std::fs::write(&two, &flipped).unwrap();
+    assert!(
+        fresh
+            .load_checkpoint(&two)
+            .unwrap_err()
+            .to_string()
+            .contains("checksum")
+    );
+    let mut other = trainer(4, PpoConfig::default(), 7, 10, None);
+    let e = other.load_checkpoint(&one).unwrap_err().to_string();
+    assert!(e.contains("another run shape"), "{e}");
+    // No temporary file is left behind.
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+}
+
+/// Checks that the context's features are this forward pass's audio features of the
+/// minibatch's observations, and that the extra views arrive row for row: the cue env's extra
+/// view is its spectrogram times 2, so embedding half of it must give the same features.
+struct MockAux {
+    calls: Arc<AtomicUsize>,
+}
+
+impl AuxiliaryLoss<AvNav> for MockAux {
+    fn name(&self) -> &str {
+        "mock"
+    }
+
+    fn loss(&self, agent: &AvNav, ctx: AuxContext<'_>, _: &mut dyn rand_core::Rng) -> Tensor<1> {
+        let extra = ctx.extra_views.expect("extra views reach the loss").clone();
+        let [rows, d] = ctx.audio_features.dims();
+        assert_eq!(extra.dims(), [rows, 2, SIDE, SIDE]);
+        assert_eq!(d, 32);
+        let again = agent.embed_audio(extra.mul_scalar(0.5));
+        let diff: f32 = (again - ctx.audio_features.clone())
+            .abs()
+            .max()
+            .into_scalar();
+        assert!(diff < 1e-5, "features differ by {diff}");
+        self.calls.fetch_add(1, Ordering::SeqCst);
+        ctx.audio_features.clone().powi_scalar(2).mean()
+    }
+}
+
+#[test]
+fn auxiliary_losses_get_the_features_and_the_extra_views() {
+    let calls = Arc::new(AtomicUsize::new(0));
+    let aux = MockAux {
+        calls: calls.clone(),
+    };
+    let mut t = trainer(5, PpoConfig::default(), 5, 10, Some(Box::new(aux)));
+    let r = t.update().unwrap();
+    // 4 epochs × 1 minibatch.
+    assert_eq!(calls.load(Ordering::SeqCst), 4);
+    assert_eq!(r.stats.aux.len(), 1);
+    assert_eq!(r.stats.aux[0].0, "mock");
+    assert!(r.stats.aux[0].1 > 0.0 && r.stats.aux[0].2 == 0.1);
+}
