@@ -39,6 +39,7 @@ pub use avn_models as models;
 pub use avn_rl as rl;
 
 pub mod plot;
+pub mod train;
 
 /// The names most programs need, in one `use avn::prelude::*;`.
 pub mod prelude {

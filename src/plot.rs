@@ -262,3 +262,86 @@ pub fn scene_top_down(
     root.present().map_err(|e| draw_err(&e))?;
     Ok(())
 }
+
+/// One panel of [`line_panels`]: a title, an x-axis label and named series of `(x, y)` points.
+#[derive(Clone, Debug)]
+pub struct LinePanel {
+    /// Shown above the panel.
+    pub title: String,
+    /// The x axis' label.
+    pub x_label: String,
+    /// Named series; empty or non-finite points are skipped.
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Draws `panels` as a grid of line charts, `n_cols_grid` wide, into a PNG at `path` (training
+/// curves).
+///
+/// # Errors
+/// [`PlotError::Draw`] when the file cannot be written.
+pub fn line_panels(path: &Path, panels: &[LinePanel], n_cols_grid: usize) -> Result<(), PlotError> {
+    register_font();
+    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
+    let cols = n_cols_grid.max(1);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let root = BitMapBackend::new(path, (420 * cols as u32, 300 * rows as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+    let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    for (area, panel) in root.split_evenly((rows, cols)).iter().zip(panels) {
+        let pts = || {
+            panel
+                .series
+                .iter()
+                .flat_map(|(_, s)| s.iter())
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+        };
+        let (x0, x1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+        let (y0, y1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+        let (x0, x1) = if x0 <= x1 { (x0, x1.max(x0 + 1.0)) } else { (0.0, 1.0) };
+        let (y0, y1) = if y0 <= y1 {
+            let pad = ((y1 - y0) * 0.05).max(1e-6);
+            (y0 - pad, y1 + pad)
+        } else {
+            (0.0, 1.0)
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(panel.x_label.as_str())
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+        for (k, (name, s)) in panel.series.iter().enumerate() {
+            let c = colours[k % colours.len()];
+            let points: Vec<(f64, f64)> = s
+                .iter()
+                .copied()
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points, c.stroke_width(2)))
+                .map_err(|e| draw_err(&e))?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+        }
+        if panel.series.len() > 1 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 12))
+                .draw()
+                .map_err(|e| draw_err(&e))?;
+        }
+    }
+    root.present().map_err(|e| draw_err(&e))
+}

@@ -16,8 +16,12 @@ use avn_env::{
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
     /// `random`, `oracle` (shortest path; knows the goal) or `direction-follower` (listens).
-    #[arg(long)]
-    agent: String,
+    #[arg(long, required_unless_present = "checkpoint")]
+    agent: Option<String>,
+    /// A trained agent's checkpoint (`RUN_DIR/best.avnckpt` or `ckpt-<update>.avnckpt`; the
+    /// run's `config.toml` must sit beside it). Actions are sampled, as SoundSpaces evaluates.
+    #[arg(long, conflicts_with = "agent")]
+    checkpoint: Option<std::path::PathBuf>,
     /// Scene set: `train`, `val` or `test`.
     #[arg(long, default_value = "test")]
     scenes: String,
@@ -41,6 +45,13 @@ pub(crate) struct Args {
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    if let Some(ckpt) = &args.checkpoint {
+        let (cfg, world, model) = avn::train::load_checkpoint_model(ckpt)?;
+        let metrics = avn::train::evaluate_model(&cfg, &world, &model, &args.scenes, &args.sounds, args.episodes, args.seed)?;
+        let name = ckpt.display().to_string();
+        return report(args, &name, &Aggregate::new(&metrics, args.seed));
+    }
+    let agent = args.agent.as_deref().unwrap_or_default();
     let preset: Preset = args.preset.parse()?;
     let set: SceneSet = args.scenes.parse()?;
     let sounds = avn_env::sound_set_by_name(&args.sounds, preset.params().sample_rate)
@@ -54,7 +65,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     }
     episodes.truncate(args.episodes);
     let cfg = AudioGoalConfig::default();
-    let metrics = match args.agent.as_str() {
+    let metrics = match agent {
         "random" => evaluate(&scenes, &episodes, &mut RandomAgent::new(args.seed), cfg)?,
         "oracle" => evaluate(&scenes, &episodes, &mut OracleAgent::default(), cfg)?,
         "direction-follower" => {
@@ -88,7 +99,11 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         other => anyhow::bail!("unknown agent {other:?}: use random, oracle or direction-follower"),
     };
-    let agg = Aggregate::new(&metrics, args.seed);
+    report(args, agent, &Aggregate::new(&metrics, args.seed))
+}
+
+/// Prints the metrics with their intervals, as a table or (`--json`) one object.
+fn report(args: &Args, agent: &str, agg: &Aggregate) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     if args.json {
         #[derive(serde::Serialize)]
@@ -105,7 +120,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             ci95: &'a Aggregate,
         }
         let j = Json {
-            agent: &args.agent,
+            agent,
             scenes: &args.scenes,
             sounds: &args.sounds,
             episodes: agg.episodes,
@@ -114,28 +129,32 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             soft_spl: agg.soft_spl.mean,
             sna: agg.sna.mean,
             distance_to_goal: agg.distance_to_goal.mean,
-            ci95: &agg,
+            ci95: agg,
         };
         serde_json::to_writer(&mut out, &j)?;
         writeln!(out)?;
     } else {
-        let row = |name: &str, m: &MeanCi| {
-            format!("{name:<18} {:>7.3}  [{:.3}, {:.3}]", m.mean, m.lo, m.hi)
-        };
         writeln!(
             out,
-            "{} on {} episodes ({} scenes, {} sounds), mean [95 % bootstrap interval]",
-            args.agent, agg.episodes, args.scenes, args.sounds
+            "{agent} on {} episodes ({} scenes, {} sounds), mean [95 % bootstrap interval]",
+            agg.episodes, args.scenes, args.sounds
         )?;
-        for (name, m) in [
-            ("success", &agg.success),
-            ("SPL", &agg.spl),
-            ("soft SPL", &agg.soft_spl),
-            ("SNA", &agg.sna),
-            ("distance to goal m", &agg.distance_to_goal),
-        ] {
-            writeln!(out, "{}", row(name, m))?;
-        }
+        print_table(&mut out, agg)?;
+    }
+    Ok(())
+}
+
+/// The metrics table: one row per metric, mean and 95 % interval.
+pub(crate) fn print_table(out: &mut dyn Write, agg: &Aggregate) -> std::io::Result<()> {
+    let row = |name: &str, m: &MeanCi| format!("{name:<18} {:>7.3}  [{:.3}, {:.3}]", m.mean, m.lo, m.hi);
+    for (name, m) in [
+        ("success", &agg.success),
+        ("SPL", &agg.spl),
+        ("soft SPL", &agg.soft_spl),
+        ("SNA", &agg.sna),
+        ("distance to goal m", &agg.distance_to_goal),
+    ] {
+        writeln!(out, "{}", row(name, m))?;
     }
     Ok(())
 }

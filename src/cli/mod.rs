@@ -7,6 +7,7 @@ mod rir;
 mod scenes;
 mod sounds;
 mod spectrogram;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -24,9 +25,11 @@ enum Command {
     Spectrogram(spectrogram::Args),
     /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
     Convolve(convolve::Args),
-    /// Evaluate an agent without learning (random, oracle, direction follower) on the embedded
-    /// world.
+    /// Evaluate an agent on the embedded world: a trained checkpoint, or one without learning
+    /// (random, oracle, direction follower).
     Eval(eval::Args),
+    /// Train an agent (AV-NAV with PPO) from a configuration file; resume a run.
+    Train(train::Args),
     /// Run one episode with an agent and draw the home, the graph and the trajectory.
     RenderEpisode(render_episode::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
@@ -45,6 +48,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Train(args) => train::run(&args),
         Command::RenderEpisode(args) => render_episode::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),

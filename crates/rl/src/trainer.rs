@@ -53,6 +53,16 @@ pub struct UpdateReport {
     pub episodes: u64,
     /// Seconds spent stepping environments, in rollout inference, and learning.
     pub seconds: [f64; 3],
+    /// Environment steps of this update.
+    pub steps: u64,
+}
+
+impl UpdateReport {
+    /// Environment steps per second of wall time over this update (environments, inference
+    /// and learning together).
+    pub fn frames_per_second(&self) -> f64 {
+        self.steps as f64 / self.seconds.iter().sum::<f64>().max(1e-9)
+    }
 }
 
 /// PPO on a vector of environments.
@@ -225,6 +235,7 @@ where
             window: self.window.means(),
             episodes: self.window.total(),
             seconds: [t_env, t_infer, t_learn],
+            steps: (steps * n) as u64,
         })
     }
 

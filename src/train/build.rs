@@ -1,0 +1,206 @@
+//! Composition: from a [`RunConfig`] to environments, episodes, the model and its layout.
+
+use std::sync::Arc;
+
+use anyhow::{Context, bail, ensure};
+use avn_acoustics::{RirConfig, SpectrogramConfig};
+use avn_core::seed::derive_named;
+use avn_env::sensors::{DepthConfig, RenderedRirs, RirSource};
+use avn_env::{
+    AudioGoalConfig, AudioGoalEnv, EpisodeIter, EpisodeSampling, EpisodeSpec, MultiSceneEnv,
+    Preset, Scene, SceneSet, VecEnv,
+};
+use avn_models::{AvNavConfig, Visual};
+use avn_rl::ObsLayout;
+
+use super::config::RunConfig;
+
+/// Bytes of impulse-response spectra each scene's environment may cache.
+const RIR_CACHE_BYTES: usize = 24 << 20;
+
+/// The embedded world of a configuration: preset and impulse-response source.
+pub struct World {
+    /// The world preset.
+    pub preset: Preset,
+    /// Where impulse responses come from.
+    pub rirs: Arc<dyn RirSource>,
+}
+
+impl World {
+    /// The world of `cfg`.
+    ///
+    /// # Errors
+    /// An unknown preset, or a data source other than `embedded`.
+    pub fn new(cfg: &RunConfig) -> anyhow::Result<Self> {
+        if cfg.world.data != "embedded" {
+            bail!(
+                "world.data = {:?}: only the embedded world is available in this release; the \
+                 SoundSpaces readers (soundspaces:ROOT) are a separate, open issue",
+                cfg.world.data
+            );
+        }
+        let preset: Preset = cfg.world.preset.parse()?;
+        let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
+            sample_rate: preset.params().sample_rate,
+            ..RirConfig::default()
+        })?);
+        Ok(Self { preset, rirs })
+    }
+}
+
+/// The spectrogram `[freq, time]` of one second at the preset's rate.
+pub fn spectrogram_shape(preset: Preset) -> anyhow::Result<[usize; 2]> {
+    let rate = preset.params().sample_rate;
+    let [_, f, t] = SpectrogramConfig::default()
+        .build(rate.0 as usize)?
+        .shape(2);
+    Ok([f, t])
+}
+
+/// The network of `cfg` for the preset's spectrogram.
+///
+/// # Errors
+/// An unknown model preset or visual input.
+pub fn model_config(cfg: &RunConfig, preset: Preset) -> anyhow::Result<AvNavConfig> {
+    let spec = spectrogram_shape(preset)?;
+    let mut m = match cfg.model.preset.as_str() {
+        "cpu" => AvNavConfig::cpu(spec),
+        "paper" => AvNavConfig::paper(spec),
+        other => bail!("model.preset = {other:?}: use cpu or paper"),
+    };
+    m.visual = match cfg.model.visual.as_str() {
+        "depth" => Visual::Depth,
+        "rgb" => Visual::Rgb,
+        "rgb-depth" => Visual::RgbDepth,
+        "blind" => Visual::Blind,
+        other => bail!("model.visual = {other:?}: use depth, rgb, rgb-depth or blind"),
+    };
+    Ok(m)
+}
+
+/// What the model takes from observations.
+pub fn layout(m: &AvNavConfig, extra_views: bool) -> ObsLayout {
+    ObsLayout {
+        visual: m.visual,
+        image_size: m.image_size,
+        spectrogram: m.spectrogram,
+        pointgoal: m.pointgoal,
+        extra_views,
+    }
+}
+
+/// One scene's environment with the sensors the model needs.
+pub fn scene_env(
+    world: &World,
+    scene: Arc<Scene>,
+    sounds: avn_acoustics::SoundSet,
+    m: &AvNavConfig,
+    task: AudioGoalConfig,
+    seed: u64,
+) -> anyhow::Result<AudioGoalEnv> {
+    let mut env = AudioGoalEnv::new(scene, sounds, world.rirs.clone(), task, RIR_CACHE_BYTES, seed)?;
+    let camera = || {
+        DepthConfig {
+            size: m.image_size,
+            ..DepthConfig::default()
+        }
+        .build()
+    };
+    if matches!(m.visual, Visual::Depth | Visual::RgbDepth) {
+        env = env.with_depth(camera()?);
+    }
+    if matches!(m.visual, Visual::Rgb | Visual::RgbDepth) {
+        env = env.with_rgb(camera()?);
+    }
+    Ok(env)
+}
+
+/// `per_scene` episodes on each scene, sounds drawn from `names`, seeded by `seed` and `tag`.
+pub fn episodes(scenes: &[Scene], names: &[&str], per_scene: usize, seed: u64, tag: &str) -> anyhow::Result<Vec<EpisodeSpec>> {
+    let mut out = Vec::new();
+    for s in scenes {
+        out.extend(EpisodeSampling::default().sample(s, per_scene, names, derive_named(seed, tag))?);
+    }
+    Ok(out)
+}
+
+/// The task of `cfg`.
+pub fn task(cfg: &RunConfig) -> AudioGoalConfig {
+    AudioGoalConfig {
+        max_steps: cfg.world.max_steps,
+        ..AudioGoalConfig::default()
+    }
+}
+
+/// The training environments: the scene set split across `n_envs` environments (environment
+/// `i` gets scenes `i, i + n, …`, as habitat splits scenes across processes), each cycling
+/// through its scenes' episodes in a seeded shuffled order.
+pub fn training_envs(cfg: &RunConfig, world: &World, m: &AvNavConfig) -> anyhow::Result<VecEnv<MultiSceneEnv>> {
+    let n = cfg.train.n_envs;
+    ensure!(n > 0, "train.n_envs must be at least 1");
+    let set: SceneSet = cfg.world.scenes.parse()?;
+    let scenes = set.scenes(world.preset)?;
+    ensure!(
+        scenes.len() >= n,
+        "train.n_envs = {n} exceeds the {} scenes of world.scenes = {:?}",
+        scenes.len(),
+        cfg.world.scenes
+    );
+    let sounds = avn_env::sound_set_by_name(&cfg.world.sounds, world.preset.params().sample_rate)
+        .with_context(|| format!("world.sounds = {:?}", cfg.world.sounds))?;
+    let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
+    let seed = cfg.train.seed;
+    let mut groups: Vec<Vec<Scene>> = (0..n).map(|_| Vec::new()).collect();
+    for (k, s) in scenes.into_iter().enumerate() {
+        groups[k % n].push(s);
+    }
+    let mut envs = Vec::with_capacity(n);
+    let mut iters = Vec::with_capacity(n);
+    for (i, group) in groups.into_iter().enumerate() {
+        let eps = episodes(&group, &names, cfg.world.episodes_per_scene, seed, "train")?;
+        iters.push(EpisodeIter::new(eps, avn_core::seed::derive(seed, 1000 + i as u64))?);
+        let per_scene = group
+            .into_iter()
+            .map(|s| {
+                let env_seed = derive_named(seed, &format!("env-{i}-{}", s.id()));
+                scene_env(world, Arc::new(s), sounds.clone(), m, task(cfg), env_seed)
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        envs.push(MultiSceneEnv::new(per_scene)?);
+    }
+    Ok(VecEnv::new(envs, iters)?)
+}
+
+/// Evaluation environments (one per scene) and their episodes: `n_episodes` spread evenly over
+/// the scene set's scenes, sounds from `sounds`.
+pub fn eval_envs(
+    cfg: &RunConfig,
+    world: &World,
+    m: &AvNavConfig,
+    scene_set: &str,
+    sounds: &str,
+    n_episodes: usize,
+    seed: u64,
+) -> anyhow::Result<(Vec<AudioGoalEnv>, Vec<Vec<EpisodeSpec>>)> {
+    ensure!(n_episodes > 0, "an evaluation needs at least one episode");
+    let set: SceneSet = scene_set.parse()?;
+    let scenes = set.scenes(world.preset)?;
+    let sound_set = avn_env::sound_set_by_name(sounds, world.preset.params().sample_rate)
+        .with_context(|| format!("sounds {sounds:?}"))?;
+    let names: Vec<&str> = sound_set.names().iter().map(String::as_str).collect();
+    let per_scene = n_episodes.div_ceil(scenes.len());
+    let mut left = n_episodes;
+    let mut envs = Vec::new();
+    let mut lists = Vec::new();
+    for s in scenes {
+        if left == 0 {
+            break;
+        }
+        let mut eps = episodes(std::slice::from_ref(&s), &names, per_scene, seed, "eval")?;
+        eps.truncate(left);
+        left -= eps.len();
+        envs.push(scene_env(world, Arc::new(s), sound_set.clone(), m, task(cfg), seed)?);
+        lists.push(eps);
+    }
+    Ok((envs, lists))
+}

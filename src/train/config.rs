@@ -1,0 +1,179 @@
+//! The run configuration file (TOML): the world, the model, the trainer, PPO and evaluation.
+//! Every key has a default; unknown keys are errors, so a typo is never silently ignored.
+
+use std::path::Path;
+
+use avn_rl::PpoConfig;
+
+/// A whole training run.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Where the agent trains.
+    pub world: WorldConfig,
+    /// The network.
+    pub model: ModelConfig,
+    /// The loop.
+    pub train: TrainConfig,
+    /// PPO (SoundSpaces' values by default).
+    pub ppo: PpoConfig,
+    /// Periodic validation and the final test.
+    pub eval: EvalSettings,
+}
+
+/// The world and the task.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldConfig {
+    /// `embedded` (the procedural homes) or `soundspaces:ROOT` (the real data; needs the
+    /// SoundSpaces readers, not in this release).
+    pub data: String,
+    /// `mp3d-like` or `replica-like`.
+    pub preset: String,
+    /// The training scene set (`train`, `val`, `test`).
+    pub scenes: String,
+    /// The training sounds: `heard` (telephone), `train`, `val`, `test` or `dir:PATH`.
+    pub sounds: String,
+    /// Training episodes drawn per scene.
+    pub episodes_per_scene: usize,
+    /// Episode limit in actions (500).
+    pub max_steps: u32,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            data: "embedded".into(),
+            preset: "mp3d-like".into(),
+            scenes: "train".into(),
+            sounds: "heard".into(),
+            episodes_per_scene: 200,
+            max_steps: 500,
+        }
+    }
+}
+
+/// The network.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelConfig {
+    /// `cpu` (64×64 depth, hidden 128) or `paper` (128×128, hidden 512).
+    pub preset: String,
+    /// `depth`, `rgb`, `rgb-depth` or `blind`.
+    pub visual: String,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        Self {
+            preset: "cpu".into(),
+            visual: "depth".into(),
+        }
+    }
+}
+
+/// The loop.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Parallel environments (SoundSpaces: 5 on Replica, 10 on MP3D).
+    pub n_envs: usize,
+    /// Steps per environment per rollout (150).
+    pub num_steps: usize,
+    /// Updates of the run; the linear decays run over them.
+    pub num_updates: u64,
+    /// The run's seed (model, environments, draws).
+    pub seed: u64,
+    /// A checkpoint every this many updates.
+    pub checkpoint_interval: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            n_envs: 5,
+            num_steps: 150,
+            num_updates: 40_000,
+            seed: 0,
+            checkpoint_interval: 50,
+        }
+    }
+}
+
+/// Validation during training and the test at its end.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalSettings {
+    /// Validate every this many updates (0: never), on `val_episodes` episodes.
+    pub interval: u64,
+    /// The validation scene set.
+    pub val_scenes: String,
+    /// The validation sounds.
+    pub val_sounds: String,
+    /// Validation episodes.
+    pub val_episodes: usize,
+    /// The final test's scene set.
+    pub test_scenes: String,
+    /// The final test's sounds.
+    pub test_sounds: String,
+    /// Test episodes (0: no final test).
+    pub test_episodes: usize,
+}
+
+impl Default for EvalSettings {
+    fn default() -> Self {
+        Self {
+            interval: 50,
+            val_scenes: "val".into(),
+            val_sounds: "heard".into(),
+            val_episodes: 50,
+            test_scenes: "test".into(),
+            test_sounds: "heard".into(),
+            test_episodes: 200,
+        }
+    }
+}
+
+/// Errors of reading a run configuration.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The file cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not a valid configuration.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message (with the line).
+        message: String,
+    },
+}
+
+impl RunConfig {
+    /// Reads a TOML file.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the file.
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        toml::from_str(&text).map_err(|e| ConfigError::Parse {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a RunConfig always serialises")
+    }
+}

@@ -1,0 +1,19 @@
+//! Training runs of the AV-NAV agent on the embedded world: the configuration file, the
+//! composition of environments and model, the run directory and its curves. The CLI's
+//! `avn train` and `examples/av_nav.rs` are thin callers of [`train`].
+
+mod build;
+mod config;
+mod curves;
+mod run;
+
+pub use build::{
+    World, episodes, eval_envs, layout, model_config, scene_env, spectrogram_shape, task,
+    training_envs,
+};
+pub use config::{ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig, WorldConfig};
+pub use curves::draw_curves;
+pub use run::{
+    Progress, RunOptions, RunSummary, build_trainer, checkpoints, evaluate_model,
+    load_checkpoint_model, train,
+};

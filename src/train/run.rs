@@ -1,0 +1,300 @@
+//! A training run in a run directory: the resolved config, `metrics.jsonl`, checkpoints
+//! (`ckpt-<update>.avnckpt`, `best.avnckpt`), `curves.png`, and the final test in `test.json`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail, ensure};
+use avn_env::metrics::Aggregate;
+use avn_env::{EpisodeMetrics, MultiSceneEnv};
+use avn_models::AvNav;
+use avn_rl::{EvalConfig, Ppo, Trainer, TrainerConfig, UpdateReport, evaluate_policy};
+use burn::prelude::*;
+
+use super::build::{self, World};
+use super::config::RunConfig;
+use super::curves::draw_curves;
+
+/// How to start or continue a run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The run directory (created; it must not hold a run already unless `resume`).
+    pub out: PathBuf,
+    /// Continue the run in `out` from its latest checkpoint.
+    pub resume: bool,
+}
+
+/// What the caller hears after each update.
+#[derive(Debug)]
+pub struct Progress<'a> {
+    /// The update's report.
+    pub report: &'a UpdateReport,
+    /// The run's length in updates.
+    pub total_updates: u64,
+    /// The validation SPL and success, on updates that validated.
+    pub validation: Option<(f64, f64)>,
+    /// The best validation SPL so far.
+    pub best_val_spl: Option<f64>,
+}
+
+/// The end of a run.
+#[derive(Debug)]
+pub struct RunSummary {
+    /// The run directory.
+    pub dir: PathBuf,
+    /// Updates done.
+    pub updates: u64,
+    /// Environment steps done.
+    pub frames: u64,
+    /// The checkpoint that was tested (best validation SPL, else the last).
+    pub tested: Option<PathBuf>,
+    /// The final test, when configured.
+    pub test: Option<Aggregate>,
+}
+
+/// The extra state a run keeps in its checkpoints.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
+struct RunState {
+    best_val_spl: Option<f64>,
+    best_update: Option<u64>,
+}
+
+fn ckpt_name(update: u64) -> String {
+    format!("ckpt-{update}.avnckpt")
+}
+
+/// The run's checkpoints `ckpt-<update>.avnckpt`, newest first.
+pub fn checkpoints(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let p = e?.path();
+        let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if let Some(u) = name
+            .strip_prefix("ckpt-")
+            .and_then(|r| r.strip_suffix(".avnckpt"))
+            .and_then(|u| u.parse::<u64>().ok())
+        {
+            out.push((u, p));
+        }
+    }
+    out.sort_by(|a, b| b.0.cmp(&a.0));
+    Ok(out)
+}
+
+type AvNavTrainer = Trainer<AvNav, MultiSceneEnv>;
+
+/// Builds a trainer for `cfg` (fresh weights from the seed).
+pub fn build_trainer(cfg: &RunConfig, world: &World) -> anyhow::Result<AvNavTrainer> {
+    let m = build::model_config(cfg, world.preset)?;
+    let dev = Device::flex().autodiff();
+    let model = m.init(cfg.train.seed, &dev)?;
+    let envs = build::training_envs(cfg, world, &m)?;
+    let trainer_cfg = TrainerConfig {
+        ppo: cfg.ppo,
+        num_steps: cfg.train.num_steps,
+        num_updates: cfg.train.num_updates,
+    };
+    let ppo = Ppo::new(cfg.ppo, model, dev);
+    Ok(Trainer::new(trainer_cfg, ppo, envs, build::layout(&m, false), cfg.train.seed)?)
+}
+
+/// Evaluates `model` (plain device) on `n` episodes of `scenes` × `sounds`.
+pub fn evaluate_model(
+    cfg: &RunConfig,
+    world: &World,
+    model: &AvNav,
+    scenes: &str,
+    sounds: &str,
+    n: usize,
+    seed: u64,
+) -> anyhow::Result<Vec<EpisodeMetrics>> {
+    let m = build::model_config(cfg, world.preset)?;
+    let (mut envs, lists) = build::eval_envs(cfg, world, &m, scenes, sounds, n, seed)?;
+    Ok(evaluate_policy(
+        model,
+        build::layout(&m, false),
+        &mut envs,
+        &lists,
+        EvalConfig { sample: true, seed },
+        &Device::flex(),
+    )?)
+}
+
+/// Loads the model of a checkpoint in a run directory (its `config.toml` beside it).
+pub fn load_checkpoint_model(ckpt: &Path) -> anyhow::Result<(RunConfig, World, AvNav)> {
+    let dir = ckpt.parent().unwrap_or(Path::new("."));
+    let cfg = RunConfig::from_file(&dir.join("config.toml"))
+        .with_context(|| format!("the run configuration beside {}", ckpt.display()))?;
+    let world = World::new(&cfg)?;
+    let m = build::model_config(&cfg, world.preset)?;
+    let fresh = m.init(cfg.train.seed, &Device::flex())?;
+    let (model, _) = avn_rl::load_model(ckpt, fresh)?;
+    Ok((cfg, world, model))
+}
+
+fn keep_metrics_up_to(path: &Path, updates: u64) -> anyhow::Result<()> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(());
+    };
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            serde_json::from_str::<serde_json::Value>(l)
+                .ok()
+                .and_then(|v| v["update"].as_u64())
+                .is_some_and(|u| u < updates)
+        })
+        .collect();
+    let mut s = kept.join("\n");
+    if !s.is_empty() {
+        s.push('\n');
+    }
+    avn_rl::write_atomic(path, s.as_bytes())?;
+    Ok(())
+}
+
+/// Runs (or continues) a training run, calling `progress` after every update.
+///
+/// # Errors
+/// Configuration, environment, checkpoint and file errors, each naming what failed.
+pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progress<'_>)) -> anyhow::Result<RunSummary> {
+    let dir = &opts.out;
+    let config_path = dir.join("config.toml");
+    let (cfg, mut trainer, mut state, world) = if opts.resume {
+        let cfg = RunConfig::from_file(&config_path)
+            .with_context(|| format!("--resume {}: the run's config", dir.display()))?;
+        let world = World::new(&cfg)?;
+        let mut trainer = build_trainer(&cfg, &world)?;
+        let ckpts = checkpoints(dir)?;
+        let Some((_, latest)) = ckpts.first() else {
+            bail!("--resume {}: no checkpoint (ckpt-<update>.avnckpt) in the run", dir.display());
+        };
+        let extra = trainer.load_checkpoint(latest).with_context(|| {
+            format!(
+                "resuming from {} (older checkpoints: {})",
+                latest.display(),
+                ckpts.iter().skip(1).map(|c| c.0.to_string()).collect::<Vec<_>>().join(", ")
+            )
+        })?;
+        let state: RunState = serde_json::from_value(extra).unwrap_or_default();
+        keep_metrics_up_to(&dir.join("metrics.jsonl"), trainer.updates_done())?;
+        (cfg, trainer, state, world)
+    } else {
+        ensure!(
+            !config_path.exists(),
+            "{} already holds a run; pass --resume to continue it or choose another --out",
+            dir.display()
+        );
+        ensure!(cfg.train.checkpoint_interval > 0, "train.checkpoint_interval must be at least 1");
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
+        let world = World::new(&cfg)?;
+        let trainer = build_trainer(&cfg, &world)?;
+        (cfg, trainer, RunState::default(), world)
+    };
+    let metrics_path = dir.join("metrics.jsonl");
+    let mut metrics = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&metrics_path)
+        .with_context(|| format!("opening {}", metrics_path.display()))?;
+    let total = cfg.train.num_updates;
+    let val_seed = avn_core::seed::derive_named(cfg.train.seed, "val");
+    while trainer.updates_done() < total {
+        let report = trainer.update()?;
+        let done = trainer.updates_done();
+        let mut validation = None;
+        if cfg.eval.interval > 0 && cfg.eval.val_episodes > 0 && done % cfg.eval.interval == 0 {
+            let m = evaluate_model(
+                &cfg,
+                &world,
+                &trainer.inference_model(),
+                &cfg.eval.val_scenes,
+                &cfg.eval.val_sounds,
+                cfg.eval.val_episodes,
+                val_seed,
+            )?;
+            let agg = Aggregate::new(&m, val_seed);
+            validation = Some((agg.spl.mean, agg.success.mean));
+        }
+        let mut line = serde_json::json!({
+            "update": report.update,
+            "frames": report.frames,
+            "fps": report.frames_per_second(),
+            "lr": report.stats.lr,
+            "clip": report.stats.clip,
+            "policy_loss": report.stats.policy_loss,
+            "value_loss": report.stats.value_loss,
+            "entropy": report.stats.entropy,
+            "grad_norm": report.stats.grad_norm,
+            "episodes": report.episodes,
+            "env_s": report.seconds[0],
+            "infer_s": report.seconds[1],
+            "learn_s": report.seconds[2],
+        });
+        if let Some((r, s, p)) = report.window {
+            line["reward"] = r.into();
+            line["success"] = s.into();
+            line["spl"] = p.into();
+        }
+        for (name, value, weight) in &report.stats.aux {
+            line[format!("{name}_loss")] = (*value).into();
+            line[format!("{name}_weight")] = (*weight).into();
+        }
+        if let Some((spl, sr)) = validation {
+            line["val_spl"] = spl.into();
+            line["val_success"] = sr.into();
+        }
+        writeln!(metrics, "{line}").with_context(|| format!("writing {}", metrics_path.display()))?;
+        let improved = validation.is_some_and(|(spl, _)| state.best_val_spl.is_none_or(|b| spl > b));
+        if improved {
+            state.best_val_spl = validation.map(|v| v.0);
+            state.best_update = Some(done);
+        }
+        let extra = serde_json::to_value(state)?;
+        if done % cfg.train.checkpoint_interval == 0 || done == total {
+            trainer.save_checkpoint(&dir.join(ckpt_name(done)), extra.clone())?;
+            draw_curves(&metrics_path, &dir.join("curves.png"))?;
+        }
+        if improved {
+            trainer.save_checkpoint(&dir.join("best.avnckpt"), extra)?;
+        }
+        progress(Progress {
+            report: &report,
+            total_updates: total,
+            validation,
+            best_val_spl: state.best_val_spl,
+        });
+    }
+    draw_curves(&metrics_path, &dir.join("curves.png"))?;
+    let best = dir.join("best.avnckpt");
+    let tested = if best.exists() {
+        Some(best)
+    } else {
+        checkpoints(dir)?.first().map(|c| c.1.clone())
+    };
+    let mut test = None;
+    if cfg.eval.test_episodes > 0
+        && let Some(ckpt) = &tested
+    {
+        let (_, _, model) = load_checkpoint_model(ckpt)?;
+        let seed = avn_core::seed::derive_named(cfg.train.seed, "test");
+        let m = evaluate_model(&cfg, &world, &model, &cfg.eval.test_scenes, &cfg.eval.test_sounds, cfg.eval.test_episodes, seed)?;
+        let agg = Aggregate::new(&m, seed);
+        let json = serde_json::json!({
+            "checkpoint": ckpt.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "scenes": cfg.eval.test_scenes,
+            "sounds": cfg.eval.test_sounds,
+            "results": agg,
+        });
+        avn_rl::write_atomic(&dir.join("test.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+        test = Some(agg);
+    }
+    Ok(RunSummary {
+        dir: dir.clone(),
+        updates: trainer.updates_done(),
+        frames: trainer.frames(),
+        tested,
+        test,
+    })
+}
