@@ -300,7 +300,11 @@ pub fn line_panels(path: &Path, panels: &[LinePanel], n_cols_grid: usize) -> Res
         };
         let (x0, x1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
         let (y0, y1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-        let (x0, x1) = if x0 <= x1 { (x0, x1.max(x0 + 1.0)) } else { (0.0, 1.0) };
+        let (x0, x1) = if x0 <= x1 {
+            (x0, x1.max(x0 + 1.0))
+        } else {
+            (0.0, 1.0)
+        };
         let (y0, y1) = if y0 <= y1 {
             let pad = ((y1 - y0) * 0.05).max(1e-6);
             (y0 - pad, y1 + pad)

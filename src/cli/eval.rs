@@ -47,7 +47,15 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     if let Some(ckpt) = &args.checkpoint {
         let (cfg, world, model) = avn::train::load_checkpoint_model(ckpt)?;
-        let metrics = avn::train::evaluate_model(&cfg, &world, &model, &args.scenes, &args.sounds, args.episodes, args.seed)?;
+        let metrics = avn::train::evaluate_model(
+            &cfg,
+            &world,
+            &model,
+            &args.scenes,
+            &args.sounds,
+            args.episodes,
+            args.seed,
+        )?;
         let name = ckpt.display().to_string();
         return report(args, &name, &Aggregate::new(&metrics, args.seed));
     }
@@ -146,7 +154,8 @@ fn report(args: &Args, agent: &str, agg: &Aggregate) -> anyhow::Result<()> {
 
 /// The metrics table: one row per metric, mean and 95 % interval.
 pub(crate) fn print_table(out: &mut dyn Write, agg: &Aggregate) -> std::io::Result<()> {
-    let row = |name: &str, m: &MeanCi| format!("{name:<18} {:>7.3}  [{:.3}, {:.3}]", m.mean, m.lo, m.hi);
+    let row =
+        |name: &str, m: &MeanCi| format!("{name:<18} {:>7.3}  [{:.3}, {:.3}]", m.mean, m.lo, m.hi);
     for (name, m) in [
         ("success", &agg.success),
         ("SPL", &agg.spl),

@@ -1,5 +1,6 @@
 //! Subcommands of the `avn` tool.
 
+mod bench;
 mod convolve;
 mod eval;
 mod render_episode;
@@ -21,6 +22,9 @@ pub(crate) struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Measure speed: `avn bench train --preset cpu|paper [--json]`.
+    #[command(subcommand)]
+    Bench(bench::Command),
     /// Compute the SoundSpaces spectrogram of a mono or stereo WAV file.
     Spectrogram(spectrogram::Args),
     /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
@@ -45,6 +49,7 @@ enum Command {
 /// Runs one parsed command line.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Bench(cmd) => bench::run(&cmd),
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
         Command::Eval(args) => eval::run(&args),

@@ -46,7 +46,10 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             if let Some(s) = args.seed {
                 cfg.train.seed = s;
             }
-            let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "run".into());
+            let stem = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "run".into());
             let out = args
                 .out
                 .clone()
@@ -57,8 +60,10 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     };
     let bar = ProgressBar::new(0);
     bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} updates  {elapsed_precise}<{eta_precise}  {msg}")
-            .context("progress bar template")?,
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} updates  {elapsed_precise}<{eta_precise}  {msg}",
+        )
+        .context("progress bar template")?,
     );
     let summary = train(cfg, &opts, &mut |p| {
         bar.set_length(p.total_updates);

@@ -98,7 +98,14 @@ pub fn scene_env(
     task: AudioGoalConfig,
     seed: u64,
 ) -> anyhow::Result<AudioGoalEnv> {
-    let mut env = AudioGoalEnv::new(scene, sounds, world.rirs.clone(), task, RIR_CACHE_BYTES, seed)?;
+    let mut env = AudioGoalEnv::new(
+        scene,
+        sounds,
+        world.rirs.clone(),
+        task,
+        RIR_CACHE_BYTES,
+        seed,
+    )?;
     let camera = || {
         DepthConfig {
             size: m.image_size,
@@ -116,10 +123,21 @@ pub fn scene_env(
 }
 
 /// `per_scene` episodes on each scene, sounds drawn from `names`, seeded by `seed` and `tag`.
-pub fn episodes(scenes: &[Scene], names: &[&str], per_scene: usize, seed: u64, tag: &str) -> anyhow::Result<Vec<EpisodeSpec>> {
+pub fn episodes(
+    scenes: &[Scene],
+    names: &[&str],
+    per_scene: usize,
+    seed: u64,
+    tag: &str,
+) -> anyhow::Result<Vec<EpisodeSpec>> {
     let mut out = Vec::new();
     for s in scenes {
-        out.extend(EpisodeSampling::default().sample(s, per_scene, names, derive_named(seed, tag))?);
+        out.extend(EpisodeSampling::default().sample(
+            s,
+            per_scene,
+            names,
+            derive_named(seed, tag),
+        )?);
     }
     Ok(out)
 }
@@ -135,7 +153,11 @@ pub fn task(cfg: &RunConfig) -> AudioGoalConfig {
 /// The training environments: the scene set split across `n_envs` environments (environment
 /// `i` gets scenes `i, i + n, …`, as habitat splits scenes across processes), each cycling
 /// through its scenes' episodes in a seeded shuffled order.
-pub fn training_envs(cfg: &RunConfig, world: &World, m: &AvNavConfig) -> anyhow::Result<VecEnv<MultiSceneEnv>> {
+pub fn training_envs(
+    cfg: &RunConfig,
+    world: &World,
+    m: &AvNavConfig,
+) -> anyhow::Result<VecEnv<MultiSceneEnv>> {
     let n = cfg.train.n_envs;
     ensure!(n > 0, "train.n_envs must be at least 1");
     let set: SceneSet = cfg.world.scenes.parse()?;
@@ -158,7 +180,10 @@ pub fn training_envs(cfg: &RunConfig, world: &World, m: &AvNavConfig) -> anyhow:
     let mut iters = Vec::with_capacity(n);
     for (i, group) in groups.into_iter().enumerate() {
         let eps = episodes(&group, &names, cfg.world.episodes_per_scene, seed, "train")?;
-        iters.push(EpisodeIter::new(eps, avn_core::seed::derive(seed, 1000 + i as u64))?);
+        iters.push(EpisodeIter::new(
+            eps,
+            avn_core::seed::derive(seed, 1000 + i as u64),
+        )?);
         let per_scene = group
             .into_iter()
             .map(|s| {
@@ -199,7 +224,14 @@ pub fn eval_envs(
         let mut eps = episodes(std::slice::from_ref(&s), &names, per_scene, seed, "eval")?;
         eps.truncate(left);
         left -= eps.len();
-        envs.push(scene_env(world, Arc::new(s), sound_set.clone(), m, task(cfg), seed)?);
+        envs.push(scene_env(
+            world,
+            Arc::new(s),
+            sound_set.clone(),
+            m,
+            task(cfg),
+            seed,
+        )?);
         lists.push(eps);
     }
     Ok((envs, lists))

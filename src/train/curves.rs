@@ -12,8 +12,12 @@ use crate::plot::{LinePanel, line_panels};
 /// # Errors
 /// An unreadable file or a drawing error.
 pub fn draw_curves(metrics: &Path, out: &Path) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(metrics).with_context(|| format!("reading {}", metrics.display()))?;
-    let rows: Vec<serde_json::Value> = text.lines().filter_map(|l| serde_json::from_str(l).ok()).collect();
+    let text = std::fs::read_to_string(metrics)
+        .with_context(|| format!("reading {}", metrics.display()))?;
+    let rows: Vec<serde_json::Value> = text
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect();
     let series = |key: &str| -> Vec<(f64, f64)> {
         rows.iter()
             .filter_map(|r| Some((r["frames"].as_f64()?, r[key].as_f64()?)))
@@ -22,20 +26,36 @@ pub fn draw_curves(metrics: &Path, out: &Path) -> anyhow::Result<()> {
     let panel = |title: &str, keys: &[(&str, &str)]| LinePanel {
         title: title.to_owned(),
         x_label: "frames".to_owned(),
-        series: keys.iter().map(|(name, key)| ((*name).to_owned(), series(key))).collect(),
+        series: keys
+            .iter()
+            .map(|(name, key)| ((*name).to_owned(), series(key)))
+            .collect(),
     };
     let mut panels = vec![
         panel("return (last 50 training episodes)", &[("train", "reward")]),
         panel("SPL", &[("train", "spl"), ("val", "val_spl")]),
-        panel("success rate", &[("train", "success"), ("val", "val_success")]),
-        panel("losses", &[("policy", "policy_loss"), ("value", "value_loss")]),
+        panel(
+            "success rate",
+            &[("train", "success"), ("val", "val_success")],
+        ),
+        panel(
+            "losses",
+            &[("policy", "policy_loss"), ("value", "value_loss")],
+        ),
         panel("entropy", &[("entropy", "entropy")]),
         panel("frames per second", &[("fps", "fps")]),
     ];
     let aux: Vec<String> = rows
         .first()
         .and_then(|r| r.as_object())
-        .map(|o| o.keys().filter(|k| k.ends_with("_loss") && !matches!(k.as_str(), "policy_loss" | "value_loss")).cloned().collect())
+        .map(|o| {
+            o.keys()
+                .filter(|k| {
+                    k.ends_with("_loss") && !matches!(k.as_str(), "policy_loss" | "value_loss")
+                })
+                .cloned()
+                .collect()
+        })
         .unwrap_or_default();
     for k in aux {
         panels.push(panel(&k, &[(k.as_str(), k.as_str())]));

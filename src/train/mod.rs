@@ -2,11 +2,13 @@
 //! composition of environments and model, the run directory and its curves. The CLI's
 //! `avn train` and `examples/av_nav.rs` are thin callers of [`train`].
 
+mod bench;
 mod build;
 mod config;
 mod curves;
 mod run;
 
+pub use bench::{TrainBench, bench_train};
 pub use build::{
     World, episodes, eval_envs, layout, model_config, scene_env, spectrogram_shape, task,
     training_envs,

@@ -68,7 +68,10 @@ pub fn checkpoints(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
     let mut out = Vec::new();
     for e in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
         let p = e?.path();
-        let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         if let Some(u) = name
             .strip_prefix("ckpt-")
             .and_then(|r| r.strip_suffix(".avnckpt"))
@@ -95,7 +98,13 @@ pub fn build_trainer(cfg: &RunConfig, world: &World) -> anyhow::Result<AvNavTrai
         num_updates: cfg.train.num_updates,
     };
     let ppo = Ppo::new(cfg.ppo, model, dev);
-    Ok(Trainer::new(trainer_cfg, ppo, envs, build::layout(&m, false), cfg.train.seed)?)
+    Ok(Trainer::new(
+        trainer_cfg,
+        ppo,
+        envs,
+        build::layout(&m, false),
+        cfg.train.seed,
+    )?)
 }
 
 /// Evaluates `model` (plain device) on `n` episodes of `scenes` × `sounds`.
@@ -157,7 +166,11 @@ fn keep_metrics_up_to(path: &Path, updates: u64) -> anyhow::Result<()> {
 ///
 /// # Errors
 /// Configuration, environment, checkpoint and file errors, each naming what failed.
-pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progress<'_>)) -> anyhow::Result<RunSummary> {
+pub fn train(
+    cfg: RunConfig,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> anyhow::Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
     let (cfg, mut trainer, mut state, world) = if opts.resume {
@@ -167,13 +180,21 @@ pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progres
         let mut trainer = build_trainer(&cfg, &world)?;
         let ckpts = checkpoints(dir)?;
         let Some((_, latest)) = ckpts.first() else {
-            bail!("--resume {}: no checkpoint (ckpt-<update>.avnckpt) in the run", dir.display());
+            bail!(
+                "--resume {}: no checkpoint (ckpt-<update>.avnckpt) in the run",
+                dir.display()
+            );
         };
         let extra = trainer.load_checkpoint(latest).with_context(|| {
             format!(
                 "resuming from {} (older checkpoints: {})",
                 latest.display(),
-                ckpts.iter().skip(1).map(|c| c.0.to_string()).collect::<Vec<_>>().join(", ")
+                ckpts
+                    .iter()
+                    .skip(1)
+                    .map(|c| c.0.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )
         })?;
         let state: RunState = serde_json::from_value(extra).unwrap_or_default();
@@ -185,7 +206,10 @@ pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progres
             "{} already holds a run; pass --resume to continue it or choose another --out",
             dir.display()
         );
-        ensure!(cfg.train.checkpoint_interval > 0, "train.checkpoint_interval must be at least 1");
+        ensure!(
+            cfg.train.checkpoint_interval > 0,
+            "train.checkpoint_interval must be at least 1"
+        );
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
         let world = World::new(&cfg)?;
@@ -245,8 +269,10 @@ pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progres
             line["val_spl"] = spl.into();
             line["val_success"] = sr.into();
         }
-        writeln!(metrics, "{line}").with_context(|| format!("writing {}", metrics_path.display()))?;
-        let improved = validation.is_some_and(|(spl, _)| state.best_val_spl.is_none_or(|b| spl > b));
+        writeln!(metrics, "{line}")
+            .with_context(|| format!("writing {}", metrics_path.display()))?;
+        let improved =
+            validation.is_some_and(|(spl, _)| state.best_val_spl.is_none_or(|b| spl > b));
         if improved {
             state.best_val_spl = validation.map(|v| v.0);
             state.best_update = Some(done);
@@ -279,7 +305,15 @@ pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progres
     {
         let (_, _, model) = load_checkpoint_model(ckpt)?;
         let seed = avn_core::seed::derive_named(cfg.train.seed, "test");
-        let m = evaluate_model(&cfg, &world, &model, &cfg.eval.test_scenes, &cfg.eval.test_sounds, cfg.eval.test_episodes, seed)?;
+        let m = evaluate_model(
+            &cfg,
+            &world,
+            &model,
+            &cfg.eval.test_scenes,
+            &cfg.eval.test_sounds,
+            cfg.eval.test_episodes,
+            seed,
+        )?;
         let agg = Aggregate::new(&m, seed);
         let json = serde_json::json!({
             "checkpoint": ckpt.file_name().map(|n| n.to_string_lossy().into_owned()),
@@ -287,7 +321,10 @@ pub fn train(cfg: RunConfig, opts: &RunOptions, progress: &mut dyn FnMut(Progres
             "sounds": cfg.eval.test_sounds,
             "results": agg,
         });
-        avn_rl::write_atomic(&dir.join("test.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+        avn_rl::write_atomic(
+            &dir.join("test.json"),
+            serde_json::to_string_pretty(&json)?.as_bytes(),
+        )?;
         test = Some(agg);
     }
     Ok(RunSummary {

@@ -5,3 +5,4 @@
 
 mod cli;
 mod tidy;
+mod train;

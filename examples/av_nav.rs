@@ -1,0 +1,53 @@
+//! Trains AV-NAV with PPO on the embedded world, then tests it: a short run by default.
+//!
+//! `cargo run --release --example av_nav -- [--updates N] [--config CONFIG.toml] [--out DIR]`
+//! (defaults: 10 updates of `configs/av_nav_cpu.toml` into `target/av_nav_example`, replacing
+//! an earlier example run there). For the full 30-minute run use
+//! `cargo run --release -- train --config configs/av_nav_cpu.toml`.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use avn::train::{RunConfig, RunOptions, train};
+
+fn main() -> anyhow::Result<()> {
+    let mut updates = 10u64;
+    let mut config = PathBuf::from("configs/av_nav_cpu.toml");
+    let mut out = PathBuf::from("target/av_nav_example");
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = || args.next().with_context(|| format!("{a} needs a value"));
+        match a.as_str() {
+            "--updates" | "--steps" => updates = value()?.parse()?,
+            "--config" => config = value()?.into(),
+            "--out" => out = value()?.into(),
+            other => anyhow::bail!("unknown argument {other:?}"),
+        }
+    }
+    let mut cfg = RunConfig::from_file(&config)?;
+    cfg.train.num_updates = updates;
+    cfg.train.checkpoint_interval = updates.max(1);
+    cfg.eval.interval = 0;
+    cfg.eval.test_episodes = 40;
+    if out.join("config.toml").exists() {
+        std::fs::remove_dir_all(&out).with_context(|| format!("clearing {}", out.display()))?;
+    }
+    let summary = train(cfg, &RunOptions { out, resume: false }, &mut |p| {
+        if let Some((r, s, spl)) = p.report.window {
+            eprintln!(
+                "update {}/{}: {:.0} fps, return {r:.2}, SR {s:.2}, SPL {spl:.2}",
+                p.report.update + 1,
+                p.total_updates,
+                p.report.frames_per_second()
+            );
+        }
+    })?;
+    if let Some(t) = summary.test {
+        eprintln!(
+            "test ({} episodes): success {:.3} [{:.3}, {:.3}], SPL {:.3} [{:.3}, {:.3}]",
+            t.episodes, t.success.mean, t.success.lo, t.success.hi, t.spl.mean, t.spl.lo, t.spl.hi
+        );
+    }
+    eprintln!("run directory: {}", summary.dir.display());
+    Ok(())
+}

@@ -1,0 +1,210 @@
+//! `avn train`, `--resume` and `avn eval --checkpoint`, run as a user would, on a tiny run.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const TINY: &str = r#"
+[world]
+scenes = "val"
+episodes_per_scene = 4
+max_steps = 40
+
+[model]
+preset = "cpu"
+visual = "depth"
+
+[train]
+n_envs = 2
+num_steps = 8
+num_updates = 3
+seed = 5
+checkpoint_interval = 1
+
+[ppo]
+epochs = 2
+minibatches = 2
+
+[eval]
+interval = 2
+val_episodes = 3
+test_episodes = 4
+"#;
+
+fn avn(args: &[&str]) -> Output {
+    // One thread: the resumed run must repeat the uninterrupted one bit for bit.
+    Command::new(env!("CARGO_BIN_EXE_avn"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap()
+}
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// metrics.jsonl's lines without the timings.
+fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            for k in ["fps", "env_s", "infer_s", "learn_s"] {
+                v.as_object_mut().unwrap().remove(k);
+            }
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn train_resume_and_evaluate_a_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let a = tmp.path().join("a");
+    let out = ok(&avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]));
+    assert!(
+        out.contains("3 updates") && out.contains("success"),
+        "{out}"
+    );
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "ckpt-1.avnckpt",
+        "ckpt-3.avnckpt",
+        "best.avnckpt",
+        "curves.png",
+        "test.json",
+    ] {
+        assert!(a.join(f).exists(), "{f} missing");
+    }
+    let lines = learning_lines(&a);
+    assert_eq!(lines.len(), 3);
+    assert!(
+        lines[1]["val_spl"].is_number(),
+        "validation every 2 updates"
+    );
+    // The same directory again is refused.
+    let again = avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+
+    // Interrupt after update 2 (drop the last checkpoint and metrics line), then resume.
+    let b = tmp.path().join("b");
+    std::fs::create_dir(&b).unwrap();
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "ckpt-1.avnckpt",
+        "ckpt-2.avnckpt",
+    ] {
+        std::fs::copy(a.join(f), b.join(f)).unwrap();
+    }
+    ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
+    assert_eq!(
+        learning_lines(&b),
+        lines,
+        "the resumed run differs from the uninterrupted one"
+    );
+    let test = |d: &Path| -> serde_json::Value {
+        serde_json::from_str::<serde_json::Value>(
+            &std::fs::read_to_string(d.join("test.json")).unwrap(),
+        )
+        .unwrap()["results"]
+            .clone()
+    };
+    assert_eq!(test(&a), test(&b));
+
+    // A truncated latest checkpoint is a clear error; the earlier ones are untouched.
+    let c = tmp.path().join("c");
+    std::fs::create_dir(&c).unwrap();
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "ckpt-1.avnckpt",
+        "ckpt-2.avnckpt",
+    ] {
+        std::fs::copy(a.join(f), c.join(f)).unwrap();
+    }
+    let bytes = std::fs::read(c.join("ckpt-2.avnckpt")).unwrap();
+    std::fs::write(c.join("ckpt-2.avnckpt"), &bytes[..bytes.len() - 100]).unwrap();
+    let e = avn(&["train", "--resume", c.to_str().unwrap()]);
+    assert!(!e.status.success());
+    let msg = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        msg.contains("ckpt-2.avnckpt")
+            && msg.contains("truncated")
+            && msg.contains("older checkpoints: 1"),
+        "{msg}"
+    );
+    assert_eq!(
+        std::fs::read(c.join("ckpt-1.avnckpt")).unwrap(),
+        std::fs::read(a.join("ckpt-1.avnckpt")).unwrap()
+    );
+
+    // The checkpoint evaluates on other scenes and sounds.
+    let ckpt = a.join("ckpt-3.avnckpt");
+    let j = ok(&avn(&[
+        "eval",
+        "--checkpoint",
+        ckpt.to_str().unwrap(),
+        "--scenes",
+        "test",
+        "--sounds",
+        "test",
+        "--episodes",
+        "3",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&j).unwrap();
+    assert_eq!(v["episodes"], 3);
+    assert!((0.0..=1.0).contains(&v["success"].as_f64().unwrap()));
+}
+
+#[test]
+fn a_config_with_an_unknown_key_is_an_error_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("typo.toml");
+    std::fs::write(&cfg, "[ppo]\nentropy = 0.1\n").unwrap();
+    let o = avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        tmp.path().join("r").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        msg.contains("typo.toml") && msg.contains("entropy"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_shipped_configs_parse() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    for entry in std::fs::read_dir(root).unwrap() {
+        let p = entry.unwrap().path();
+        avn::train::RunConfig::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
