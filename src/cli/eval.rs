@@ -3,15 +3,12 @@
 use std::io::Write;
 use std::sync::Arc;
 
-use anyhow::Context;
 use avn_acoustics::RirConfig;
 use avn_env::listening::{DirectionFollower, evaluate_listening};
 use avn_env::metrics::MeanCi;
 use avn_env::sensors::RenderedRirs;
 use avn_env::task::{OracleAgent, RandomAgent, evaluate};
-use avn_env::{
-    Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSampling, EpisodeSpec, Preset, SceneSet,
-};
+use avn_env::{Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSpec, Preset};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -35,7 +32,8 @@ pub(crate) struct Args {
     /// Seed of the episodes and of the random agent.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// World preset: `mp3d-like` or `replica-like`.
+    /// World preset: `mp3d-like`, `replica-like` or `compact` (with `--checkpoint`, the run's
+    /// own preset is used).
     #[arg(long, default_value = "mp3d-like")]
     preset: String,
     /// Print one JSON object (means in [0, 1], distance in metres, with 95 % intervals).
@@ -61,17 +59,9 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     }
     let agent = args.agent.as_deref().unwrap_or_default();
     let preset: Preset = args.preset.parse()?;
-    let set: SceneSet = args.scenes.parse()?;
-    let sounds = avn_env::sound_set_by_name(&args.sounds, preset.params().sample_rate)
-        .with_context(|| format!("--sounds {}", args.sounds))?;
-    let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
-    let scenes = set.scenes(preset)?;
-    let per_scene = args.episodes.div_ceil(scenes.len());
-    let mut episodes: Vec<EpisodeSpec> = Vec::new();
-    for s in &scenes {
-        episodes.extend(EpisodeSampling::default().sample(s, per_scene, &names, args.seed)?);
-    }
-    episodes.truncate(args.episodes);
+    let (scenes, lists, sounds) =
+        avn::train::eval_episodes(preset, &args.scenes, &args.sounds, args.episodes, args.seed)?;
+    let episodes: Vec<EpisodeSpec> = lists.into_iter().flatten().collect();
     let cfg = AudioGoalConfig::default();
     let metrics = match agent {
         "random" => evaluate(&scenes, &episodes, &mut RandomAgent::new(args.seed), cfg)?,

@@ -16,6 +16,7 @@ use burn::tensor::activation::log_softmax;
 
 use super::build::{self, World};
 use super::config::RunConfig;
+use super::error::Result;
 use super::run::build_trainer;
 
 /// The measured figures (milliseconds and steps per second; medians).
@@ -41,11 +42,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 ///
 /// # Errors
 /// Configuration and environment errors.
-pub fn bench_train(
-    preset: &str,
-    loop_config: RunConfig,
-    repeats: usize,
-) -> anyhow::Result<TrainBench> {
+pub fn bench_train(preset: &str, loop_config: RunConfig, repeats: usize) -> Result<TrainBench> {
     let repeats = repeats.max(1);
     let mut learner_cfg = loop_config.clone();
     learner_cfg.model.preset = preset.to_owned();

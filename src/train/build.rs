@@ -2,7 +2,6 @@
 
 use std::sync::Arc;
 
-use anyhow::{Context, bail, ensure};
 use avn_acoustics::{RirConfig, SpectrogramConfig};
 use avn_core::seed::derive_named;
 use avn_env::sensors::{DepthConfig, RenderedRirs, RirSource};
@@ -14,6 +13,7 @@ use avn_models::{AvNavConfig, Visual};
 use avn_rl::ObsLayout;
 
 use super::config::RunConfig;
+use super::error::{Context, Result, invalid};
 
 /// Bytes of impulse-response spectra each scene's environment may cache.
 const RIR_CACHE_BYTES: usize = 24 << 20;
@@ -31,13 +31,14 @@ impl World {
     ///
     /// # Errors
     /// An unknown preset, or a data source other than `embedded`.
-    pub fn new(cfg: &RunConfig) -> anyhow::Result<Self> {
+    pub fn new(cfg: &RunConfig) -> Result<Self> {
         if cfg.world.data != "embedded" {
-            bail!(
-                "world.data = {:?}: only the embedded world is available in this release; the \
-                 SoundSpaces readers (soundspaces:ROOT) are a separate, open issue",
-                cfg.world.data
-            );
+            return Err(invalid(
+                "world.data",
+                &cfg.world.data,
+                "only the embedded world is available in this release; the SoundSpaces readers \
+                 (soundspaces:ROOT) are a separate, open issue",
+            ));
         }
         let preset: Preset = cfg.world.preset.parse()?;
         let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
@@ -49,7 +50,7 @@ impl World {
 }
 
 /// The spectrogram `[freq, time]` of one second at the preset's rate.
-pub fn spectrogram_shape(preset: Preset) -> anyhow::Result<[usize; 2]> {
+pub fn spectrogram_shape(preset: Preset) -> Result<[usize; 2]> {
     let rate = preset.params().sample_rate;
     let [_, f, t] = SpectrogramConfig::default()
         .build(rate.0 as usize)?
@@ -61,19 +62,25 @@ pub fn spectrogram_shape(preset: Preset) -> anyhow::Result<[usize; 2]> {
 ///
 /// # Errors
 /// An unknown model preset or visual input.
-pub fn model_config(cfg: &RunConfig, preset: Preset) -> anyhow::Result<AvNavConfig> {
+pub fn model_config(cfg: &RunConfig, preset: Preset) -> Result<AvNavConfig> {
     let spec = spectrogram_shape(preset)?;
     let mut m = match cfg.model.preset.as_str() {
         "cpu" => AvNavConfig::cpu(spec),
         "paper" => AvNavConfig::paper(spec),
-        other => bail!("model.preset = {other:?}: use cpu or paper"),
+        other => return Err(invalid("model.preset", other, "use cpu or paper")),
     };
     m.visual = match cfg.model.visual.as_str() {
         "depth" => Visual::Depth,
         "rgb" => Visual::Rgb,
         "rgb-depth" => Visual::RgbDepth,
         "blind" => Visual::Blind,
-        other => bail!("model.visual = {other:?}: use depth, rgb, rgb-depth or blind"),
+        other => {
+            return Err(invalid(
+                "model.visual",
+                other,
+                "use depth, rgb, rgb-depth or blind",
+            ));
+        }
     };
     Ok(m)
 }
@@ -97,7 +104,7 @@ pub fn scene_env(
     m: &AvNavConfig,
     task: AudioGoalConfig,
     seed: u64,
-) -> anyhow::Result<AudioGoalEnv> {
+) -> Result<AudioGoalEnv> {
     let mut env = AudioGoalEnv::new(
         scene,
         sounds,
@@ -129,7 +136,7 @@ pub fn episodes(
     per_scene: usize,
     seed: u64,
     tag: &str,
-) -> anyhow::Result<Vec<EpisodeSpec>> {
+) -> Result<Vec<EpisodeSpec>> {
     let mut out = Vec::new();
     for s in scenes {
         out.extend(EpisodeSampling::default().sample(
@@ -157,19 +164,26 @@ pub fn training_envs(
     cfg: &RunConfig,
     world: &World,
     m: &AvNavConfig,
-) -> anyhow::Result<VecEnv<MultiSceneEnv>> {
+) -> Result<VecEnv<MultiSceneEnv>> {
     let n = cfg.train.n_envs;
-    ensure!(n > 0, "train.n_envs must be at least 1");
+    if n == 0 {
+        return Err(invalid("train.n_envs", 0, "must be at least 1"));
+    }
     let set: SceneSet = cfg.world.scenes.parse()?;
     let scenes = set.scenes(world.preset)?;
-    ensure!(
-        scenes.len() >= n,
-        "train.n_envs = {n} exceeds the {} scenes of world.scenes = {:?}",
-        scenes.len(),
-        cfg.world.scenes
-    );
+    if scenes.len() < n {
+        return Err(invalid(
+            "train.n_envs",
+            n,
+            format!(
+                "exceeds the {} scenes of world.scenes = {:?}",
+                scenes.len(),
+                cfg.world.scenes
+            ),
+        ));
+    }
     let sounds = avn_env::sound_set_by_name(&cfg.world.sounds, world.preset.params().sample_rate)
-        .with_context(|| format!("world.sounds = {:?}", cfg.world.sounds))?;
+        .context_with(|| format!("world.sounds = {:?}", cfg.world.sounds))?;
     let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
     let seed = cfg.train.seed;
     let mut groups: Vec<Vec<Scene>> = (0..n).map(|_| Vec::new()).collect();
@@ -190,14 +204,57 @@ pub fn training_envs(
                 let env_seed = derive_named(seed, &format!("env-{i}-{}", s.id()));
                 scene_env(world, Arc::new(s), sounds.clone(), m, task(cfg), env_seed)
             })
-            .collect::<anyhow::Result<Vec<_>>>()?;
+            .collect::<Result<Vec<_>>>()?;
         envs.push(MultiSceneEnv::new(per_scene)?);
     }
     Ok(VecEnv::new(envs, iters)?)
 }
 
-/// Evaluation environments (one per scene) and their episodes: `n_episodes` spread evenly over
-/// the scene set's scenes, sounds from `sounds`.
+/// An evaluation set: `n_episodes` spread evenly over the scene set's scenes (the first
+/// scenes get `⌈n / scenes⌉` each until `n` are drawn), sounds from `sounds`, seeded by
+/// `seed`. Every agent, learned or not, is evaluated on these same episodes.
+///
+/// # Errors
+/// An unknown scene set or sound set, or `n_episodes = 0`.
+pub fn eval_episodes(
+    preset: Preset,
+    scene_set: &str,
+    sounds: &str,
+    n_episodes: usize,
+    seed: u64,
+) -> Result<(Vec<Scene>, Vec<Vec<EpisodeSpec>>, avn_acoustics::SoundSet)> {
+    if n_episodes == 0 {
+        return Err(invalid(
+            "episodes",
+            0,
+            "an evaluation needs at least one episode",
+        ));
+    }
+    let set: SceneSet = scene_set.parse()?;
+    let mut scenes = set.scenes(preset)?;
+    let sound_set = avn_env::sound_set_by_name(sounds, preset.params().sample_rate)
+        .context_with(|| format!("sounds {sounds:?}"))?;
+    let names: Vec<&str> = sound_set.names().iter().map(String::as_str).collect();
+    let per_scene = n_episodes.div_ceil(scenes.len());
+    let mut left = n_episodes;
+    let mut lists = Vec::new();
+    for s in &scenes {
+        if left == 0 {
+            break;
+        }
+        let mut eps = episodes(std::slice::from_ref(s), &names, per_scene, seed, "eval")?;
+        eps.truncate(left);
+        left -= eps.len();
+        lists.push(eps);
+    }
+    scenes.truncate(lists.len());
+    Ok((scenes, lists, sound_set))
+}
+
+/// Evaluation environments (one per scene) for [`eval_episodes`]' set, with the episodes.
+///
+/// # Errors
+/// As [`eval_episodes`]; environment errors.
 pub fn eval_envs(
     cfg: &RunConfig,
     world: &World,
@@ -206,33 +263,12 @@ pub fn eval_envs(
     sounds: &str,
     n_episodes: usize,
     seed: u64,
-) -> anyhow::Result<(Vec<AudioGoalEnv>, Vec<Vec<EpisodeSpec>>)> {
-    ensure!(n_episodes > 0, "an evaluation needs at least one episode");
-    let set: SceneSet = scene_set.parse()?;
-    let scenes = set.scenes(world.preset)?;
-    let sound_set = avn_env::sound_set_by_name(sounds, world.preset.params().sample_rate)
-        .with_context(|| format!("sounds {sounds:?}"))?;
-    let names: Vec<&str> = sound_set.names().iter().map(String::as_str).collect();
-    let per_scene = n_episodes.div_ceil(scenes.len());
-    let mut left = n_episodes;
-    let mut envs = Vec::new();
-    let mut lists = Vec::new();
-    for s in scenes {
-        if left == 0 {
-            break;
-        }
-        let mut eps = episodes(std::slice::from_ref(&s), &names, per_scene, seed, "eval")?;
-        eps.truncate(left);
-        left -= eps.len();
-        envs.push(scene_env(
-            world,
-            Arc::new(s),
-            sound_set.clone(),
-            m,
-            task(cfg),
-            seed,
-        )?);
-        lists.push(eps);
-    }
+) -> Result<(Vec<AudioGoalEnv>, Vec<Vec<EpisodeSpec>>)> {
+    let (scenes, lists, sound_set) =
+        eval_episodes(world.preset, scene_set, sounds, n_episodes, seed)?;
+    let envs = scenes
+        .into_iter()
+        .map(|s| scene_env(world, Arc::new(s), sound_set.clone(), m, task(cfg), seed))
+        .collect::<Result<Vec<_>>>()?;
     Ok((envs, lists))
 }

@@ -3,17 +3,15 @@
 
 use std::path::Path;
 
-use anyhow::Context;
-
+use super::error::{Result, io};
 use crate::plot::{LinePanel, line_panels};
 
 /// Reads `metrics` and draws `out`.
 ///
 /// # Errors
 /// An unreadable file or a drawing error.
-pub fn draw_curves(metrics: &Path, out: &Path) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(metrics)
-        .with_context(|| format!("reading {}", metrics.display()))?;
+pub fn draw_curves(metrics: &Path, out: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(metrics).map_err(io(metrics))?;
     let rows: Vec<serde_json::Value> = text
         .lines()
         .filter_map(|l| serde_json::from_str(l).ok())
@@ -60,5 +58,5 @@ pub fn draw_curves(metrics: &Path, out: &Path) -> anyhow::Result<()> {
     for k in aux {
         panels.push(panel(&k, &[(k.as_str(), k.as_str())]));
     }
-    line_panels(out, &panels, 3).with_context(|| format!("drawing {}", out.display()))
+    Ok(line_panels(out, &panels, 3)?)
 }

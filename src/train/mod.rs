@@ -6,15 +6,17 @@ mod bench;
 mod build;
 mod config;
 mod curves;
+mod error;
 mod run;
 
 pub use bench::{TrainBench, bench_train};
 pub use build::{
-    World, episodes, eval_envs, layout, model_config, scene_env, spectrogram_shape, task,
-    training_envs,
+    World, episodes, eval_envs, eval_episodes, layout, model_config, scene_env, spectrogram_shape,
+    task, training_envs,
 };
 pub use config::{ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig, WorldConfig};
 pub use curves::draw_curves;
+pub use error::{Result, TrainError};
 pub use run::{
     Progress, RunOptions, RunSummary, build_trainer, checkpoints, evaluate_model,
     load_checkpoint_model, train,

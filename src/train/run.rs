@@ -4,7 +4,6 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail, ensure};
 use avn_env::metrics::Aggregate;
 use avn_env::{EpisodeMetrics, MultiSceneEnv};
 use avn_models::AvNav;
@@ -14,6 +13,7 @@ use burn::prelude::*;
 use super::build::{self, World};
 use super::config::RunConfig;
 use super::curves::draw_curves;
+use super::error::{Context, Result, invalid, io};
 
 /// How to start or continue a run.
 #[derive(Clone, Debug)]
@@ -64,10 +64,10 @@ fn ckpt_name(update: u64) -> String {
 }
 
 /// The run's checkpoints `ckpt-<update>.avnckpt`, newest first.
-pub fn checkpoints(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
+pub fn checkpoints(dir: &Path) -> Result<Vec<(u64, PathBuf)>> {
     let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
-        let p = e?.path();
+    for e in std::fs::read_dir(dir).map_err(io(dir))? {
+        let p = e.map_err(io(dir))?.path();
         let name = p
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -87,7 +87,7 @@ pub fn checkpoints(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
 type AvNavTrainer = Trainer<AvNav, MultiSceneEnv>;
 
 /// Builds a trainer for `cfg` (fresh weights from the seed).
-pub fn build_trainer(cfg: &RunConfig, world: &World) -> anyhow::Result<AvNavTrainer> {
+pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
     let m = build::model_config(cfg, world.preset)?;
     let dev = Device::flex().autodiff();
     let model = m.init(cfg.train.seed, &dev)?;
@@ -116,7 +116,7 @@ pub fn evaluate_model(
     sounds: &str,
     n: usize,
     seed: u64,
-) -> anyhow::Result<Vec<EpisodeMetrics>> {
+) -> Result<Vec<EpisodeMetrics>> {
     let m = build::model_config(cfg, world.preset)?;
     let (mut envs, lists) = build::eval_envs(cfg, world, &m, scenes, sounds, n, seed)?;
     Ok(evaluate_policy(
@@ -130,10 +130,10 @@ pub fn evaluate_model(
 }
 
 /// Loads the model of a checkpoint in a run directory (its `config.toml` beside it).
-pub fn load_checkpoint_model(ckpt: &Path) -> anyhow::Result<(RunConfig, World, AvNav)> {
+pub fn load_checkpoint_model(ckpt: &Path) -> Result<(RunConfig, World, AvNav)> {
     let dir = ckpt.parent().unwrap_or(Path::new("."));
     let cfg = RunConfig::from_file(&dir.join("config.toml"))
-        .with_context(|| format!("the run configuration beside {}", ckpt.display()))?;
+        .context_with(|| format!("the run configuration beside {}", ckpt.display()))?;
     let world = World::new(&cfg)?;
     let m = build::model_config(&cfg, world.preset)?;
     let fresh = m.init(cfg.train.seed, &Device::flex())?;
@@ -141,7 +141,7 @@ pub fn load_checkpoint_model(ckpt: &Path) -> anyhow::Result<(RunConfig, World, A
     Ok((cfg, world, model))
 }
 
-fn keep_metrics_up_to(path: &Path, updates: u64) -> anyhow::Result<()> {
+fn keep_metrics_up_to(path: &Path, updates: u64) -> Result<()> {
     let Ok(text) = std::fs::read_to_string(path) else {
         return Ok(());
     };
@@ -170,22 +170,23 @@ pub fn train(
     cfg: RunConfig,
     opts: &RunOptions,
     progress: &mut dyn FnMut(Progress<'_>),
-) -> anyhow::Result<RunSummary> {
+) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
     let (cfg, mut trainer, mut state, world) = if opts.resume {
         let cfg = RunConfig::from_file(&config_path)
-            .with_context(|| format!("--resume {}: the run's config", dir.display()))?;
+            .context_with(|| format!("--resume {}: the run's config", dir.display()))?;
         let world = World::new(&cfg)?;
         let mut trainer = build_trainer(&cfg, &world)?;
         let ckpts = checkpoints(dir)?;
         let Some((_, latest)) = ckpts.first() else {
-            bail!(
-                "--resume {}: no checkpoint (ckpt-<update>.avnckpt) in the run",
-                dir.display()
-            );
+            return Err(invalid(
+                "--resume",
+                dir.display(),
+                "no checkpoint (ckpt-<update>.avnckpt) in the run",
+            ));
         };
-        let extra = trainer.load_checkpoint(latest).with_context(|| {
+        let extra = trainer.load_checkpoint(latest).context_with(|| {
             format!(
                 "resuming from {} (older checkpoints: {})",
                 latest.display(),
@@ -201,16 +202,21 @@ pub fn train(
         keep_metrics_up_to(&dir.join("metrics.jsonl"), trainer.updates_done())?;
         (cfg, trainer, state, world)
     } else {
-        ensure!(
-            !config_path.exists(),
-            "{} already holds a run; pass --resume to continue it or choose another --out",
-            dir.display()
-        );
-        ensure!(
-            cfg.train.checkpoint_interval > 0,
-            "train.checkpoint_interval must be at least 1"
-        );
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        if config_path.exists() {
+            return Err(invalid(
+                "--out",
+                dir.display(),
+                "already holds a run; pass --resume to continue it or choose another --out",
+            ));
+        }
+        if cfg.train.checkpoint_interval == 0 {
+            return Err(invalid(
+                "train.checkpoint_interval",
+                0,
+                "must be at least 1",
+            ));
+        }
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
         avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
         let world = World::new(&cfg)?;
         let trainer = build_trainer(&cfg, &world)?;
@@ -221,7 +227,7 @@ pub fn train(
         .create(true)
         .append(true)
         .open(&metrics_path)
-        .with_context(|| format!("opening {}", metrics_path.display()))?;
+        .map_err(io(&metrics_path))?;
     let total = cfg.train.num_updates;
     let val_seed = avn_core::seed::derive_named(cfg.train.seed, "val");
     while trainer.updates_done() < total {
@@ -269,8 +275,7 @@ pub fn train(
             line["val_spl"] = spl.into();
             line["val_success"] = sr.into();
         }
-        writeln!(metrics, "{line}")
-            .with_context(|| format!("writing {}", metrics_path.display()))?;
+        writeln!(metrics, "{line}").map_err(io(&metrics_path))?;
         let improved =
             validation.is_some_and(|(spl, _)| state.best_val_spl.is_none_or(|b| spl > b));
         if improved {

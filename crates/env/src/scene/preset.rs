@@ -10,6 +10,9 @@ pub enum Preset {
     MpLike,
     /// Replica-like: 0.5 m grid, 44.1 kHz audio, smaller homes.
     ReplicaLike,
+    /// MP3D-like audio and grid (1 m, 16 kHz) in compact homes of 2–4 rooms: the world of the
+    /// CPU training preset, where a 30-minute budget sees enough successful episodes to learn.
+    Compact,
 }
 
 impl Preset {
@@ -36,6 +39,11 @@ impl Preset {
                 door_width_m: (0.8, 1.0),
                 agent_radius_m: 0.15,
             },
+            Self::Compact => PresetParams {
+                outline_cells: ((6, 9), (5, 8)),
+                rooms: (2, 4),
+                ..Self::MpLike.params()
+            },
         }
     }
 
@@ -44,6 +52,7 @@ impl Preset {
         match self {
             Self::MpLike => "mp3d-like",
             Self::ReplicaLike => "replica-like",
+            Self::Compact => "compact",
         }
     }
 }
@@ -54,10 +63,11 @@ impl std::str::FromStr for Preset {
         match s {
             "mp3d-like" => Ok(Self::MpLike),
             "replica-like" => Ok(Self::ReplicaLike),
+            "compact" => Ok(Self::Compact),
             _ => Err(crate::Error::InvalidConfig {
                 name: "preset",
                 value: s.into(),
-                reason: "must be mp3d-like or replica-like",
+                reason: "must be mp3d-like, replica-like or compact",
             }),
         }
     }

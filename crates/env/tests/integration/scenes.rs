@@ -6,8 +6,12 @@ use avn_env::{Error, Preset, Scene, SceneSet};
 
 #[test]
 fn every_scene_of_every_set_is_connected_and_large_enough() {
-    for preset in [Preset::MpLike, Preset::ReplicaLike] {
-        let min_nodes = if preset == Preset::MpLike { 30 } else { 20 };
+    for preset in [Preset::MpLike, Preset::ReplicaLike, Preset::Compact] {
+        let min_nodes = match preset {
+            Preset::MpLike => 30,
+            Preset::ReplicaLike => 20,
+            _ => 12,
+        };
         for set in [SceneSet::Train, SceneSet::Val, SceneSet::Test] {
             for scene in set.scenes(preset).unwrap() {
                 let g = scene.graph();

@@ -1,0 +1,96 @@
+//! Errors of composing and running a training run.
+
+use std::path::PathBuf;
+
+use super::config::ConfigError;
+use crate::plot::PlotError;
+
+/// What can go wrong in a run, with the crate errors wrapped and the file or setting named.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrainError {
+    /// The configuration file.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The environment.
+    #[error(transparent)]
+    Env(#[from] avn_env::Error),
+    /// Training, evaluation or a checkpoint.
+    #[error(transparent)]
+    Rl(#[from] avn_rl::Error),
+    /// Building the model.
+    #[error(transparent)]
+    Model(#[from] avn_models::Error),
+    /// The audio front end.
+    #[error(transparent)]
+    Acoustics(#[from] avn_acoustics::Error),
+    /// Drawing the curves.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// A JSON value of the run directory.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    /// A setting that cannot be used.
+    #[error("{name} = {value}: {reason}")]
+    Invalid {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: String,
+        /// Why.
+        reason: String,
+    },
+    /// A file or folder of the run.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// An error with what was being done.
+    #[error("{context}: {source}")]
+    Context {
+        /// What was being done.
+        context: String,
+        /// The error.
+        source: Box<TrainError>,
+    },
+}
+
+/// A `Result` with [`TrainError`].
+pub type Result<T, E = TrainError> = std::result::Result<T, E>;
+
+/// Adds what was being done to an error.
+pub(crate) trait Context<T> {
+    /// Wraps the error with `f()`.
+    fn context_with(self, f: impl FnOnce() -> String) -> Result<T>;
+}
+
+impl<T, E: Into<TrainError>> Context<T> for std::result::Result<T, E> {
+    fn context_with(self, f: impl FnOnce() -> String) -> Result<T> {
+        self.map_err(|e| TrainError::Context {
+            context: f(),
+            source: Box::new(e.into()),
+        })
+    }
+}
+
+/// An I/O error naming `path`.
+pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> TrainError {
+    let path = path.into();
+    move |source| TrainError::Io { path, source }
+}
+
+/// A refused setting.
+pub(crate) fn invalid(
+    name: &'static str,
+    value: impl ToString,
+    reason: impl Into<String>,
+) -> TrainError {
+    TrainError::Invalid {
+        name,
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
