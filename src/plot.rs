@@ -318,9 +318,18 @@ pub fn line_panels(path: &Path, panels: &[LinePanel], n_cols_grid: usize) -> Res
             .y_label_area_size(50)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| draw_err(&e))?;
+        let thousands = x1 >= 1e4;
+        let x_fmt = move |x: &f64| {
+            if thousands {
+                format!("{:.0}k", x / 1e3)
+            } else {
+                format!("{x:.0}")
+            }
+        };
         chart
             .configure_mesh()
             .x_desc(panel.x_label.as_str())
+            .x_label_formatter(&x_fmt)
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(|e| draw_err(&e))?;
@@ -340,6 +349,7 @@ pub fn line_panels(path: &Path, panels: &[LinePanel], n_cols_grid: usize) -> Res
         if panel.series.len() > 1 {
             chart
                 .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .label_font(("sans-serif", 12))

@@ -6,6 +6,7 @@ mod error;
 mod gru;
 pub mod init;
 mod layers;
+mod params;
 mod policy;
 
 pub use av_nav::{AvNav, AvNavConfig, Visual};
@@ -13,6 +14,7 @@ pub use cnn::{ConvEncoder, audio_cnn, audio_kernel_rule, visual_cnn};
 pub use error::{Error, Result};
 pub use gru::MaskedGru;
 pub use layers::{Conv, Dense};
+pub use params::parameter_bits;
 pub use policy::{
     ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, ObsBatch, Policy,
 };

@@ -55,18 +55,7 @@ fn forward_shapes_and_seeded_weights() {
     let again = cfg.init(7, &dev).unwrap();
     let other = cfg.init(8, &dev).unwrap();
     // (Records also hold the random parameter ids, so compare the values.)
-    let values = |m: &avn_models::AvNav| {
-        struct All(Vec<u32>);
-        impl burn::module::ModuleVisitor for All {
-            fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
-                let v: Vec<f32> = p.val().into_data().try_to_vec::<f32>().unwrap();
-                self.0.extend(v.iter().map(|x| x.to_bits()));
-            }
-        }
-        let mut all = All(Vec::new());
-        m.visit(&mut all);
-        all.0
-    };
+    let values = avn_models::parameter_bits::<avn_models::AvNav>;
     assert!(values(&net) == values(&again), "same seed, same weights");
     assert!(
         values(&net) != values(&other),

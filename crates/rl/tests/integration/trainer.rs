@@ -119,20 +119,6 @@ fn ppo_learns_a_visible_cue() {
     assert!(t.frames() <= 5120, "took {} frames", t.frames());
 }
 
-/// Every float parameter's bits.
-fn param_bits(m: &AvNav) -> Vec<u32> {
-    struct All(Vec<u32>);
-    impl burn::module::ModuleVisitor for All {
-        fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
-            let v: Vec<f32> = p.val().into_data().try_to_vec::<f32>().unwrap();
-            self.0.extend(v.iter().map(|x| x.to_bits()));
-        }
-    }
-    let mut all = All(Vec::new());
-    m.visit(&mut all);
-    all.0
-}
-
 #[test]
 fn resume_gives_the_same_parameters_bit_for_bit() {
     // One thread: rayon's float reductions are not ordered across threads.
@@ -165,7 +151,8 @@ fn resume_gives_the_same_parameters_bit_for_bit() {
         assert_eq!(r.update, 2);
         assert_eq!(resumed.frames(), straight.frames());
         assert!(
-            param_bits(resumed.ppo().model()) == param_bits(straight.ppo().model()),
+            avn_models::parameter_bits(resumed.ppo().model())
+                == avn_models::parameter_bits(straight.ppo().model()),
             "the resumed run's parameters differ from the uninterrupted run's"
         );
     });
