@@ -80,7 +80,7 @@ pub fn checkpoints(dir: &Path) -> Result<Vec<(u64, PathBuf)>> {
             out.push((u, p));
         }
     }
-    out.sort_by(|a, b| b.0.cmp(&a.0));
+    out.sort_by_key(|c| std::cmp::Reverse(c.0));
     Ok(out)
 }
 

@@ -61,7 +61,7 @@ impl MaskedGru {
         let [rows, _] = x.dims();
         let h = self.hidden;
         assert!(
-            n > 0 && rows % n == 0,
+            n > 0 && rows.is_multiple_of(n),
             "x has {rows} rows, not a multiple of n = {n}"
         );
         assert_eq!(h0.dims(), [n, h], "h0 must be [n, hidden]");

@@ -23,7 +23,7 @@ pub fn gae(
 ) -> (Vec<f32>, Vec<f32>) {
     let n = bootstrap.len();
     assert!(
-        n > 0 && rewards.len() % n == 0,
+        n > 0 && rewards.len().is_multiple_of(n),
         "rewards must be steps × n_envs"
     );
     assert_eq!(values.len(), rewards.len(), "values must match rewards");

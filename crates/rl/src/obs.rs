@@ -56,8 +56,8 @@ impl ObsLayout {
             let rgb = obs.rgb.as_deref().ok_or(missing("rgb"))?;
             check_len("rgb image", rgb.len(), 3 * px)?;
             for (p, px_rgb) in rgb.chunks_exact(3).enumerate() {
-                for ch in 0..3 {
-                    slots.visual[ch * px + p] = f32::from(px_rgb[ch]) / 255.0;
+                for (ch, &v) in px_rgb.iter().enumerate() {
+                    slots.visual[ch * px + p] = f32::from(v) / 255.0;
                 }
             }
             off = 3 * px;

@@ -37,6 +37,7 @@ fn reference_step(
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // indices mirror the equations
 fn steps_follow_pytorch_and_masks_reset_the_state() {
     let dev = Device::flex();
     let (d, hs, n, steps) = (3, 4, 2, 3);
