@@ -4,7 +4,6 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use avn_acoustics::RirConfig;
-use avn_acoustics::sources::{Catalog, Split};
 use avn_env::listening::{DirectionFollower, ListeningAgent};
 use avn_env::sensors::RenderedRirs;
 use avn_env::task::{NavAgent, OracleAgent, RandomAgent};
@@ -26,21 +25,40 @@ pub(crate) struct Args {
     /// `oracle`, `random` or `direction-follower`.
     #[arg(long, default_value = "oracle")]
     agent: String,
+    /// Run a trained agent instead (its run's `config.toml` beside it; the world preset is the
+    /// run's).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// The episode's sounds: `test` (unheard), `heard`, `train`, `val` or `dir:PATH`.
+    #[arg(long, default_value = "test")]
+    sounds: String,
     /// The PNG to write.
     #[arg(short, long, value_name = "OUT.png")]
     output: PathBuf,
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
-    let preset: Preset = args.preset.parse()?;
+    let trained = match &args.checkpoint {
+        Some(ckpt) => Some(avn::train::load_checkpoint_model(ckpt)?),
+        None => None,
+    };
+    let preset: Preset = match &trained {
+        Some((_, world, _)) => world.preset,
+        None => args.preset.parse()?,
+    };
     let scene = Arc::new(Scene::generate(args.scene, preset)?);
-    let sounds = Catalog.split_set(Split::Test, preset.params().sample_rate)?;
+    let sounds = avn_env::sound_set_by_name(&args.sounds, preset.params().sample_rate)?;
     let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
     let ep = EpisodeSampling::default()
         .sample(&scene, 1, &names, args.seed)?
         .remove(0);
     let cfg = AudioGoalConfig::default();
-    let (trajectory, metrics) = match args.agent.as_str() {
+    let agent_name = if trained.is_some() {
+        "trained"
+    } else {
+        args.agent.as_str()
+    };
+    let (trajectory, metrics) = match agent_name {
         "oracle" | "random" => {
             let mut agent: Box<dyn NavAgent> = if args.agent == "oracle" {
                 Box::new(OracleAgent::default())
@@ -55,20 +73,44 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             }
             (task.trajectory().to_vec(), task.metrics())
         }
-        "direction-follower" => {
-            let rirs = Arc::new(RenderedRirs::new(RirConfig {
-                sample_rate: preset.params().sample_rate,
-                ..RirConfig::default()
-            })?);
-            let mut env = AudioGoalEnv::new(
-                scene.clone(),
-                sounds.clone(),
-                rirs,
-                cfg,
-                256 << 20,
-                args.seed,
-            )?;
-            let mut agent = DirectionFollower::default();
+        "direction-follower" | "trained" => {
+            let (mut env, mut agent): (AudioGoalEnv, Box<dyn ListeningAgent>) = match trained {
+                Some((run_cfg, world, model)) => {
+                    let m = avn::train::model_config(&run_cfg, world.preset)?;
+                    let env = avn::train::scene_env(
+                        &world,
+                        scene.clone(),
+                        sounds.clone(),
+                        &m,
+                        avn::train::task(&run_cfg),
+                        args.seed,
+                    )?;
+                    let layout = avn::train::layout(&m, false);
+                    let agent = avn_rl::PolicyAgent::new(
+                        model,
+                        layout,
+                        true,
+                        args.seed,
+                        burn::prelude::Device::flex(),
+                    );
+                    (env, Box::new(agent))
+                }
+                None => {
+                    let rirs = Arc::new(RenderedRirs::new(RirConfig {
+                        sample_rate: preset.params().sample_rate,
+                        ..RirConfig::default()
+                    })?);
+                    let env = AudioGoalEnv::new(
+                        scene.clone(),
+                        sounds.clone(),
+                        rirs,
+                        cfg,
+                        256 << 20,
+                        args.seed,
+                    )?;
+                    (env, Box::new(DirectionFollower::default()))
+                }
+            };
             let mut obs = env.reset(&ep)?;
             agent.reset(&obs);
             loop {
@@ -94,7 +136,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     eprintln!(
         "wrote {}: {} from {:?} to the {} at ({:.1}, {:.1}); {} actions, success {}, SPL {:.3}",
         args.output.display(),
-        args.agent,
+        agent_name,
         g.node(ep.start).position,
         ep.sound,
         goal.x,

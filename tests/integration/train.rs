@@ -177,6 +177,20 @@ fn train_resume_and_evaluate_a_checkpoint() {
     ]));
     let v: serde_json::Value = serde_json::from_str(&j).unwrap();
     assert_eq!(v["episodes"], 3);
+    // And draws an episode.
+    let png = tmp.path().join("episode.png");
+    ok(&avn(&[
+        "render-episode",
+        "--checkpoint",
+        ckpt.to_str().unwrap(),
+        "--sounds",
+        "heard",
+        "--scene",
+        "10000",
+        "-o",
+        png.to_str().unwrap(),
+    ]));
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     assert!((0.0..=1.0).contains(&v["success"].as_f64().unwrap()));
 }
 

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod advantage;
+mod agent;
 mod checkpoint;
 mod error;
 mod evaluate;
@@ -13,6 +14,7 @@ mod sample;
 mod trainer;
 mod window;
 
+pub use agent::PolicyAgent;
 pub use checkpoint::{load_model, write_atomic};
 pub use error::{Error, Result};
 pub use evaluate::{EvalConfig, evaluate_policy};
