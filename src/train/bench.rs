@@ -4,15 +4,15 @@
 //!   750-sample minibatch (5 environments × 150 steps, the GRU unrolled with masks), the unit
 //!   of SoundSpaces' update; a SoundSpaces update is 4 of them (4 epochs × 1 minibatch).
 //! - `infer_ms_b5` / `infer_ms_b16`: one rollout-inference step of the non-autodiff model for 5
-//!   and 16 environments (forward, log-softmax, values and state back to the host).
+//!   and 16 environments, the trainer's own [`policy_step`] (host buffers in, log-probabilities,
+//!   values and states back to the host).
 //! - `loop_steps_per_s`: environment steps per second of the whole training loop of the
 //!   preset's configuration (environments, inference and learning), after a warm-up update.
 
 use std::time::Instant;
 
-use avn_models::{ObsBatch, Policy};
+use avn_rl::policy_step;
 use burn::prelude::*;
-use burn::tensor::activation::log_softmax;
 
 use super::build::{self, World};
 use super::config::RunConfig;
@@ -62,28 +62,25 @@ pub fn bench_train(preset: &str, loop_config: RunConfig, repeats: usize) -> Resu
     let model = t.inference_model();
     let m = build::model_config(&learner_cfg, world.preset)?;
     let dev = Device::flex();
+    let layout = build::layout(&m, false);
     let infer = |b: usize| -> f64 {
-        let [f, tt] = m.spectrogram;
-        let s = m.image_size;
+        // Zero observations: the cost does not depend on the values.
+        let spec = vec![0.0; b * layout.spec_len()];
+        let visual = vec![0.0; b * layout.visual_len()];
+        let pointgoal = vec![0.0; b * layout.pointgoal_len()];
+        let (hidden, masks) = (vec![0.0; b * m.hidden], vec![1.0; b]);
         let mut times = Vec::new();
         for k in 0..repeats * 10 + 3 {
             let clock = Instant::now();
-            let obs = ObsBatch {
-                visual: (m.visual.channels() > 0)
-                    .then(|| Tensor::zeros([b, m.visual.channels(), s, s], &dev)),
-                spectrogram: Tensor::zeros([b, 2, f, tt], &dev),
-                pointgoal: None,
-            };
-            let out = model.forward(
-                obs,
-                Tensor::zeros([b, m.hidden], &dev),
-                Tensor::ones([b, 1], &dev),
-                b,
+            let out = policy_step(
+                &model,
+                &layout,
+                (&spec, &visual, &pointgoal),
+                &hidden,
+                &masks,
+                &dev,
             );
-            let lp = log_softmax(out.logits, 1).into_data();
-            let v = out.values.into_data();
-            let h = out.hidden.into_data();
-            std::hint::black_box((lp, v, h));
+            std::hint::black_box(out);
             if k >= 3 {
                 times.push(clock.elapsed().as_secs_f64() * 1e3);
             }

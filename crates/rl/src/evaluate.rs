@@ -5,11 +5,11 @@ use avn_core::seed::SplitMixRng;
 use avn_env::{Action, Environment, EpisodeMetrics, EpisodeSpec, Observation};
 use avn_models::Policy;
 use burn::prelude::*;
-use burn::tensor::activation::log_softmax;
 use rayon::prelude::*;
 
 use crate::Result;
-use crate::obs::{ObsLayout, ObsSlots};
+use crate::obs::ObsLayout;
+use crate::policy_step::policy_step;
 use crate::sample::sample_actions;
 
 /// How to evaluate.
@@ -56,13 +56,7 @@ where
         episodes.len(),
         "one episode list per environment"
     );
-    let layout = ObsLayout {
-        extra_views: false,
-        ..layout
-    };
     let (h, n_actions) = (policy.hidden_size(), policy.n_actions());
-    let (sl, vl) = (layout.spec_len(), layout.visual_len());
-    let pl = if layout.pointgoal { 2 } else { 0 };
     let mut rng = SplitMixRng::new(config.seed);
     // Per environment: the next episode's index, the current observation, the GRU state and
     // whether this is the episode's first step.
@@ -88,56 +82,38 @@ where
         if active.is_empty() {
             break;
         }
-        let m = active.len();
-        let (mut spec, mut visual, mut pg) =
-            (vec![0f32; m * sl], vec![0f32; m * vl], vec![0f32; m * pl]);
-        let mut masks = Vec::with_capacity(m);
-        let mut h0 = Vec::with_capacity(m * h);
-        for (r, &i) in active.iter().enumerate() {
-            let obs = current[i].as_ref().expect("active");
-            layout.write(
-                obs,
-                ObsSlots {
-                    spec: &mut spec[r * sl..(r + 1) * sl],
-                    visual: &mut visual[r * vl..(r + 1) * vl],
-                    pointgoal: &mut pg[r * pl..(r + 1) * pl],
-                    extra: &mut [],
-                },
-            )?;
-            masks.push(if first[i] { 0.0 } else { 1.0 });
-            h0.extend_from_slice(&hidden[i]);
-        }
-        let out = policy.forward(
-            layout.batch(&spec, &visual, &pg, m, device),
-            Tensor::from_data(TensorData::new(h0, [m, h]), device),
-            Tensor::from_data(TensorData::new(masks, [m, 1]), device),
-            m,
+        let batch =
+            layout.host_batch(active.iter().map(|&i| current[i].as_ref().expect("active")))?;
+        let masks: Vec<f32> = active
+            .iter()
+            .map(|&i| if first[i] { 0.0 } else { 1.0 })
+            .collect();
+        let h0: Vec<f32> = active
+            .iter()
+            .flat_map(|&i| hidden[i].iter().copied())
+            .collect();
+        let out = policy_step(
+            policy,
+            &layout,
+            (&batch.spec, &batch.visual, &batch.pointgoal),
+            &h0,
+            &masks,
+            device,
         );
-        let lp: Vec<f32> = log_softmax(out.logits, 1)
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("the model computes in f32");
-        let hs: Vec<f32> = out
-            .hidden
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("the model computes in f32");
-        let actions = sample_actions(&lp, n_actions, !config.sample, &mut rng);
+        let actions = sample_actions(&out.log_probs, n_actions, !config.sample, &mut rng);
         for (r, &i) in active.iter().enumerate() {
-            hidden[i].copy_from_slice(&hs[r * h..(r + 1) * h]);
+            hidden[i].copy_from_slice(&out.hidden[r * h..(r + 1) * h]);
             first[i] = false;
         }
-        // Step the active environments in parallel; each result lands in its own slot.
-        let mut picked: Vec<(usize, &mut E, Action)> = Vec::with_capacity(m);
-        let mut it = active.iter().zip(&actions).peekable();
-        for (i, env) in envs.iter_mut().enumerate() {
-            if let Some(&(&j, &a)) = it.peek()
-                && j == i
-            {
-                picked.push((i, env, Action::from_index(a)?));
-                it.next();
-            }
-        }
+        // Step the active environments in parallel; `active` lists them in order, so the
+        // environments that have an observation pair up with the actions.
+        let picked: Vec<(usize, &mut E, Action)> = envs
+            .iter_mut()
+            .enumerate()
+            .filter(|(i, _)| current[*i].is_some())
+            .zip(&actions)
+            .map(|((i, env), &a)| Ok((i, env, Action::from_index(a)?)))
+            .collect::<Result<_>>()?;
         let stepped: Vec<(usize, avn_env::Result<avn_env::Step<Observation>>)> = picked
             .into_par_iter()
             .map(|(i, env, a)| (i, env.step(&a)))

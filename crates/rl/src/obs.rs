@@ -33,6 +33,16 @@ impl ObsLayout {
         self.visual.channels() * self.image_size * self.image_size
     }
 
+    /// Floats per point goal (2, or 0 when the model does not take it).
+    pub fn pointgoal_len(&self) -> usize {
+        if self.pointgoal { 2 } else { 0 }
+    }
+
+    /// Floats per extra view (`spec_len`, or 0 when extra views are not kept).
+    pub fn extra_len(&self) -> usize {
+        if self.extra_views { self.spec_len() } else { 0 }
+    }
+
     /// Writes one observation into its host slots: `spec` (`spec_len`), `visual`
     /// (`visual_len`, channel-major, RGB then depth, all in `[0, 1]`), `pointgoal` (2 or 0) and
     /// `extra` (`spec_len` or 0).

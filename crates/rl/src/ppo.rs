@@ -292,8 +292,7 @@ impl<A: Policy + 'static> Ppo<A> {
         let (steps, n, m) = (r.steps, r.n_envs, envs.len());
         let rows = steps * m;
         let (sl, vl) = (r.layout.spec_len(), r.layout.visual_len());
-        let pl = if r.layout.pointgoal { 2 } else { 0 };
-        let el = if r.layout.extra_views { sl } else { 0 };
+        let (pl, el) = (r.layout.pointgoal_len(), r.layout.extra_len());
         let mut spec = Vec::with_capacity(rows * sl);
         let mut visual = Vec::with_capacity(rows * vl);
         let mut pg = Vec::with_capacity(rows * pl);

@@ -42,16 +42,8 @@ impl Rollout {
             hidden_size,
             spec: vec![0.0; slots * layout.spec_len()],
             visual: vec![0.0; slots * layout.visual_len()],
-            pointgoal: vec![0.0; slots * if layout.pointgoal { 2 } else { 0 }],
-            extra: vec![
-                0.0;
-                slots
-                    * if layout.extra_views {
-                        layout.spec_len()
-                    } else {
-                        0
-                    }
-            ],
+            pointgoal: vec![0.0; slots * layout.pointgoal_len()],
+            extra: vec![0.0; slots * layout.extra_len()],
             masks: vec![0.0; slots],
             hidden0: vec![0.0; n_envs * hidden_size],
             hidden_last: vec![0.0; n_envs * hidden_size],
@@ -79,8 +71,7 @@ impl Rollout {
     pub fn insert_obs(&mut self, t: usize, env: usize, obs: &Observation, mask: f32) -> Result<()> {
         let k = t * self.n_envs + env;
         let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
-        let pl = if self.layout.pointgoal { 2 } else { 0 };
-        let el = if self.layout.extra_views { sl } else { 0 };
+        let (pl, el) = (self.layout.pointgoal_len(), self.layout.extra_len());
         self.masks[k] = mask;
         self.layout.write(
             obs,
@@ -97,7 +88,7 @@ impl Rollout {
     pub(crate) fn slot(&self, t: usize) -> (&[f32], &[f32], &[f32], &[f32]) {
         let n = self.n_envs;
         let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
-        let pl = if self.layout.pointgoal { 2 } else { 0 };
+        let pl = self.layout.pointgoal_len();
         (
             &self.spec[t * n * sl..(t + 1) * n * sl],
             &self.visual[t * n * vl..(t + 1) * n * vl],
@@ -115,21 +106,10 @@ impl Rollout {
         };
         mv(&mut self.spec, self.layout.spec_len());
         mv(&mut self.visual, self.layout.visual_len());
-        mv(
-            &mut self.pointgoal,
-            if self.layout.pointgoal { 2 } else { 0 },
-        );
+        mv(&mut self.pointgoal, self.layout.pointgoal_len());
         mv(&mut self.masks, 1);
-        // Extra views are per step, and step 0's is rewritten with slot 0's observation only
-        // when it is inserted; carry the last one over as well.
-        mv(
-            &mut self.extra,
-            if self.layout.extra_views {
-                self.layout.spec_len()
-            } else {
-                0
-            },
-        );
+        // The extra view belongs to the slot's observation, so it moves with it.
+        mv(&mut self.extra, self.layout.extra_len());
         self.hidden0.copy_from_slice(&self.hidden_last);
     }
 }

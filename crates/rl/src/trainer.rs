@@ -7,9 +7,9 @@ use avn_core::seed::{SplitMixRng, derive};
 use avn_env::{Action, Observation, Resumable, VecEnv};
 use avn_models::Policy;
 use burn::prelude::*;
-use burn::tensor::activation::log_softmax;
 
 use crate::obs::ObsLayout;
+use crate::policy_step::{HostStep, policy_step};
 use crate::ppo::{Ppo, PpoConfig, UpdateStats};
 use crate::rollout::Rollout;
 use crate::sample::sample_actions;
@@ -180,7 +180,11 @@ where
         let (mut t_env, mut t_infer) = (0.0, 0.0);
         for t in 0..steps {
             let clock = Instant::now();
-            let (log_probs, values, h_next) = self.infer(&model, t, &hidden, &dev);
+            let HostStep {
+                log_probs,
+                values,
+                hidden: h_next,
+            } = self.infer(&model, t, &hidden, &dev);
             hidden = h_next;
             let actions = sample_actions(&log_probs, n_actions, false, &mut self.rng);
             for (i, &a) in actions.iter().enumerate() {
@@ -213,7 +217,7 @@ where
         }
         let clock = Instant::now();
         self.rollout.hidden_last.clone_from(&hidden);
-        let (_, bootstrap, _) = self.infer(&model, steps, &hidden, &dev);
+        let bootstrap = self.infer(&model, steps, &hidden, &dev).values;
         t_infer += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
         let stats = self.ppo.update(
@@ -239,34 +243,9 @@ where
         })
     }
 
-    /// Rollout inference on slot `t`: log-probabilities `[n, n_actions]`, values `[n]` and the
-    /// next GRU state `[n, hidden]`, on the host.
-    fn infer(
-        &self,
-        model: &A,
-        t: usize,
-        hidden: &[f32],
-        dev: &Device,
-    ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
-        let n = self.envs.len();
-        let h = model.hidden_size();
+    /// Rollout inference on slot `t` with the GRU states `hidden`.
+    fn infer(&self, model: &A, t: usize, hidden: &[f32], dev: &Device) -> HostStep {
         let (spec, visual, pg, masks) = self.rollout.slot(t);
-        let obs = self.layout.batch(spec, visual, pg, n, dev);
-        let out = model.forward(
-            obs,
-            Tensor::from_data(TensorData::new(hidden.to_vec(), [n, h]), dev),
-            Tensor::from_data(TensorData::new(masks.to_vec(), [n, 1]), dev),
-            n,
-        );
-        let host = |x: Tensor<2>| -> Vec<f32> {
-            x.into_data()
-                .try_to_vec::<f32>()
-                .expect("the model computes in f32")
-        };
-        (
-            host(log_softmax(out.logits, 1)),
-            host(out.values),
-            host(out.hidden),
-        )
+        policy_step(model, &self.layout, (spec, visual, pg), hidden, masks, dev)
     }
 }

@@ -1,0 +1,104 @@
+//! One inference step of a policy from host buffers to host results: what rollouts,
+//! evaluation, single-environment agents and the inference benchmark all run.
+
+use avn_env::Observation;
+use avn_models::Policy;
+use burn::prelude::*;
+use burn::tensor::activation::log_softmax;
+
+use crate::Result;
+use crate::obs::{ObsLayout, ObsSlots};
+
+/// Host buffers of `rows` observations (what [`ObsLayout::write`] makes), without extra views.
+#[derive(Clone, Debug)]
+pub struct HostBatch {
+    /// Spectrograms, `rows · spec_len`.
+    pub spec: Vec<f32>,
+    /// Images, `rows · visual_len`.
+    pub visual: Vec<f32>,
+    /// Point goals, `rows · pointgoal_len`.
+    pub pointgoal: Vec<f32>,
+}
+
+impl ObsLayout {
+    /// The host buffers of `observations`, one row each (extra views are left out).
+    ///
+    /// # Errors
+    /// An observation that does not fit the layout.
+    pub fn host_batch<'a>(
+        &self,
+        observations: impl ExactSizeIterator<Item = &'a Observation>,
+    ) -> Result<HostBatch> {
+        let layout = ObsLayout {
+            extra_views: false,
+            ..*self
+        };
+        let m = observations.len();
+        let (sl, vl, pl) = (
+            layout.spec_len(),
+            layout.visual_len(),
+            layout.pointgoal_len(),
+        );
+        let mut b = HostBatch {
+            spec: vec![0.0; m * sl],
+            visual: vec![0.0; m * vl],
+            pointgoal: vec![0.0; m * pl],
+        };
+        for (r, obs) in observations.enumerate() {
+            layout.write(
+                obs,
+                ObsSlots {
+                    spec: &mut b.spec[r * sl..(r + 1) * sl],
+                    visual: &mut b.visual[r * vl..(r + 1) * vl],
+                    pointgoal: &mut b.pointgoal[r * pl..(r + 1) * pl],
+                    extra: &mut [],
+                },
+            )?;
+        }
+        Ok(b)
+    }
+}
+
+/// What one step computed, on the host.
+#[derive(Clone, Debug)]
+pub struct HostStep {
+    /// Log-probabilities, `[rows, n_actions]` row-major.
+    pub log_probs: Vec<f32>,
+    /// State values, `[rows]`.
+    pub values: Vec<f32>,
+    /// The next GRU states, `[rows, hidden]` row-major.
+    pub hidden: Vec<f32>,
+}
+
+/// Runs one step of `policy` (on `device`, normally plain) for `masks.len()` rows of host
+/// buffers (`spec`, `visual`, `pointgoal` as [`ObsLayout::batch`] takes them), with the GRU
+/// states `hidden` (`[rows, hidden]`) and the masks (0 where a row starts an episode).
+///
+/// # Panics
+/// If the buffers do not hold `masks.len()` rows.
+pub fn policy_step<A: Policy>(
+    policy: &A,
+    layout: &ObsLayout,
+    (spec, visual, pointgoal): (&[f32], &[f32], &[f32]),
+    hidden: &[f32],
+    masks: &[f32],
+    device: &Device,
+) -> HostStep {
+    let (rows, h) = (masks.len(), policy.hidden_size());
+    let out = policy.forward(
+        layout.batch(spec, visual, pointgoal, rows, device),
+        Tensor::from_data(TensorData::new(hidden.to_vec(), [rows, h]), device),
+        Tensor::from_data(TensorData::new(masks.to_vec(), [rows, 1]), device),
+        rows,
+    );
+    let host = |x: Tensor<2>| -> Vec<f32> {
+        x.into_data()
+            .try_to_vec::<f32>()
+            .expect("the model computes in f32")
+    };
+    HostStep {
+        log_probs: host(log_softmax(out.logits, 1)),
+        values: host(out.values),
+        hidden: host(out.hidden),
+    }
+}
