@@ -48,6 +48,14 @@ pub enum PlotError {
     },
 }
 
+/// The drawing-backend error of the figure at `path`.
+fn draw_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -79,10 +87,7 @@ pub fn image_grid(
         }
     }
     register_font();
-    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+    let draw_err = draw_error(path);
     let n_cols_grid = n_cols_grid.max(1);
     let n_rows_grid = panels.len().div_ceil(n_cols_grid).max(1);
     let (pw, ph) = (260_u32, 200_u32);
@@ -135,10 +140,7 @@ pub fn scene_top_down(
     source: Option<(f64, f64)>,
 ) -> Result<(), PlotError> {
     register_font();
-    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+    let draw_err = draw_error(path);
     let plan = scene.plan();
     let (x1, y1) = plan.rooms.iter().fold((0.0_f64, 0.0_f64), |(x, y), r| {
         (x.max(r.max[0]), y.max(r.max[1]))
@@ -281,10 +283,7 @@ pub struct LinePanel {
 /// [`PlotError::Draw`] when the file cannot be written.
 pub fn line_panels(path: &Path, panels: &[LinePanel], n_cols_grid: usize) -> Result<(), PlotError> {
     register_font();
-    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+    let draw_err = draw_error(path);
     let cols = n_cols_grid.max(1);
     let rows = panels.len().div_ceil(cols).max(1);
     let root = BitMapBackend::new(path, (420 * cols as u32, 300 * rows as u32)).into_drawing_area();

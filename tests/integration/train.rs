@@ -63,6 +63,20 @@ fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// A run directory as it was after update 2 of `run`'s 3: its config, metrics and the first two
+/// checkpoints (the copied metrics still hold update 2's line, which resuming must drop).
+fn copy_up_to_update_2(run: &Path, to: &Path) {
+    std::fs::create_dir(to).unwrap();
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "ckpt-1.avnckpt",
+        "ckpt-2.avnckpt",
+    ] {
+        std::fs::copy(run.join(f), to.join(f)).unwrap();
+    }
+}
+
 #[test]
 fn train_resume_and_evaluate_a_checkpoint() {
     let tmp = tempfile::tempdir().unwrap();
@@ -108,17 +122,9 @@ fn train_resume_and_evaluate_a_checkpoint() {
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
 
-    // Interrupt after update 2 (drop the last checkpoint and metrics line), then resume.
+    // Interrupt after update 2 (without the last checkpoint), then resume.
     let b = tmp.path().join("b");
-    std::fs::create_dir(&b).unwrap();
-    for f in [
-        "config.toml",
-        "metrics.jsonl",
-        "ckpt-1.avnckpt",
-        "ckpt-2.avnckpt",
-    ] {
-        std::fs::copy(a.join(f), b.join(f)).unwrap();
-    }
+    copy_up_to_update_2(&a, &b);
     ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
     assert_eq!(
         learning_lines(&b),
@@ -136,15 +142,7 @@ fn train_resume_and_evaluate_a_checkpoint() {
 
     // A truncated latest checkpoint is a clear error; the earlier ones are untouched.
     let c = tmp.path().join("c");
-    std::fs::create_dir(&c).unwrap();
-    for f in [
-        "config.toml",
-        "metrics.jsonl",
-        "ckpt-1.avnckpt",
-        "ckpt-2.avnckpt",
-    ] {
-        std::fs::copy(a.join(f), c.join(f)).unwrap();
-    }
+    copy_up_to_update_2(&a, &c);
     let bytes = std::fs::read(c.join("ckpt-2.avnckpt")).unwrap();
     std::fs::write(c.join("ckpt-2.avnckpt"), &bytes[..bytes.len() - 100]).unwrap();
     let e = avn(&["train", "--resume", c.to_str().unwrap()]);
