@@ -1,8 +1,9 @@
 //! Trains AV-NAV with PPO on the embedded world, then tests it: a short run by default.
 //!
-//! `cargo run --release --example av_nav -- [--updates N] [--config CONFIG.toml] [--out DIR]`
-//! (defaults: 10 updates of `configs/av_nav_cpu.toml` into `target/av_nav_example`, replacing
-//! an earlier example run there). For the full 30-minute run use
+//! `cargo run --release --example av_nav -- [--afso] [--updates N] [--config CONFIG.toml]
+//! [--out DIR]` (defaults: 10 updates of `configs/av_nav_cpu.toml` into
+//! `target/av_nav_example`, replacing an earlier example run there; `--afso` turns AFSO on with
+//! the config's AFSO values and logs its loss). For the full 30-minute run use
 //! `cargo run --release -- train --config configs/av_nav_cpu.toml`.
 
 use std::path::PathBuf;
@@ -14,6 +15,7 @@ fn main() -> anyhow::Result<()> {
     let mut updates = 10u64;
     let mut config = PathBuf::from("configs/av_nav_cpu.toml");
     let mut out = PathBuf::from("target/av_nav_example");
+    let mut afso = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().with_context(|| format!("{a} needs a value"));
@@ -21,10 +23,14 @@ fn main() -> anyhow::Result<()> {
             "--updates" | "--steps" => updates = value()?.parse()?,
             "--config" => config = value()?.into(),
             "--out" => out = value()?.into(),
+            "--afso" => afso = true,
             other => anyhow::bail!("unknown argument {other:?}"),
         }
     }
     let mut cfg = RunConfig::from_file(&config)?;
+    if afso {
+        cfg.enable_afso();
+    }
     cfg.train.num_updates = updates;
     cfg.train.checkpoint_interval = updates.max(1);
     cfg.eval.interval = 0;
@@ -34,8 +40,15 @@ fn main() -> anyhow::Result<()> {
     }
     let summary = train(cfg, &RunOptions { out, resume: false }, &mut |p| {
         if let Some((r, s, spl)) = p.report.window {
+            let aux: String = p
+                .report
+                .stats
+                .aux
+                .iter()
+                .map(|(name, v, w)| format!(", {name} loss {v:.3} (weight {w})"))
+                .collect();
             eprintln!(
-                "update {}/{}: {:.0} fps, return {r:.2}, SR {s:.2}, SPL {spl:.2}",
+                "update {}/{}: {:.0} fps, return {r:.2}, SR {s:.2}, SPL {spl:.2}{aux}",
                 p.report.update + 1,
                 p.total_updates,
                 p.report.frames_per_second()

@@ -38,6 +38,7 @@ pub use avn_env as env;
 pub use avn_models as models;
 pub use avn_rl as rl;
 
+pub mod experiment;
 pub mod plot;
 pub mod train;
 

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use avn::train::{RunConfig, bench_train};
+use avn::train::{RunConfig, TrainBench, bench_train};
 
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum Command {
@@ -23,7 +23,11 @@ pub(crate) struct TrainArgs {
     /// Samples per figure (medians are printed).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
-    /// Print one JSON object.
+    /// Measure twice, AFSO off and on (the config's AFSO values, switched on as `train
+    /// --afso` does), and print AFSO's overhead.
+    #[arg(long)]
+    afso: bool,
+    /// Print one JSON object (with `--afso`: `{"off": …, "on": …}`).
     #[arg(long)]
     json: bool,
 }
@@ -32,42 +36,75 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
     match cmd {
         Command::Train(a) => {
             let cfg = RunConfig::from_file(&a.config)?;
-            let b = bench_train(&a.preset, cfg, a.repeats)?;
             let mut out = std::io::stdout().lock();
-            if a.json {
-                serde_json::to_writer(&mut out, &b)?;
-                writeln!(out)?;
-            } else {
-                let threads = rayon::current_num_threads();
-                writeln!(
-                    out,
-                    "preset {} ({threads} threads), medians of {}:",
-                    a.preset, a.repeats
-                )?;
-                writeln!(
-                    out,
-                    "  PPO step, 750 samples       {:>9.1} ms  (a SoundSpaces update = 4 of them: {:.0} ms)",
-                    b.update_ms,
-                    4.0 * b.update_ms
-                )?;
-                writeln!(
-                    out,
-                    "  rollout inference, 5 envs   {:>9.2} ms",
-                    b.infer_ms_b5
-                )?;
-                writeln!(
-                    out,
-                    "  rollout inference, 16 envs  {:>9.2} ms",
-                    b.infer_ms_b16
-                )?;
-                writeln!(
-                    out,
-                    "  whole loop ({})  {:>9.0} env steps/s",
-                    a.config.display(),
-                    b.loop_steps_per_s
-                )?;
+            if !a.afso {
+                let b = bench_train(&a.preset, cfg, a.repeats)?;
+                if a.json {
+                    serde_json::to_writer(&mut out, &b)?;
+                    writeln!(out)?;
+                } else {
+                    print_bench(&mut out, a, "", &b)?;
+                }
+                return Ok(());
             }
+            let mut off = cfg.clone();
+            off.afso.enabled = false;
+            off.augment.episode_sound = false;
+            let mut on = cfg;
+            on.enable_afso();
+            let samples = on.afso.samples;
+            let b_off = bench_train(&a.preset, off, a.repeats)?;
+            let b_on = bench_train(&a.preset, on, a.repeats)?;
+            if a.json {
+                serde_json::to_writer(&mut out, &serde_json::json!({"off": b_off, "on": b_on}))?;
+                writeln!(out)?;
+                return Ok(());
+            }
+            print_bench(&mut out, a, ", AFSO off", &b_off)?;
+            print_bench(&mut out, a, &format!(", AFSO on (N = {samples})"), &b_on)?;
+            writeln!(
+                out,
+                "AFSO overhead: PPO step {:+.1} %, whole loop wall time {:+.1} %",
+                100.0 * (b_on.update_ms / b_off.update_ms - 1.0),
+                100.0 * (b_off.loop_steps_per_s / b_on.loop_steps_per_s - 1.0)
+            )?;
             Ok(())
         }
     }
+}
+
+fn print_bench(
+    out: &mut dyn Write,
+    a: &TrainArgs,
+    label: &str,
+    b: &TrainBench,
+) -> std::io::Result<()> {
+    let threads = rayon::current_num_threads();
+    writeln!(
+        out,
+        "preset {}{label} ({threads} threads), medians of {}:",
+        a.preset, a.repeats
+    )?;
+    writeln!(
+        out,
+        "  PPO step, 750 samples       {:>9.1} ms  (a SoundSpaces update = 4 of them: {:.0} ms)",
+        b.update_ms,
+        4.0 * b.update_ms
+    )?;
+    writeln!(
+        out,
+        "  rollout inference, 5 envs   {:>9.2} ms",
+        b.infer_ms_b5
+    )?;
+    writeln!(
+        out,
+        "  rollout inference, 16 envs  {:>9.2} ms",
+        b.infer_ms_b16
+    )?;
+    writeln!(
+        out,
+        "  whole loop ({})  {:>9.0} env steps/s",
+        a.config.display(),
+        b.loop_steps_per_s
+    )
 }

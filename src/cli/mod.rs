@@ -1,8 +1,11 @@
 //! Subcommands of the `avn` tool.
 
 mod bench;
+mod compare;
 mod convolve;
 mod eval;
+mod experiment;
+mod progress;
 mod render_episode;
 mod rir;
 mod scenes;
@@ -32,8 +35,13 @@ enum Command {
     /// Evaluate an agent on the embedded world: a trained checkpoint, or one without learning
     /// (random, oracle, direction follower).
     Eval(eval::Args),
-    /// Train an agent (AV-NAV with PPO) from a configuration file; resume a run.
+    /// Train an agent (AV-NAV with PPO, optionally with AFSO) from a configuration file;
+    /// resume a run.
     Train(train::Args),
+    /// Train a grid of configurations × seeds as resumable runs, evaluate them, compare them.
+    Experiment(experiment::Args),
+    /// Compare run directories: SPL, success and SNA with intervals, curves in one picture.
+    Compare(compare::Args),
     /// Run one episode with an agent and draw the home, the graph and the trajectory.
     RenderEpisode(render_episode::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
@@ -54,6 +62,8 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Convolve(args) => convolve::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Train(args) => train::run(&args),
+        Command::Experiment(args) => experiment::run(&args),
+        Command::Compare(args) => compare::run(&args),
         Command::RenderEpisode(args) => render_episode::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),

@@ -4,11 +4,10 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::Context;
 use avn::train::{RunConfig, RunOptions, train};
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::eval::print_table;
+use super::progress::{show_update, training_bar};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -21,11 +20,15 @@ pub(crate) struct Args {
     /// The run's seed (overrides `train.seed`).
     #[arg(long)]
     seed: Option<u64>,
-    /// The run directory (default `runs/<config name>-seed<S>`).
+    /// Turn AFSO on as released: the contrastive term (`afso.enabled`) and the swap of each
+    /// training episode's sound (`augment.episode_sound`), with the file's other AFSO values.
+    #[arg(long)]
+    afso: bool,
+    /// The run directory (default `runs/<config name>[-afso]-seed<S>`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Continue the run in this directory from its latest checkpoint.
-    #[arg(long, conflicts_with_all = ["config", "updates", "seed", "out"])]
+    #[arg(long, conflicts_with_all = ["config", "updates", "seed", "afso", "out"])]
     resume: Option<PathBuf>,
 }
 
@@ -46,10 +49,16 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             if let Some(s) = args.seed {
                 cfg.train.seed = s;
             }
-            let stem = path
+            if args.afso {
+                cfg.enable_afso();
+            }
+            let mut stem = path
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "run".into());
+            if args.afso && !stem.contains("afso") {
+                stem.push_str("-afso");
+            }
             let out = args
                 .out
                 .clone()
@@ -58,29 +67,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         (None, None) => anyhow::bail!("pass --config CONFIG.toml or --resume RUN_DIR"),
     };
-    let bar = ProgressBar::new(0);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} updates  {elapsed_precise}<{eta_precise}  {msg}",
-        )
-        .context("progress bar template")?,
-    );
-    let summary = train(cfg, &opts, &mut |p| {
-        bar.set_length(p.total_updates);
-        bar.set_position(p.report.update + 1);
-        let (r, s, spl) = p.report.window.unwrap_or((f32::NAN, f64::NAN, f64::NAN));
-        let mut msg = format!(
-            "{:.0} fps  return {r:.2}  SR {s:.2}  SPL {spl:.2}",
-            p.report.frames_per_second()
-        );
-        if let Some((v, _)) = p.validation {
-            msg.push_str(&format!("  val SPL {v:.3}"));
-        }
-        if let Some(b) = p.best_val_spl {
-            msg.push_str(&format!(" (best {b:.3})"));
-        }
-        bar.set_message(msg);
-    })?;
+    let bar = training_bar()?;
+    let summary = train(cfg, &opts, &mut |p| show_update(&bar, &p))?;
     bar.finish();
     let mut out = std::io::stdout().lock();
     writeln!(

@@ -2,12 +2,14 @@
 
 use std::sync::Arc;
 
-use avn_acoustics::{RirConfig, SpectrogramConfig};
+use avn_acoustics::sources::SoundSet;
+use avn_acoustics::{RirConfig, SourceSampler, SpectrogramConfig};
+use avn_augment::{AfsoSampler, AfsoSamplerConfig};
 use avn_core::seed::derive_named;
 use avn_env::sensors::{DepthConfig, RenderedRirs, RirSource};
 use avn_env::{
     AudioGoalConfig, AudioGoalEnv, EpisodeIter, EpisodeSampling, EpisodeSpec, MultiSceneEnv,
-    Preset, Scene, SceneSet, VecEnv,
+    Preset, SamplerHooks, Scene, SceneSet, VecEnv,
 };
 use avn_models::{AvNavConfig, Visual};
 use avn_rl::ObsLayout;
@@ -82,7 +84,31 @@ pub fn model_config(cfg: &RunConfig, preset: Preset) -> Result<AvNavConfig> {
             ));
         }
     };
+    if cfg.afso.projection > 0 {
+        m.projection = Some(cfg.afso.projection);
+    }
     Ok(m)
+}
+
+/// The source sampler of `cfg`'s augmentation over the training `sounds` (AFSO's positives and
+/// the episode-sound swap).
+///
+/// # Errors
+/// A reversal probability outside `[0, 1]` or a negative α.
+pub fn source_sampler(cfg: &RunConfig, sounds: SoundSet) -> Result<AfsoSampler> {
+    let a = cfg.augment;
+    if a.mixup_alpha < 0.0 {
+        return Err(invalid(
+            "augment.mixup_alpha",
+            a.mixup_alpha,
+            "must be positive (or 0 to turn mix-up off)",
+        ));
+    }
+    Ok(AfsoSamplerConfig {
+        reverse_p: a.reverse_p,
+        mixup_alpha: (a.mixup_alpha > 0.0).then_some(a.mixup_alpha),
+    }
+    .build(sounds)?)
 }
 
 /// What the model takes from observations.
@@ -100,7 +126,7 @@ pub fn layout(m: &AvNavConfig, extra_views: bool) -> ObsLayout {
 pub fn scene_env(
     world: &World,
     scene: Arc<Scene>,
-    sounds: avn_acoustics::SoundSet,
+    sounds: SoundSet,
     m: &AvNavConfig,
     task: AudioGoalConfig,
     seed: u64,
@@ -186,6 +212,15 @@ pub fn training_envs(
         .context_with(|| format!("world.sounds = {:?}", cfg.world.sounds))?;
     let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
     let seed = cfg.train.seed;
+    let sampler: Option<Arc<dyn SourceSampler>> = if cfg.uses_sampler() {
+        Some(Arc::new(source_sampler(cfg, sounds.clone())?))
+    } else {
+        None
+    };
+    let hooks = SamplerHooks {
+        extra_view: cfg.afso.enabled,
+        swap_sound_at_reset: cfg.augment.episode_sound,
+    };
     let mut groups: Vec<Vec<Scene>> = (0..n).map(|_| Vec::new()).collect();
     for (k, s) in scenes.into_iter().enumerate() {
         groups[k % n].push(s);
@@ -202,7 +237,11 @@ pub fn training_envs(
             .into_iter()
             .map(|s| {
                 let env_seed = derive_named(seed, &format!("env-{i}-{}", s.id()));
-                scene_env(world, Arc::new(s), sounds.clone(), m, task(cfg), env_seed)
+                let env = scene_env(world, Arc::new(s), sounds.clone(), m, task(cfg), env_seed)?;
+                Ok(match &sampler {
+                    Some(sp) => env.with_sampler(Arc::clone(sp), hooks),
+                    None => env,
+                })
             })
             .collect::<Result<Vec<_>>>()?;
         envs.push(MultiSceneEnv::new(per_scene)?);
@@ -222,7 +261,7 @@ pub fn eval_episodes(
     sounds: &str,
     n_episodes: usize,
     seed: u64,
-) -> Result<(Vec<Scene>, Vec<Vec<EpisodeSpec>>, avn_acoustics::SoundSet)> {
+) -> Result<(Vec<Scene>, Vec<Vec<EpisodeSpec>>, SoundSet)> {
     if n_episodes == 0 {
         return Err(invalid(
             "episodes",

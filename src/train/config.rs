@@ -19,6 +19,79 @@ pub struct RunConfig {
     pub ppo: PpoConfig,
     /// Periodic validation and the final test.
     pub eval: EvalSettings,
+    /// AFSO's contrastive audio loss (off by default).
+    pub afso: AfsoSettings,
+    /// Source-sound augmentation: the sampler of AFSO's positives and of the episode-sound swap.
+    pub augment: AugmentSettings,
+}
+
+/// AFSO's contrastive term (Mao et al. 2022; `reference/avwan_afso.md` §2.2). On, the training
+/// environments render an extra view per step and PPO adds `weight · InfoNCE`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AfsoSettings {
+    /// Whether the term is on.
+    pub enabled: bool,
+    /// Its weight in the loss (paper 0.1; the released AV-NAV configs 0.2).
+    pub weight: f32,
+    /// The InfoNCE temperature τ (0.07).
+    pub temperature: f32,
+    /// Pairs drawn per PPO minibatch, N (paper 256; released 128 for AV-NAV on Replica).
+    pub samples: usize,
+    /// The width of a projection head on the audio features (0: none, as released).
+    pub projection: usize,
+}
+
+impl Default for AfsoSettings {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 0.2,
+            temperature: 0.07,
+            samples: 256,
+            projection: 0,
+        }
+    }
+}
+
+/// Source-sound augmentation (`reference/avwan_afso.md` §2.1): each sampled source is one or
+/// two training sounds, each reversed with probability `reverse_p`, mixed with
+/// `λ ~ Beta(α, α)`. It makes AFSO's positives, and with `episode_sound` it also replaces the
+/// agent's own sound at each training reset (never at evaluation).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AugmentSettings {
+    /// Replace each training episode's sound by a sampled one at reset (the released code's
+    /// `switch_sound`).
+    pub episode_sound: bool,
+    /// Probability of reversing each drawn sound (0.5; 0 turns reversal off).
+    pub reverse_p: f32,
+    /// Mix-up's Beta parameter α (1.0; 0 turns mix-up off: one sound per source).
+    pub mixup_alpha: f32,
+}
+
+impl Default for AugmentSettings {
+    fn default() -> Self {
+        Self {
+            episode_sound: false,
+            reverse_p: 0.5,
+            mixup_alpha: 1.0,
+        }
+    }
+}
+
+impl RunConfig {
+    /// Turns AFSO on as the released code trains: the contrastive term and the swap of the
+    /// episode's sound (`avn train --afso`).
+    pub fn enable_afso(&mut self) {
+        self.afso.enabled = true;
+        self.augment.episode_sound = true;
+    }
+
+    /// Whether the training environments need a source sampler.
+    pub fn uses_sampler(&self) -> bool {
+        self.afso.enabled || self.augment.episode_sound
+    }
 }
 
 /// The world and the task.

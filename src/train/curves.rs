@@ -11,11 +11,7 @@ use crate::plot::{LinePanel, line_panels};
 /// # Errors
 /// An unreadable file or a drawing error.
 pub fn draw_curves(metrics: &Path, out: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(metrics).map_err(io(metrics))?;
-    let rows: Vec<serde_json::Value> = text
-        .lines()
-        .filter_map(|l| serde_json::from_str(l).ok())
-        .collect();
+    let rows = metric_rows(metrics)?;
     let series = |key: &str| -> Vec<(f64, f64)> {
         rows.iter()
             .filter_map(|r| Some((r["frames"].as_f64()?, r[key].as_f64()?)))
@@ -43,8 +39,25 @@ pub fn draw_curves(metrics: &Path, out: &Path) -> Result<()> {
         panel("entropy", &[("entropy", "entropy")]),
         panel("frames per second", &[("fps", "fps")]),
     ];
-    let aux: Vec<String> = rows
-        .first()
+    let aux = aux_loss_keys(&rows);
+    for k in aux {
+        panels.push(panel(&k, &[(k.as_str(), k.as_str())]));
+    }
+    Ok(line_panels(out, &panels, 3)?)
+}
+
+/// The rows of a run's `metrics.jsonl` (lines that do not parse are skipped).
+pub(crate) fn metric_rows(metrics: &Path) -> Result<Vec<serde_json::Value>> {
+    let text = std::fs::read_to_string(metrics).map_err(io(metrics))?;
+    Ok(text
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect())
+}
+
+/// The auxiliary losses logged in `rows` (`<name>_loss` keys besides PPO's own), in key order.
+pub(crate) fn aux_loss_keys(rows: &[serde_json::Value]) -> Vec<String> {
+    rows.first()
         .and_then(|r| r.as_object())
         .map(|o| {
             o.keys()
@@ -54,9 +67,5 @@ pub fn draw_curves(metrics: &Path, out: &Path) -> Result<()> {
                 .cloned()
                 .collect()
         })
-        .unwrap_or_default();
-    for k in aux {
-        panels.push(panel(&k, &[(k.as_str(), k.as_str())]));
-    }
-    Ok(line_panels(out, &panels, 3)?)
+        .unwrap_or_default()
 }

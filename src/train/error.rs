@@ -24,6 +24,12 @@ pub enum TrainError {
     /// The audio front end.
     #[error(transparent)]
     Acoustics(#[from] avn_acoustics::Error),
+    /// The augmentation settings.
+    #[error(transparent)]
+    Augment(#[from] avn_augment::Error),
+    /// The AFSO settings.
+    #[error(transparent)]
+    Contrastive(#[from] avn_contrastive::Error),
     /// Drawing the curves.
     #[error(transparent)]
     Plot(#[from] PlotError),

@@ -11,13 +11,17 @@ mod run;
 
 pub use bench::{TrainBench, bench_train};
 pub use build::{
-    World, episodes, eval_envs, eval_episodes, layout, model_config, scene_env, spectrogram_shape,
-    task, training_envs,
+    World, episodes, eval_envs, eval_episodes, layout, model_config, scene_env, source_sampler,
+    spectrogram_shape, task, training_envs,
 };
-pub use config::{ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig, WorldConfig};
+pub use config::{
+    AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,
+    WorldConfig,
+};
 pub use curves::draw_curves;
+pub(crate) use curves::{aux_loss_keys, metric_rows};
 pub use error::{Result, TrainError};
 pub use run::{
-    Progress, RunOptions, RunSummary, build_trainer, checkpoints, evaluate_model,
-    load_checkpoint_model, train,
+    EvalRecord, Progress, RunOptions, RunSummary, build_trainer, check_unheard, checkpoints,
+    evaluate_model, load_checkpoint_model, tested_checkpoint, train,
 };

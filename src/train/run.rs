@@ -4,6 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use avn_contrastive::AfsoConfig;
 use avn_env::metrics::Aggregate;
 use avn_env::{EpisodeMetrics, MultiSceneEnv};
 use avn_models::AvNav;
@@ -52,6 +53,52 @@ pub struct RunSummary {
     pub test: Option<Aggregate>,
 }
 
+/// An evaluation of a run's checkpoint, as written to the run directory (`test.json`, and an
+/// experiment's `eval-<name>.json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EvalRecord {
+    /// The checkpoint's file name in the run directory.
+    pub checkpoint: Option<String>,
+    /// The scene set.
+    pub scenes: String,
+    /// The sound set.
+    pub sounds: String,
+    /// Means with 95 % bootstrap intervals.
+    pub results: Aggregate,
+}
+
+impl EvalRecord {
+    /// The record of evaluating `checkpoint` on `scenes` × `sounds`.
+    pub fn new(checkpoint: &Path, scenes: &str, sounds: &str, results: Aggregate) -> Self {
+        Self {
+            checkpoint: checkpoint
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned()),
+            scenes: scenes.to_owned(),
+            sounds: sounds.to_owned(),
+            results,
+        }
+    }
+
+    /// Reads a record.
+    ///
+    /// # Errors
+    /// An unreadable or malformed file, naming it.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(io(path))?;
+        serde_json::from_str(&text).context_with(|| format!("reading {}", path.display()))
+    }
+
+    /// Writes the record atomically.
+    ///
+    /// # Errors
+    /// A file error.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        avn_rl::write_atomic(path, serde_json::to_string_pretty(self)?.as_bytes())?;
+        Ok(())
+    }
+}
+
 /// The extra state a run keeps in its checkpoints.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 struct RunState {
@@ -84,6 +131,20 @@ pub fn checkpoints(dir: &Path) -> Result<Vec<(u64, PathBuf)>> {
     Ok(out)
 }
 
+/// The checkpoint a run is tested with: `best.avnckpt` (best validation SPL) when the run has
+/// one, else its latest `ckpt-<update>.avnckpt`.
+///
+/// # Errors
+/// An unreadable run directory.
+pub fn tested_checkpoint(dir: &Path) -> Result<Option<PathBuf>> {
+    let best = dir.join("best.avnckpt");
+    Ok(if best.exists() {
+        Some(best)
+    } else {
+        checkpoints(dir)?.first().map(|c| c.1.clone())
+    })
+}
+
 type AvNavTrainer = Trainer<AvNav, MultiSceneEnv>;
 
 /// Builds a trainer for `cfg` (fresh weights from the seed).
@@ -97,17 +158,55 @@ pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
         num_steps: cfg.train.num_steps,
         num_updates: cfg.train.num_updates,
     };
-    let ppo = Ppo::new(cfg.ppo, model, dev);
+    let mut ppo = Ppo::new(cfg.ppo, model, dev);
+    if cfg.afso.enabled {
+        let afso = AfsoConfig {
+            temperature: cfg.afso.temperature,
+            samples: cfg.afso.samples,
+        }
+        .build()?;
+        ppo = ppo.with_aux(cfg.afso.weight, Box::new(afso));
+    }
     Ok(Trainer::new(
         trainer_cfg,
         ppo,
         envs,
-        build::layout(&m, false),
+        build::layout(&m, cfg.afso.enabled),
         cfg.train.seed,
     )?)
 }
 
-/// Evaluates `model` (plain device) on `n` episodes of `scenes` × `sounds`.
+/// Refuses an evaluation on an unheard split (`val`, `test`) that contains a sound the run
+/// trained on, as AFSO's released code exits when a training sound appears at evaluation.
+///
+/// # Errors
+/// [`TrainError::Invalid`] naming the sound.
+pub fn check_unheard(cfg: &RunConfig, preset: avn_env::Preset, sounds: &str) -> Result<()> {
+    if !matches!(sounds, "val" | "test") {
+        return Ok(());
+    }
+    let rate = preset.params().sample_rate;
+    let trained = avn_env::sound_set_by_name(&cfg.world.sounds, rate)?;
+    let eval = avn_env::sound_set_by_name(sounds, rate)?;
+    match eval.names().iter().find(|n| trained.names().contains(n)) {
+        Some(name) => Err(invalid(
+            "evaluation sounds",
+            sounds,
+            format!(
+                "the unheard split contains {name:?}, a sound the run trained on \
+                 (world.sounds = {:?}); evaluate it as heard sounds instead",
+                cfg.world.sounds
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Evaluates `model` (plain device) on `n` episodes of `scenes` × `sounds`, with no
+/// augmentation (evaluation environments have no sampler).
+///
+/// # Errors
+/// As [`check_unheard`]; environment errors.
 pub fn evaluate_model(
     cfg: &RunConfig,
     world: &World,
@@ -117,6 +216,7 @@ pub fn evaluate_model(
     n: usize,
     seed: u64,
 ) -> Result<Vec<EpisodeMetrics>> {
+    check_unheard(cfg, world.preset, sounds)?;
     let m = build::model_config(cfg, world.preset)?;
     let (mut envs, lists) = build::eval_envs(cfg, world, &m, scenes, sounds, n, seed)?;
     Ok(evaluate_policy(
@@ -298,12 +398,7 @@ pub fn train(
         });
     }
     draw_curves(&metrics_path, &dir.join("curves.png"))?;
-    let best = dir.join("best.avnckpt");
-    let tested = if best.exists() {
-        Some(best)
-    } else {
-        checkpoints(dir)?.first().map(|c| c.1.clone())
-    };
+    let tested = tested_checkpoint(dir)?;
     let mut test = None;
     if cfg.eval.test_episodes > 0
         && let Some(ckpt) = &tested
@@ -320,16 +415,8 @@ pub fn train(
             seed,
         )?;
         let agg = Aggregate::new(&m, seed);
-        let json = serde_json::json!({
-            "checkpoint": ckpt.file_name().map(|n| n.to_string_lossy().into_owned()),
-            "scenes": cfg.eval.test_scenes,
-            "sounds": cfg.eval.test_sounds,
-            "results": agg,
-        });
-        avn_rl::write_atomic(
-            &dir.join("test.json"),
-            serde_json::to_string_pretty(&json)?.as_bytes(),
-        )?;
+        EvalRecord::new(ckpt, &cfg.eval.test_scenes, &cfg.eval.test_sounds, agg)
+            .write(&dir.join("test.json"))?;
         test = Some(agg);
     }
     Ok(RunSummary {

@@ -215,8 +215,21 @@ fn a_config_with_an_unknown_key_is_an_error_naming_it() {
 #[test]
 fn the_shipped_configs_parse() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    for entry in std::fs::read_dir(root).unwrap() {
+    for entry in std::fs::read_dir(&root).unwrap() {
         let p = entry.unwrap().path();
-        avn::train::RunConfig::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+        if p.is_file() {
+            avn::train::RunConfig::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+    // Experiments name their configs relative to the repository root (the tests' directory).
+    for entry in std::fs::read_dir(root.join("experiments")).unwrap() {
+        let p = entry.unwrap().path();
+        let spec = avn::experiment::ExperimentSpec::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            !spec
+                .runs()
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+                .is_empty()
+        );
     }
 }

@@ -118,6 +118,23 @@ pub struct Observation {
     pub extra_view: Option<(Spectrogram, SoundId)>,
 }
 
+/// Which of AFSO's hooks an environment with a sampler runs ([`AudioGoalEnv::with_sampler`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SamplerHooks {
+    /// Render an extra view (the positive) with every observation.
+    pub extra_view: bool,
+    /// Replace each episode's sound at reset (training only).
+    pub swap_sound_at_reset: bool,
+}
+
+impl SamplerHooks {
+    /// Both hooks, as AFSO's released code trains.
+    pub const BOTH: Self = Self {
+        extra_view: true,
+        swap_sound_at_reset: true,
+    };
+}
+
 /// Depth images by (node, heading): they depend on nothing else.
 type DepthCache = std::collections::HashMap<(NodeHandle, Heading), Arc<[f32]>>;
 /// Colour images by (node, heading).
@@ -132,8 +149,7 @@ pub struct AudioGoalEnv {
     task: Option<AudioGoal>,
     signal: Vec<f32>,
     sound: SoundId,
-    sampler: Option<Arc<dyn SourceSampler>>,
-    swap_sound_at_reset: bool,
+    sampler: Option<(Arc<dyn SourceSampler>, SamplerHooks)>,
     rng: SplitMixRng,
     rng_at_reset: u64,
     actions: Vec<Action>,
@@ -190,7 +206,6 @@ impl AudioGoalEnv {
             signal: Vec::new(),
             sound: SoundId::named(""),
             sampler: None,
-            swap_sound_at_reset: false,
             rng: SplitMixRng::new(seed),
             rng_at_reset: 0,
             actions: Vec::new(),
@@ -200,16 +215,13 @@ impl AudioGoalEnv {
         })
     }
 
-    /// Turns on AFSO's hooks (`reference/avwan_afso.md` §2.1): every observation carries an
-    /// extra view rendered with a fresh source from `sampler`, and with `swap_sound_at_reset`
-    /// (training only) each episode's own sound is replaced by a draw from the sampler.
-    pub fn with_sampler(
-        mut self,
-        sampler: Arc<dyn SourceSampler>,
-        swap_sound_at_reset: bool,
-    ) -> Self {
-        self.sampler = Some(sampler);
-        self.swap_sound_at_reset = swap_sound_at_reset;
+    /// Turns on AFSO's hooks (`reference/avwan_afso.md` §2.1), each drawing a fresh source from
+    /// `sampler` with the environment's seeded RNG: with `hooks.extra_view` every observation
+    /// carries the same impulse response rendered with such a source (the positive view), and
+    /// with `hooks.swap_sound_at_reset` (training only) each episode's own sound is replaced by
+    /// one at reset. With neither, the sampler is not used.
+    pub fn with_sampler(mut self, sampler: Arc<dyn SourceSampler>, hooks: SamplerHooks) -> Self {
+        self.sampler = Some((sampler, hooks));
         self
     }
 
@@ -252,6 +264,18 @@ impl AudioGoalEnv {
             .observe(&self.scene, key.source, key.receiver, key.heading, signal)
     }
 
+    /// The state of the RNG behind the sampler hooks (AFSO's draws). [`Resumable::restore`]
+    /// sets it for the episode it restores; an environment holding several of these saves the
+    /// idle ones' states with this.
+    pub fn rng_state(&self) -> u64 {
+        self.rng.state()
+    }
+
+    /// Sets the state [`AudioGoalEnv::rng_state`] returned.
+    pub fn set_rng_state(&mut self, state: u64) {
+        self.rng = SplitMixRng::from_state(state);
+    }
+
     /// The scene.
     pub fn scene(&self) -> &Scene {
         &self.scene
@@ -278,7 +302,7 @@ impl AudioGoalEnv {
             }
         };
         let extra_view = match &self.sampler {
-            Some(sampler) => {
+            Some((sampler, hooks)) if hooks.extra_view => {
                 let alt = sampler.sample(&mut self.rng);
                 Some((
                     self.sensor
@@ -286,7 +310,7 @@ impl AudioGoalEnv {
                     alt.id,
                 ))
             }
-            None => None,
+            _ => None,
         };
         let audio_key = AudioKey {
             scene: self.scene.id().to_owned(),
@@ -334,8 +358,8 @@ impl Environment for AudioGoalEnv {
         self.rng_at_reset = self.rng.state();
         self.actions.clear();
         self.spectrograms.clear();
-        match (&self.sampler, self.swap_sound_at_reset) {
-            (Some(sampler), true) => {
+        match &self.sampler {
+            Some((sampler, hooks)) if hooks.swap_sound_at_reset => {
                 let s = sampler.sample(&mut self.rng);
                 self.signal = s.signal;
                 self.sound = s.id;

@@ -11,10 +11,12 @@ mod sound_sets;
 pub mod task;
 mod vec_env;
 
-pub use env::{AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, Step};
+pub use env::{
+    AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, SamplerHooks, Step,
+};
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
-pub use multi_scene::MultiSceneEnv;
+pub use multi_scene::{MultiSceneEnv, MultiSceneSnapshot};
 pub use scene::{Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
 pub use sound_sets::sound_set_by_name;
 pub use task::{Action, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Transition};

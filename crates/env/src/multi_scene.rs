@@ -73,16 +73,41 @@ impl Environment for MultiSceneEnv {
     }
 }
 
-impl Resumable for MultiSceneEnv {
-    type Snapshot = AudioGoalSnapshot;
+/// A [`MultiSceneEnv`]'s state: the episode in progress in its scene's environment, and the
+/// RNG state of every scene's environment (the idle ones keep their AFSO draws' stream, so a
+/// resumed run meets the same augmented sounds when it returns to a scene).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MultiSceneSnapshot {
+    /// The episode in progress.
+    pub episode: AudioGoalSnapshot,
+    /// [`AudioGoalEnv::rng_state`] of each scene's environment, in order.
+    pub rng_states: Vec<u64>,
+}
 
-    fn snapshot(&self) -> Option<AudioGoalSnapshot> {
-        self.current.and_then(|i| self.envs[i].snapshot())
+impl Resumable for MultiSceneEnv {
+    type Snapshot = MultiSceneSnapshot;
+
+    fn snapshot(&self) -> Option<MultiSceneSnapshot> {
+        let episode = self.current.and_then(|i| self.envs[i].snapshot())?;
+        Some(MultiSceneSnapshot {
+            episode,
+            rng_states: self.envs.iter().map(AudioGoalEnv::rng_state).collect(),
+        })
     }
 
-    fn restore(&mut self, snapshot: &AudioGoalSnapshot) -> Result<Observation> {
-        let i = self.find(&snapshot.episode.scene_id)?;
+    fn restore(&mut self, snapshot: &MultiSceneSnapshot) -> Result<Observation> {
+        if snapshot.rng_states.len() != self.envs.len() {
+            return Err(Error::InvalidConfig {
+                name: "snapshot rng_states",
+                value: snapshot.rng_states.len().to_string(),
+                reason: "must hold one state per scene of this environment",
+            });
+        }
+        for (env, &state) in self.envs.iter_mut().zip(&snapshot.rng_states) {
+            env.set_rng_state(state);
+        }
+        let i = self.find(&snapshot.episode.episode.scene_id)?;
         self.current = Some(i);
-        self.envs[i].restore(snapshot)
+        self.envs[i].restore(&snapshot.episode)
     }
 }

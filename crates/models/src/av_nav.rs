@@ -7,7 +7,7 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, audio_cnn, visual_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
-use crate::layers::Dense;
+use crate::layers::{Dense, ProjectionHead};
 use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
 use crate::{Error, Result};
 
@@ -51,6 +51,10 @@ pub struct AvNavConfig {
     pub pointgoal: bool,
     /// The number of actions (4).
     pub n_actions: usize,
+    /// The width of an AFSO projection head on the audio features (`Some(w)`: Dense
+    /// `hidden → w`, ReLU, Dense `w → w`, the head AFSO's released code comments out with
+    /// `w = 256`), or `None`: AFSO compares the audio features themselves, as released.
+    pub projection: Option<usize>,
 }
 
 impl AvNavConfig {
@@ -64,6 +68,7 @@ impl AvNavConfig {
             hidden: 512,
             pointgoal: false,
             n_actions: 4,
+            projection: None,
         }
     }
 
@@ -113,12 +118,24 @@ impl AvNavConfig {
             device,
         );
         let critic = Dense::from_torch(&orthogonal(1, h, 1.0, &mut rng(5)), vec![0.0], h, device);
+        let projection = match self.projection {
+            None => None,
+            Some(0) => {
+                return Err(Error::InvalidConfig {
+                    name: "projection",
+                    value: "0".into(),
+                    reason: "a projection head needs a positive width",
+                });
+            }
+            Some(w) => Some(ProjectionHead::new(audio.d_out(), w, &mut rng(6), device)),
+        };
         Ok(AvNav {
             visual,
             audio,
             gru,
             actor,
             critic,
+            projection,
             pointgoal: self.pointgoal,
             n_actions: self.n_actions,
         })
@@ -135,6 +152,7 @@ pub struct AvNav {
     gru: MaskedGru,
     actor: Dense,
     critic: Dense,
+    projection: Option<ProjectionHead>,
     pointgoal: bool,
     n_actions: usize,
 }
@@ -149,6 +167,13 @@ impl AvNav {
 impl AudioEmbedder for AvNav {
     fn embed_audio(&self, spectrograms: Tensor<4>) -> Tensor<2> {
         self.audio.forward(spectrograms)
+    }
+
+    fn project_audio(&self, features: Tensor<2>) -> Tensor<2> {
+        match &self.projection {
+            Some(head) => head.forward(features),
+            None => features,
+        }
     }
 }
 

@@ -88,3 +88,46 @@ impl Dense {
         x.matmul(self.weight.val()) + self.bias.val().unsqueeze::<2>()
     }
 }
+
+/// A two-layer projection head, `Dense(d_in → w)`, ReLU, `Dense(w → w)` (SimCLR's head), with
+/// Kaiming-normal (a = √2) weights and zero biases like the encoders' linear layers.
+///
+/// # Shapes
+/// `[batch, d_in]` → `[batch, w]`.
+#[derive(Module, Debug)]
+pub struct ProjectionHead {
+    /// The first layer.
+    pub hidden: Dense,
+    /// The output layer.
+    pub out: Dense,
+}
+
+impl ProjectionHead {
+    /// A head of width `w` on `d_in` features, weights drawn from `rng`.
+    pub fn new(
+        d_in: usize,
+        w: usize,
+        rng: &mut avn_core::seed::SplitMixRng,
+        device: &Device,
+    ) -> Self {
+        let layer = |i: usize, o: usize, rng: &mut avn_core::seed::SplitMixRng| {
+            Dense::from_torch(
+                &crate::init::kaiming_normal_a_sqrt2(i * o, i, rng),
+                vec![0.0; o],
+                i,
+                device,
+            )
+        };
+        let hidden = layer(d_in, w, rng);
+        Self {
+            hidden,
+            out: layer(w, w, rng),
+        }
+    }
+
+    /// Applies the head.
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        self.out
+            .forward(burn::tensor::activation::relu(self.hidden.forward(x)))
+    }
+}

@@ -109,6 +109,18 @@ pub trait AudioEmbedder {
     /// # Shapes
     /// `[batch, 2, freq, time]` → `[batch, d_audio]`.
     fn embed_audio(&self, spectrograms: Tensor<4>) -> Tensor<2>;
+
+    /// The contrastive projection of audio features (SimCLR's projection head, which AFSO's
+    /// released code leaves commented out): what AFSO compares.
+    ///
+    /// # For Implementations
+    /// The default is the identity (no head, as released).
+    ///
+    /// # Shapes
+    /// `[batch, d_audio]` → `[batch, d_projection]`.
+    fn project_audio(&self, features: Tensor<2>) -> Tensor<2> {
+        features
+    }
 }
 
 /// What an [`AuxiliaryLoss`] gets from one PPO minibatch.

@@ -6,7 +6,10 @@ use avn_acoustics::sources::{Catalog, ClipRef, SoundSet, Source};
 use avn_acoustics::{RirConfig, SoundId, SourceSampler};
 use avn_core::SampleRate;
 use avn_env::sensors::{AudioSensor, RenderedRirs, RirSource};
-use avn_env::{Action, AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSampling, Preset, Scene};
+use avn_env::{
+    Action, AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSampling, Preset, SamplerHooks,
+    Scene,
+};
 use rand::RngExt;
 
 /// Draws one of two catalog sounds, reversed or not, from the RNG: a stand-in for
@@ -97,7 +100,7 @@ fn afso_hooks_share_the_rir_and_are_reproducible() {
             seed,
         )
         .unwrap()
-        .with_sampler(sampler, true);
+        .with_sampler(sampler, SamplerHooks::BOTH);
         let first = env.reset(&ep).unwrap();
         let second = env.step(&Action::Right).unwrap().observation;
         (first, second)
@@ -124,6 +127,44 @@ fn afso_hooks_share_the_rir_and_are_reproducible() {
     let (a2, _) = run(7);
     assert_eq!(a2.extra_view.unwrap().1, id);
     assert_eq!(a2.audio_key.sound, a.audio_key.sound);
+}
+
+#[test]
+fn each_sampler_hook_switches_alone() {
+    let (scene, sounds, rirs) = setup();
+    let ep = EpisodeSampling::default()
+        .sample(&scene, 1, &["telephone"], 4)
+        .unwrap()
+        .remove(0);
+    let first = |hooks| {
+        AudioGoalEnv::new(
+            scene.clone(),
+            sounds.clone(),
+            rirs.clone(),
+            AudioGoalConfig::default(),
+            64 << 20,
+            7,
+        )
+        .unwrap()
+        .with_sampler(Arc::new(MockSampler(sounds.clone())), hooks)
+        .reset(&ep)
+        .unwrap()
+    };
+    let views_only = first(SamplerHooks {
+        extra_view: true,
+        swap_sound_at_reset: false,
+    });
+    assert_eq!(views_only.audio_key.sound, SoundId::named("telephone"));
+    assert!(views_only.extra_view.is_some());
+    let swap_only = first(SamplerHooks {
+        extra_view: false,
+        swap_sound_at_reset: true,
+    });
+    assert!(matches!(swap_only.audio_key.sound, SoundId::Clip(_)));
+    assert!(swap_only.extra_view.is_none());
+    let neither = first(SamplerHooks::default());
+    assert_eq!(neither.audio_key.sound, SoundId::named("telephone"));
+    assert!(neither.extra_view.is_none());
 }
 
 #[test]
@@ -267,7 +308,7 @@ fn a_vec_env_snapshot_restores_the_same_run() {
                     i,
                 )
                 .unwrap()
-                .with_sampler(Arc::new(MockSampler(sounds.clone())), true)
+                .with_sampler(Arc::new(MockSampler(sounds.clone())), SamplerHooks::BOTH)
             })
             .collect();
         let iters = (0..2)

@@ -32,6 +32,7 @@ fn model_config() -> AvNavConfig {
         hidden: 32,
         pointgoal: false,
         n_actions: 4,
+        projection: None,
     }
 }
 

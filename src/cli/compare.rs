@@ -1,0 +1,71 @@
+//! `avn compare`: run directories side by side (SPL, success, SNA with 95 % intervals) and
+//! their training curves in one picture.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use avn::experiment::{compare_rows, draw_comparison};
+use avn_env::metrics::MeanCi;
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// Run directories (each with `config.toml`, `metrics.jsonl` and its evaluations).
+    #[arg(required = true)]
+    runs: Vec<PathBuf>,
+    /// Where to draw the curves (default `compare.png` beside the first run).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
+    let plot = args.plot.clone().unwrap_or_else(|| {
+        args.runs[0]
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join("compare.png")
+    });
+    print_comparison(&mut std::io::stdout().lock(), &args.runs)?;
+    draw_comparison(&args.runs, &plot)?;
+    eprintln!("curves of all runs: {}", plot.display());
+    Ok(())
+}
+
+/// The comparison table: one block per evaluation, one row per run.
+pub(crate) fn print_comparison(out: &mut dyn Write, dirs: &[PathBuf]) -> anyhow::Result<()> {
+    let rows = compare_rows(dirs)?;
+    let width = rows.iter().map(|r| r.run.len()).max().unwrap_or(3).max(3);
+    let cell = |m: &MeanCi| format!("{:.3} [{:.3}, {:.3}]", m.mean, m.lo, m.hi);
+    let mut last = None;
+    for r in &rows {
+        if last != Some(&r.evaluation) {
+            let rec = &r.record;
+            writeln!(
+                out,
+                "\n{}: {} scenes × {} sounds, {} episodes; mean [95 % bootstrap interval]",
+                r.evaluation, rec.scenes, rec.sounds, rec.results.episodes
+            )?;
+            writeln!(
+                out,
+                "{:<width$}  {:<22}  {:<22}  {:<22}",
+                "run", "SPL", "success", "SNA"
+            )?;
+            last = Some(&r.evaluation);
+        }
+        let a = &r.record.results;
+        writeln!(
+            out,
+            "{:<width$}  {:<22}  {:<22}  {:<22}",
+            r.run,
+            cell(&a.spl),
+            cell(&a.success),
+            cell(&a.sna)
+        )?;
+    }
+    if rows.is_empty() {
+        writeln!(
+            out,
+            "no evaluations yet (test.json, eval-<name>.json) in these runs"
+        )?;
+    }
+    Ok(())
+}

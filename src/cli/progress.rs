@@ -1,0 +1,39 @@
+//! The training progress bar shared by `avn train` and `avn experiment`.
+
+use anyhow::Context;
+use avn::train::Progress;
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A bar of updates with elapsed time and ETA.
+pub(crate) fn training_bar() -> anyhow::Result<ProgressBar> {
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} updates  {elapsed_precise}<{eta_precise}  {msg}",
+        )
+        .context("progress bar template")?,
+    );
+    Ok(bar)
+}
+
+/// Moves `bar` to the reported update: throughput, the training window's return, success and
+/// SPL, auxiliary losses, and the validation SPL when there is one.
+pub(crate) fn show_update(bar: &ProgressBar, p: &Progress<'_>) {
+    bar.set_length(p.total_updates);
+    bar.set_position(p.report.update + 1);
+    let (r, s, spl) = p.report.window.unwrap_or((f32::NAN, f64::NAN, f64::NAN));
+    let mut msg = format!(
+        "{:.0} fps  return {r:.2}  SR {s:.2}  SPL {spl:.2}",
+        p.report.frames_per_second()
+    );
+    for (name, value, _) in &p.report.stats.aux {
+        msg.push_str(&format!("  {name} {value:.3}"));
+    }
+    if let Some((v, _)) = p.validation {
+        msg.push_str(&format!("  val SPL {v:.3}"));
+    }
+    if let Some(b) = p.best_val_spl {
+        msg.push_str(&format!(" (best {b:.3})"));
+    }
+    bar.set_message(msg);
+}

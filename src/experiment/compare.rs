@@ -1,0 +1,166 @@
+//! Comparing run directories: their evaluations side by side and their curves in one picture.
+
+use std::path::{Path, PathBuf};
+
+use crate::plot::{LinePanel, line_panels};
+use crate::train::{EvalRecord, Result, TrainError, aux_loss_keys, metric_rows};
+
+/// The evaluations of one run directory: its own test (`test.json`) and an experiment's extra
+/// evaluations (`eval-<name>.json`), by name, `test` first, the rest sorted.
+#[derive(Clone, Debug)]
+pub struct RunResults {
+    /// The run directory.
+    pub dir: PathBuf,
+    /// The directory's name.
+    pub label: String,
+    /// `(name, record)`.
+    pub evaluations: Vec<(String, EvalRecord)>,
+}
+
+impl RunResults {
+    /// Reads the evaluations of `dir`.
+    ///
+    /// # Errors
+    /// A folder that is not a run (no `config.toml`), an unreadable record.
+    pub fn read(dir: &Path) -> Result<Self> {
+        if !dir.join("config.toml").exists() {
+            return Err(TrainError::Invalid {
+                name: "run directory",
+                value: dir.display().to_string(),
+                reason: "is not a run (no config.toml)".into(),
+            });
+        }
+        let mut evaluations = Vec::new();
+        let entries = std::fs::read_dir(dir).map_err(|source| TrainError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        for e in entries {
+            let path = e
+                .map_err(|source| TrainError::Io {
+                    path: dir.to_path_buf(),
+                    source,
+                })?
+                .path();
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let key = if name == "test.json" {
+                Some("test".to_owned())
+            } else {
+                name.strip_prefix("eval-")
+                    .and_then(|n| n.strip_suffix(".json"))
+                    .map(str::to_owned)
+            };
+            if let Some(key) = key {
+                evaluations.push((key, EvalRecord::read(&path)?));
+            }
+        }
+        evaluations.sort_by(|a, b| (a.0 != "test", &a.0).cmp(&(b.0 != "test", &b.0)));
+        let label = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| dir.display().to_string());
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            label,
+            evaluations,
+        })
+    }
+}
+
+/// One row of the comparison table.
+#[derive(Clone, Debug)]
+pub struct CompareRow {
+    /// The run's label.
+    pub run: String,
+    /// The evaluation's name.
+    pub evaluation: String,
+    /// Its record.
+    pub record: EvalRecord,
+}
+
+/// The table's rows: grouped by evaluation (in the order first met), runs in the given order.
+///
+/// # Errors
+/// As [`RunResults::read`].
+pub fn compare_rows(dirs: &[PathBuf]) -> Result<Vec<CompareRow>> {
+    let runs = dirs
+        .iter()
+        .map(|d| RunResults::read(d))
+        .collect::<Result<Vec<_>>>()?;
+    let mut names: Vec<String> = Vec::new();
+    for r in &runs {
+        for (n, _) in &r.evaluations {
+            if !names.contains(n) {
+                names.push(n.clone());
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for n in &names {
+        for r in &runs {
+            if let Some((_, rec)) = r.evaluations.iter().find(|(k, _)| k == n) {
+                rows.push(CompareRow {
+                    run: r.label.clone(),
+                    evaluation: n.clone(),
+                    record: rec.clone(),
+                });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// Draws the runs' training curves into one picture at `out`: training return, success and
+/// SPL (the last 50 episodes), validation SPL and success, and every auxiliary loss, one line
+/// per run, against frames.
+///
+/// # Errors
+/// An unreadable `metrics.jsonl`, a drawing error.
+pub fn draw_comparison(dirs: &[PathBuf], out: &Path) -> Result<()> {
+    let mut runs = Vec::new();
+    for d in dirs {
+        let rows = metric_rows(&d.join("metrics.jsonl"))?;
+        let label = d
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| d.display().to_string());
+        runs.push((label, rows));
+    }
+    let panel = |title: &str, key: &str| LinePanel {
+        title: title.to_owned(),
+        x_label: "frames".to_owned(),
+        series: runs
+            .iter()
+            .map(|(label, rows)| {
+                let pts = rows
+                    .iter()
+                    .filter_map(|r| Some((r["frames"].as_f64()?, r[key].as_f64()?)))
+                    .collect();
+                (label.clone(), pts)
+            })
+            .collect(),
+    };
+    let mut panels = vec![
+        panel("return (last 50 training episodes)", "reward"),
+        panel("training success (last 50)", "success"),
+        panel("training SPL (last 50)", "spl"),
+        panel("validation SPL", "val_spl"),
+        panel("validation success", "val_success"),
+        panel("entropy", "entropy"),
+    ];
+    let mut aux: Vec<String> = Vec::new();
+    for (_, rows) in &runs {
+        for k in aux_loss_keys(rows) {
+            if !aux.contains(&k) {
+                aux.push(k);
+            }
+        }
+    }
+    for k in &aux {
+        panels.push(panel(k, k));
+    }
+    Ok(line_panels(out, &panels, 3)?)
+}

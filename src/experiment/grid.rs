@@ -1,0 +1,150 @@
+//! Running an experiment's grid: each run started, resumed or skipped, then evaluated.
+
+use std::path::{Path, PathBuf};
+
+use avn_env::metrics::Aggregate;
+
+use super::spec::ExperimentSpec;
+use crate::train::{
+    EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, checkpoints, evaluate_model,
+    load_checkpoint_model, tested_checkpoint, train,
+};
+
+/// What is done with a run of the grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    /// Trained from the start.
+    Fresh,
+    /// Continued from its latest checkpoint.
+    Resumed,
+    /// Finished earlier: only missing evaluations are run.
+    Done,
+}
+
+/// What the caller hears while an experiment runs.
+#[derive(Debug)]
+pub enum RunEvent<'a> {
+    /// Run `index` of `total` (from 0) begins.
+    Run {
+        /// The run directory.
+        dir: &'a Path,
+        /// What is done with it.
+        status: RunStatus,
+        /// Its place in the grid.
+        index: usize,
+        /// The grid's size.
+        total: usize,
+    },
+    /// An update of the current run.
+    Update(Progress<'a>),
+    /// An extra evaluation of the current run starts.
+    Evaluation {
+        /// Its name.
+        name: &'a str,
+    },
+}
+
+/// Whether the run in `dir` has all its updates and, when configured, its test.
+fn finished(cfg: &RunConfig, dir: &Path) -> Result<bool> {
+    let last = checkpoints(dir)?.first().map(|c| c.0);
+    Ok(last == Some(cfg.train.num_updates)
+        && (cfg.eval.test_episodes == 0 || dir.join("test.json").exists()))
+}
+
+fn refuse(dir: &Path, reason: &str) -> TrainError {
+    TrainError::Invalid {
+        name: "run directory",
+        value: dir.display().to_string(),
+        reason: reason.to_owned(),
+    }
+}
+
+/// Trains every run of `spec` that is not finished and evaluates each run's tested checkpoint
+/// on the spec's extra evaluations (skipping those already written). An unfinished run is
+/// continued only with `resume`; without it, it is an error, so that a second invocation never
+/// silently extends a run. A run directory made from another configuration is refused.
+/// Returns the run directories, in grid order.
+///
+/// # Errors
+/// Configuration, training, evaluation and file errors, each naming the run.
+pub fn run_experiment(
+    spec: &ExperimentSpec,
+    resume: bool,
+    events: &mut dyn FnMut(RunEvent<'_>),
+) -> Result<Vec<PathBuf>> {
+    let runs = spec.runs()?;
+    let total = runs.len();
+    let mut dirs = Vec::with_capacity(total);
+    for (index, (cfg, dir)) in runs.into_iter().enumerate() {
+        let config_path = dir.join("config.toml");
+        let status = if !config_path.exists() {
+            RunStatus::Fresh
+        } else {
+            let saved = RunConfig::from_file(&config_path)?;
+            if saved != cfg {
+                return Err(refuse(
+                    &dir,
+                    "holds a run of a different configuration (its config.toml differs from \
+                     the experiment's); move it away or change the experiment's out",
+                ));
+            }
+            if finished(&cfg, &dir)? {
+                RunStatus::Done
+            } else if checkpoints(&dir)?.is_empty() {
+                // Interrupted before its first checkpoint: nothing to continue from.
+                std::fs::remove_dir_all(&dir).map_err(|source| TrainError::Io {
+                    path: dir.clone(),
+                    source,
+                })?;
+                RunStatus::Fresh
+            } else if resume {
+                RunStatus::Resumed
+            } else {
+                return Err(refuse(
+                    &dir,
+                    "holds an unfinished run; pass --resume to continue it",
+                ));
+            }
+        };
+        events(RunEvent::Run {
+            dir: &dir,
+            status,
+            index,
+            total,
+        });
+        if status != RunStatus::Done {
+            let opts = RunOptions {
+                out: dir.clone(),
+                resume: status == RunStatus::Resumed,
+            };
+            train(cfg.clone(), &opts, &mut |p| events(RunEvent::Update(p)))
+                .map_err(|e| context(&dir, e))?;
+        }
+        let Some(ckpt) = tested_checkpoint(&dir)? else {
+            return Err(refuse(&dir, "has no checkpoint to evaluate"));
+        };
+        for e in &spec.evaluations {
+            let path = dir.join(format!("eval-{}.json", e.name));
+            if path.exists() {
+                continue;
+            }
+            events(RunEvent::Evaluation { name: &e.name });
+            let (cfg, world, model) = load_checkpoint_model(&ckpt)?;
+            let m = evaluate_model(
+                &cfg, &world, &model, &e.scenes, &e.sounds, e.episodes, e.seed,
+            )
+            .map_err(|err| context(&dir, err))?;
+            EvalRecord::new(&ckpt, &e.scenes, &e.sounds, Aggregate::new(&m, e.seed))
+                .write(&path)?;
+        }
+        dirs.push(dir);
+    }
+    Ok(dirs)
+}
+
+fn context(dir: &Path, source: TrainError) -> TrainError {
+    TrainError::Context {
+        context: format!("run {}", dir.display()),
+        source: Box::new(source),
+    }
+}

@@ -1,0 +1,12 @@
+//! Experiments: a grid of run configurations × seeds trained as resumable runs, extra
+//! evaluations of each run's tested checkpoint, and the comparison of run directories (a table
+//! with intervals and the training curves in one picture). The CLI's `avn experiment` and
+//! `avn compare` are thin callers.
+
+mod compare;
+mod grid;
+mod spec;
+
+pub use compare::{CompareRow, RunResults, compare_rows, draw_comparison};
+pub use grid::{RunEvent, RunStatus, run_experiment};
+pub use spec::{Evaluation, ExperimentSpec};

@@ -1,0 +1,311 @@
+//! AFSO end to end: the positives the training environments make, the loss in a run's metrics
+//! and its resumption, evaluation without augmentation, and the experiment machinery.
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::sync::Arc;
+
+use avn::train::{RunConfig, World, eval_envs, model_config, training_envs};
+use avn_acoustics::SoundId;
+use avn_env::Environment;
+use avn_env::sensors::AudioSensor;
+
+const TINY: &str = r#"
+[world]
+scenes = "val"
+sounds = "train"
+episodes_per_scene = 4
+max_steps = 40
+
+[model]
+preset = "cpu"
+visual = "depth"
+
+[train]
+n_envs = 2
+num_steps = 8
+num_updates = 3
+seed = 5
+checkpoint_interval = 1
+
+[ppo]
+epochs = 2
+minibatches = 2
+
+[eval]
+interval = 0
+val_sounds = "val"
+test_sounds = "test"
+test_episodes = 2
+
+[afso]
+samples = 6
+"#;
+
+fn avn(args: &[&str]) -> Output {
+    // One thread: resumed runs must repeat uninterrupted ones bit for bit.
+    Command::new(env!("CARGO_BIN_EXE_avn"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap()
+}
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn lines(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            for k in ["fps", "env_s", "infer_s", "learn_s"] {
+                v.as_object_mut().unwrap().remove(k);
+            }
+            v
+        })
+        .collect()
+}
+
+fn tiny_afso() -> RunConfig {
+    let mut cfg: RunConfig = toml::from_str(TINY).unwrap();
+    cfg.enable_afso();
+    cfg
+}
+
+#[test]
+fn positives_share_the_anchor_rir_differ_in_source_and_repeat_with_the_seed() {
+    let cfg = tiny_afso();
+    let world = World::new(&cfg).unwrap();
+    let m = model_config(&cfg, world.preset).unwrap();
+    let sounds = avn_env::sound_set_by_name("train", world.preset.params().sample_rate).unwrap();
+    let mut sensor = AudioSensor::new(Arc::clone(&world.rirs), 64 << 20).unwrap();
+    let observe = |cfg: &RunConfig| {
+        let mut envs = training_envs(cfg, &world, &m).unwrap();
+        let first = envs.reset().unwrap();
+        let acts = vec![avn_env::Action::Left; envs.len()];
+        let second: Vec<_> = envs
+            .step(&acts)
+            .unwrap()
+            .into_iter()
+            .map(|s| s.observation)
+            .collect();
+        let scenes: Vec<_> = envs
+            .envs()
+            .iter()
+            .map(|e| e.current().unwrap().scene().clone())
+            .collect();
+        (first, second, scenes)
+    };
+    let (first, second, scenes) = observe(&cfg);
+    for (obs, scene) in first.iter().chain(&second).zip(scenes.iter().cycle()) {
+        let (view, id) = obs.extra_view.as_ref().expect("AFSO makes extra views");
+        // The agent's own sound was swapped at reset for a mix of two training sounds.
+        assert!(
+            matches!(obs.audio_key.sound, SoundId::Mix { .. }),
+            "{:?}",
+            obs.audio_key.sound
+        );
+        assert!(matches!(id, SoundId::Mix { .. }));
+        assert_ne!(*id, obs.audio_key.sound, "the positive's source differs");
+        assert_ne!(view.as_slice(), obs.spectrogram.as_slice());
+        // Same key (scene, source, receiver, heading): the anchor's RIR with the positive's source
+        // re-makes the positive, and with the anchor's own source re-makes the anchor.
+        let key = &obs.audio_key;
+        let mut again = |s: &SoundId| {
+            sensor
+                .observe(
+                    scene,
+                    key.source,
+                    key.receiver,
+                    key.heading,
+                    &s.render(&sounds).unwrap(),
+                )
+                .unwrap()
+        };
+        assert_eq!(&again(id), view);
+        assert_eq!(again(&key.sound), obs.spectrogram);
+    }
+    // A fresh draw at every step.
+    assert_ne!(
+        first[0].extra_view.as_ref().unwrap().1,
+        second[0].extra_view.as_ref().unwrap().1
+    );
+    // The same seed gives the same positives, bit for bit; another seed others.
+    let (again, _, _) = observe(&cfg);
+    for (a, b) in first.iter().zip(&again) {
+        assert_eq!(a.extra_view, b.extra_view);
+        assert_eq!(a.audio_key, b.audio_key);
+    }
+    let mut other = cfg.clone();
+    other.train.seed = 6;
+    let (different, _, _) = observe(&other);
+    assert_ne!(
+        first[0].extra_view.as_ref().unwrap().1,
+        different[0].extra_view.as_ref().unwrap().1
+    );
+}
+
+#[test]
+fn evaluation_environments_are_not_augmented() {
+    let cfg = tiny_afso();
+    let world = World::new(&cfg).unwrap();
+    let m = model_config(&cfg, world.preset).unwrap();
+    let (mut envs, lists) = eval_envs(&cfg, &world, &m, "test", "test", 2, 0).unwrap();
+    let obs = envs[0].reset(&lists[0][0]).unwrap();
+    assert!(obs.extra_view.is_none());
+    assert_eq!(
+        obs.audio_key.sound,
+        SoundId::named(lists[0][0].sound.clone())
+    );
+}
+
+#[test]
+fn an_unheard_evaluation_that_meets_a_training_sound_fails_loudly() {
+    let mut cfg = tiny_afso();
+    cfg.world.sounds = "test".into();
+    let world = World::new(&cfg).unwrap();
+    let m = model_config(&cfg, world.preset).unwrap();
+    let model = m.init(0, &burn::prelude::Device::flex()).unwrap();
+    let e = avn::train::evaluate_model(&cfg, &world, &model, "test", "test", 2, 0).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("unheard") && msg.contains("trained on"),
+        "{msg}"
+    );
+    // Heard sounds are evaluated as such.
+    assert!(avn::train::evaluate_model(&cfg, &world, &model, "test", "heard", 1, 0).is_ok());
+}
+
+#[test]
+fn an_afso_run_logs_its_loss_and_resumes_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let a = tmp.path().join("a");
+    let args = [
+        "train",
+        "--afso",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ];
+    ok(&avn(&args));
+    let saved = RunConfig::from_file(&a.join("config.toml")).unwrap();
+    assert!(saved.afso.enabled && saved.augment.episode_sound);
+    let la = lines(&a);
+    assert_eq!(la.len(), 3);
+    for l in &la {
+        let loss = l["afso_loss"].as_f64().unwrap();
+        assert!(loss.is_finite() && loss > 0.0, "{l}");
+        assert!((l["afso_weight"].as_f64().unwrap() - 0.2).abs() < 1e-6);
+    }
+    // Interrupted after update 2, then resumed: the extra views are re-made exactly.
+    let b = tmp.path().join("b");
+    std::fs::create_dir(&b).unwrap();
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "ckpt-1.avnckpt",
+        "ckpt-2.avnckpt",
+    ] {
+        std::fs::copy(a.join(f), b.join(f)).unwrap();
+    }
+    ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
+    assert_eq!(lines(&b), la);
+}
+
+#[test]
+fn an_experiment_trains_its_grid_resumes_and_compares() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tmp.path().join("base.toml");
+    std::fs::write(&base, TINY).unwrap();
+    let afso = tmp.path().join("with_afso.toml");
+    std::fs::write(
+        &afso,
+        format!("{TINY}enabled = true\n\n[augment]\nepisode_sound = true\n"),
+    )
+    .unwrap();
+    let out = tmp.path().join("exp");
+    let spec = tmp.path().join("exp.toml");
+    std::fs::write(
+        &spec,
+        format!(
+            "out = {:?}\nconfigs = [{:?}, {:?}]\nseeds = [5]\nupdates = 2\n\n[[evaluations]]\n\
+             name = \"heard\"\nscenes = \"test\"\nsounds = \"train\"\nepisodes = 2\n",
+            out.to_str().unwrap(),
+            base.to_str().unwrap(),
+            afso.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let table = ok(&avn(&["experiment", spec.to_str().unwrap()]));
+    for run in ["base-seed5", "with_afso-seed5"] {
+        let d = out.join(run);
+        for f in [
+            "ckpt-2.avnckpt",
+            "test.json",
+            "eval-heard.json",
+            "curves.png",
+        ] {
+            assert!(d.join(f).exists(), "{run}/{f} missing");
+        }
+        assert!(table.contains(run), "{table}");
+    }
+    assert!(
+        table.contains("heard: test scenes × train sounds"),
+        "{table}"
+    );
+    assert!(lines(&out.join("with_afso-seed5"))[0]["afso_loss"].is_number());
+    assert!(lines(&out.join("base-seed5"))[0].get("afso_loss").is_none());
+    assert!(out.join("compare.png").exists());
+
+    // A second call trains nothing.
+    let ckpt = out.join("base-seed5/ckpt-2.avnckpt");
+    let before = std::fs::metadata(&ckpt).unwrap().modified().unwrap();
+    let o = avn(&["experiment", spec.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("finished earlier"));
+    ok(&o);
+    assert_eq!(
+        std::fs::metadata(&ckpt).unwrap().modified().unwrap(),
+        before
+    );
+
+    // An interrupted run is continued only with --resume, and ends as the uninterrupted one.
+    let full = lines(&out.join("with_afso-seed5"));
+    let run = out.join("with_afso-seed5");
+    for f in [
+        "ckpt-2.avnckpt",
+        "test.json",
+        "eval-heard.json",
+        "best.avnckpt",
+    ] {
+        let _ = std::fs::remove_file(run.join(f));
+    }
+    let e = avn(&["experiment", spec.to_str().unwrap()]);
+    assert!(!e.status.success());
+    assert!(String::from_utf8_lossy(&e.stderr).contains("--resume"));
+    ok(&avn(&["experiment", spec.to_str().unwrap(), "--resume"]));
+    assert_eq!(lines(&run), full);
+    assert!(run.join("eval-heard.json").exists());
+
+    // avn compare reads the same directories.
+    let plot = tmp.path().join("cmp.png");
+    let t = ok(&avn(&[
+        "compare",
+        out.join("base-seed5").to_str().unwrap(),
+        run.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]));
+    assert!(t.contains("SPL") && t.contains("with_afso-seed5"), "{t}");
+    assert!(std::fs::metadata(&plot).unwrap().len() > 1000);
+}
