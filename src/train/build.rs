@@ -104,11 +104,17 @@ pub fn source_sampler(cfg: &RunConfig, sounds: SoundSet) -> Result<AfsoSampler> 
             "must be positive (or 0 to turn mix-up off)",
         ));
     }
-    Ok(AfsoSamplerConfig {
+    AfsoSamplerConfig {
         reverse_p: a.reverse_p,
         mixup_alpha: (a.mixup_alpha > 0.0).then_some(a.mixup_alpha),
     }
-    .build(sounds)?)
+    .build(sounds)
+    .context_with(|| {
+        format!(
+            "augment.reverse_p = {}, augment.mixup_alpha = {}",
+            a.reverse_p, a.mixup_alpha
+        )
+    })
 }
 
 /// What the model takes from observations.

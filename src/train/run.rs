@@ -160,6 +160,10 @@ pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
     };
     let mut ppo = Ppo::new(cfg.ppo, model, dev);
     if cfg.afso.enabled {
+        let w = cfg.afso.weight;
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(invalid("afso.weight", w, "must be finite and non-negative"));
+        }
         let afso = AfsoConfig {
             temperature: cfg.afso.temperature,
             samples: cfg.afso.samples,
@@ -180,7 +184,7 @@ pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
 /// trained on, as AFSO's released code exits when a training sound appears at evaluation.
 ///
 /// # Errors
-/// [`TrainError::Invalid`] naming the sound.
+/// [`super::TrainError::Invalid`] naming the sound.
 pub fn check_unheard(cfg: &RunConfig, preset: avn_env::Preset, sounds: &str) -> Result<()> {
     if !matches!(sounds, "val" | "test") {
         return Ok(());

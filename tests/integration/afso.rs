@@ -309,3 +309,21 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
     assert!(t.contains("SPL") && t.contains("with_afso-seed5"), "{t}");
     assert!(std::fs::metadata(&plot).unwrap().len() > 1000);
 }
+
+#[test]
+fn bad_afso_settings_are_refused_naming_them() {
+    let world = World::new(&tiny_afso()).unwrap();
+    let refused = |edit: &dyn Fn(&mut RunConfig)| {
+        let mut cfg = tiny_afso();
+        edit(&mut cfg);
+        match avn::train::build_trainer(&cfg, &world) {
+            Ok(_) => panic!("accepted"),
+            Err(e) => e.to_string(),
+        }
+    };
+    assert!(refused(&|c| c.afso.samples = 1).contains("afso.samples = 1"));
+    assert!(refused(&|c| c.afso.temperature = -1.0).contains("afso.temperature"));
+    assert!(refused(&|c| c.afso.weight = f32::NAN).contains("afso.weight"));
+    assert!(refused(&|c| c.augment.reverse_p = 2.0).contains("augment.reverse_p = 2"));
+    assert!(refused(&|c| c.augment.mixup_alpha = -1.0).contains("augment.mixup_alpha"));
+}
