@@ -3,6 +3,8 @@
 //! - `info_nce_256x128`: the loss alone, forward and backward, on 256 pairs of 128-d features.
 //! - `audio_encoder_256`: the audio encoder's forward and backward on 256 spectrograms, what
 //!   embedding the positives adds to a PPO minibatch.
+//! - `audio_encoder_512`: the same on 512 (one call for anchors and positives together would
+//!   cost this instead of two calls of 256).
 //! - `afso_term_256`: the whole term as PPO runs it (positives embedded, InfoNCE, backward).
 //! - `positive_view`: one extra view in the environment: a fresh source from the sampler (two
 //!   training sounds, reversed with p = 0.5, mixed), convolved with a cached RIR spectrum, the
@@ -50,6 +52,10 @@ fn learner(c: &mut Criterion) {
     c.bench_function("audio_encoder_256", |b| {
         b.iter(|| black_box(model.embed_audio(views.clone()).sum().backward()))
     });
+    let views_512 = random([2 * N, 2, SPEC[0], SPEC[1]], 5, &dev);
+    c.bench_function("audio_encoder_512", |b| {
+        b.iter(|| black_box(model.embed_audio(views_512.clone()).sum().backward()))
+    });
     c.bench_function("afso_term_256", |b| {
         b.iter(|| {
             let anchors = features.clone().require_grad();
@@ -71,7 +77,10 @@ fn positive_view(c: &mut Criterion) {
         Arc::new(RenderedRirs::new(RirConfig::default()).expect("defaults"));
     let mut sensor = AudioSensor::new(rirs, 64 << 20).expect("sensor");
     let g = scene.graph();
-    let (source, receiver) = (g.handles().next().expect("a node"), g.handles().last().expect("a node"));
+    let (source, receiver) = (
+        g.handles().next().expect("a node"),
+        g.handles().last().expect("a node"),
+    );
     let heading = avn_env::Heading::ALL[0];
     let mut rng = SplitMixRng::new(4);
     // Warm the RIR cache: the positive shares the anchor's impulse response.

@@ -27,6 +27,9 @@ pub(crate) struct TrainArgs {
     /// --afso` does), and print AFSO's overhead.
     #[arg(long)]
     afso: bool,
+    /// With `--afso`: N, the pairs drawn per PPO minibatch (overrides `afso.samples`).
+    #[arg(long, requires = "afso")]
+    afso_samples: Option<usize>,
     /// Print one JSON object (with `--afso`: `{"off": …, "on": …}`).
     #[arg(long)]
     json: bool,
@@ -52,6 +55,9 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
             off.augment.episode_sound = false;
             let mut on = cfg;
             on.enable_afso();
+            if let Some(n) = a.afso_samples {
+                on.afso.samples = n;
+            }
             let samples = on.afso.samples;
             let b_off = bench_train(&a.preset, off, a.repeats)?;
             let b_on = bench_train(&a.preset, on, a.repeats)?;
