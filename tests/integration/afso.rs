@@ -1,14 +1,14 @@
 //! AFSO end to end: the positives the training environments make, the loss in a run's metrics
 //! and its resumption, evaluation without augmentation, and the experiment machinery.
 
-use std::path::Path;
-use std::process::{Command, Output};
 use std::sync::Arc;
 
 use avn::train::{RunConfig, World, eval_envs, model_config, training_envs};
 use avn_acoustics::SoundId;
 use avn_env::Environment;
 use avn_env::sensors::AudioSensor;
+
+use super::train::{avn, copy_up_to_update_2, learning_lines, ok};
 
 const TINY: &str = r#"
 [world]
@@ -41,38 +41,6 @@ test_episodes = 2
 [afso]
 samples = 6
 "#;
-
-fn avn(args: &[&str]) -> Output {
-    // One thread: resumed runs must repeat uninterrupted ones bit for bit.
-    Command::new(env!("CARGO_BIN_EXE_avn"))
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap()
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn lines(dir: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(dir.join("metrics.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            for k in ["fps", "env_s", "infer_s", "learn_s"] {
-                v.as_object_mut().unwrap().remove(k);
-            }
-            v
-        })
-        .collect()
-}
 
 fn tiny_afso() -> RunConfig {
     let mut cfg: RunConfig = toml::from_str(TINY).unwrap();
@@ -201,7 +169,7 @@ fn an_afso_run_logs_its_loss_and_resumes_bit_for_bit() {
     ok(&avn(&args));
     let saved = RunConfig::from_file(&a.join("config.toml")).unwrap();
     assert!(saved.afso.enabled && saved.augment.episode_sound);
-    let la = lines(&a);
+    let la = learning_lines(&a);
     assert_eq!(la.len(), 3);
     for l in &la {
         let loss = l["afso_loss"].as_f64().unwrap();
@@ -210,17 +178,9 @@ fn an_afso_run_logs_its_loss_and_resumes_bit_for_bit() {
     }
     // Interrupted after update 2, then resumed: the extra views are re-made exactly.
     let b = tmp.path().join("b");
-    std::fs::create_dir(&b).unwrap();
-    for f in [
-        "config.toml",
-        "metrics.jsonl",
-        "ckpt-1.avnckpt",
-        "ckpt-2.avnckpt",
-    ] {
-        std::fs::copy(a.join(f), b.join(f)).unwrap();
-    }
+    copy_up_to_update_2(&a, &b);
     ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
-    assert_eq!(lines(&b), la);
+    assert_eq!(learning_lines(&b), la);
 }
 
 #[test]
@@ -264,8 +224,12 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
         table.contains("heard: test scenes × train sounds"),
         "{table}"
     );
-    assert!(lines(&out.join("with_afso-seed5"))[0]["afso_loss"].is_number());
-    assert!(lines(&out.join("base-seed5"))[0].get("afso_loss").is_none());
+    assert!(learning_lines(&out.join("with_afso-seed5"))[0]["afso_loss"].is_number());
+    assert!(
+        learning_lines(&out.join("base-seed5"))[0]
+            .get("afso_loss")
+            .is_none()
+    );
     assert!(out.join("compare.png").exists());
 
     // A second call trains nothing.
@@ -280,7 +244,7 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
     );
 
     // An interrupted run is continued only with --resume, and ends as the uninterrupted one.
-    let full = lines(&out.join("with_afso-seed5"));
+    let full = learning_lines(&out.join("with_afso-seed5"));
     let run = out.join("with_afso-seed5");
     for f in [
         "ckpt-2.avnckpt",
@@ -294,7 +258,7 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
     assert!(!e.status.success());
     assert!(String::from_utf8_lossy(&e.stderr).contains("--resume"));
     ok(&avn(&["experiment", spec.to_str().unwrap(), "--resume"]));
-    assert_eq!(lines(&run), full);
+    assert_eq!(learning_lines(&run), full);
     assert!(run.join("eval-heard.json").exists());
 
     // avn compare reads the same directories.

@@ -30,7 +30,7 @@ val_episodes = 3
 test_episodes = 4
 "#;
 
-fn avn(args: &[&str]) -> Output {
+pub(crate) fn avn(args: &[&str]) -> Output {
     // One thread: the resumed run must repeat the uninterrupted one bit for bit.
     Command::new(env!("CARGO_BIN_EXE_avn"))
         .args(args)
@@ -39,7 +39,7 @@ fn avn(args: &[&str]) -> Output {
         .unwrap()
 }
 
-fn ok(o: &Output) -> String {
+pub(crate) fn ok(o: &Output) -> String {
     assert!(
         o.status.success(),
         "failed: {}",
@@ -49,7 +49,7 @@ fn ok(o: &Output) -> String {
 }
 
 /// metrics.jsonl's lines without the timings.
-fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
+pub(crate) fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
     std::fs::read_to_string(dir.join("metrics.jsonl"))
         .unwrap()
         .lines()
@@ -65,7 +65,7 @@ fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
 
 /// A run directory as it was after update 2 of `run`'s 3: its config, metrics and the first two
 /// checkpoints (the copied metrics still hold update 2's line, which resuming must drop).
-fn copy_up_to_update_2(run: &Path, to: &Path) {
+pub(crate) fn copy_up_to_update_2(run: &Path, to: &Path) {
     std::fs::create_dir(to).unwrap();
     for f in [
         "config.toml",
