@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use avn::experiment::{compare_rows, draw_comparison};
+use avn::experiment::{compare_rows, draw_comparison, seed_summaries};
 use avn_env::metrics::MeanCi;
 
 #[derive(Debug, clap::Args)]
@@ -60,6 +60,27 @@ pub(crate) fn print_comparison(out: &mut dyn Write, dirs: &[PathBuf]) -> anyhow:
             cell(&a.success),
             cell(&a.sna)
         )?;
+    }
+    let summaries = seed_summaries(&rows);
+    if !summaries.is_empty() {
+        writeln!(out, "\nover seeds: mean (lowest seed, highest seed)")?;
+        let gw = summaries.iter().map(|s| s.group.len()).max().unwrap_or(3);
+        for s in &summaries {
+            let cell = |k| {
+                let (m, lo, hi) = s.stats(k);
+                format!("{m:.3} ({lo:.3}, {hi:.3})")
+            };
+            writeln!(
+                out,
+                "{:<10} {:<gw$} {} seeds  SPL {:<22} success {:<22} SNA {}",
+                s.evaluation,
+                s.group,
+                s.values.len(),
+                cell(1),
+                cell(0),
+                cell(2)
+            )?;
+        }
     }
     if rows.is_empty() {
         writeln!(

@@ -81,6 +81,62 @@ pub struct CompareRow {
     pub record: EvalRecord,
 }
 
+impl CompareRow {
+    /// The run's configuration without its seed: the label less a trailing `-seed<S>`.
+    pub fn group(&self) -> &str {
+        match self.run.rsplit_once("-seed") {
+            Some((g, s)) if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) => g,
+            _ => &self.run,
+        }
+    }
+}
+
+/// The seeds of each configuration on each evaluation, for the configurations with two seeds
+/// or more, in the order of `rows`.
+pub fn seed_summaries(rows: &[CompareRow]) -> Vec<SeedSummary> {
+    let mut out: Vec<SeedSummary> = Vec::new();
+    for r in rows {
+        let a = &r.record.results;
+        let v = [a.success.mean, a.spl.mean, a.sna.mean];
+        match out
+            .iter_mut()
+            .find(|s| s.evaluation == r.evaluation && s.group == r.group())
+        {
+            Some(s) => s.values.push(v),
+            None => out.push(SeedSummary {
+                evaluation: r.evaluation.clone(),
+                group: r.group().to_owned(),
+                values: vec![v],
+            }),
+        }
+    }
+    out.retain(|s| s.values.len() > 1);
+    out
+}
+
+/// The seeds of one configuration on one evaluation.
+#[derive(Clone, Debug)]
+pub struct SeedSummary {
+    /// The evaluation's name.
+    pub evaluation: String,
+    /// The configuration (run label without `-seed<S>`).
+    pub group: String,
+    /// `[success, SPL, SNA]` of each seed.
+    pub values: Vec<[f64; 3]>,
+}
+
+impl SeedSummary {
+    /// The mean over seeds, and the lowest and highest seed, of metric `k` (0 success, 1 SPL,
+    /// 2 SNA).
+    pub fn stats(&self, k: usize) -> (f64, f64, f64) {
+        let v: Vec<f64> = self.values.iter().map(|x| x[k]).collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (mean, lo, hi)
+    }
+}
+
 /// The table's rows: grouped by evaluation (in the order first met), runs in the given order.
 ///
 /// # Errors

@@ -7,6 +7,8 @@ mod compare;
 mod grid;
 mod spec;
 
-pub use compare::{CompareRow, RunResults, compare_rows, draw_comparison};
+pub use compare::{
+    CompareRow, RunResults, SeedSummary, compare_rows, draw_comparison, seed_summaries,
+};
 pub use grid::{RunEvent, RunStatus, run_experiment};
 pub use spec::{Evaluation, ExperimentSpec};

@@ -291,3 +291,36 @@ fn bad_afso_settings_are_refused_naming_them() {
     assert!(refused(&|c| c.augment.reverse_p = 2.0).contains("augment.reverse_p = 2"));
     assert!(refused(&|c| c.augment.mixup_alpha = -1.0).contains("augment.mixup_alpha"));
 }
+
+#[test]
+fn compare_groups_seeds_of_one_configuration() {
+    use avn::experiment::{CompareRow, seed_summaries};
+    let row = |run: &str, spl: f64| {
+        let m = |x: f64| serde_json::json!({"mean": x, "lo": x, "hi": x});
+        let record = serde_json::from_value(serde_json::json!({
+            "checkpoint": "best.avnckpt", "scenes": "test", "sounds": "test",
+            "results": {"episodes": 10, "success": m(2.0 * spl), "spl": m(spl),
+                        "soft_spl": m(0.5), "sna": m(0.0), "distance_to_goal": m(3.0)}
+        }))
+        .unwrap();
+        CompareRow {
+            run: run.into(),
+            evaluation: "test".into(),
+            record,
+        }
+    };
+    let rows = vec![
+        row("afso-seed0", 0.1),
+        row("afso-seed1", 0.3),
+        row("base-seed0", 0.2),
+        row("my-seedling", 0.4),
+    ];
+    assert_eq!(rows[0].group(), "afso");
+    assert_eq!(rows[3].group(), "my-seedling");
+    let s = seed_summaries(&rows);
+    assert_eq!(s.len(), 1, "only afso has two seeds");
+    assert_eq!(s[0].group, "afso");
+    let (mean, lo, hi) = s[0].stats(1);
+    assert!((mean - 0.2).abs() < 1e-12 && lo == 0.1 && hi == 0.3);
+    assert!((s[0].stats(0).0 - 0.4).abs() < 1e-12);
+}
