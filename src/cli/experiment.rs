@@ -19,7 +19,7 @@ pub(crate) struct Args {
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let spec = ExperimentSpec::from_file(&args.experiment)?;
-    let mut bar = None;
+    let mut bar: Option<indicatif::ProgressBar> = None;
     let dirs = run_experiment(&spec, args.resume, &mut |e| match e {
         RunEvent::Run {
             dir,
@@ -28,7 +28,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             total,
         } => {
             if let Some(b) = bar.take() {
-                indicatif::ProgressBar::finish(&b);
+                b.finish();
             }
             let what = match status {
                 RunStatus::Fresh => "training",

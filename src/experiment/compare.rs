@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::plot::{LinePanel, line_panels};
-use crate::train::{EvalRecord, Result, TrainError, aux_loss_keys, metric_rows};
+use crate::train::{EvalRecord, Result, aux_loss_keys, invalid, io, metric_rows};
 
 /// The evaluations of one run directory: its own test (`test.json`) and an experiment's extra
 /// evaluations (`eval-<name>.json`), by name, `test` first, the rest sorted.
@@ -24,24 +24,15 @@ impl RunResults {
     /// A folder that is not a run (no `config.toml`), an unreadable record.
     pub fn read(dir: &Path) -> Result<Self> {
         if !dir.join("config.toml").exists() {
-            return Err(TrainError::Invalid {
-                name: "run directory",
-                value: dir.display().to_string(),
-                reason: "is not a run (no config.toml)".into(),
-            });
+            return Err(invalid(
+                "run directory",
+                dir.display(),
+                "is not a run (no config.toml)",
+            ));
         }
         let mut evaluations = Vec::new();
-        let entries = std::fs::read_dir(dir).map_err(|source| TrainError::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-        for e in entries {
-            let path = e
-                .map_err(|source| TrainError::Io {
-                    path: dir.to_path_buf(),
-                    source,
-                })?
-                .path();
+        for e in std::fs::read_dir(dir).map_err(io(dir))? {
+            let path = e.map_err(io(dir))?.path();
             let name = path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
@@ -58,16 +49,19 @@ impl RunResults {
             }
         }
         evaluations.sort_by(|a, b| (a.0 != "test", &a.0).cmp(&(b.0 != "test", &b.0)));
-        let label = dir
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| dir.display().to_string());
         Ok(Self {
             dir: dir.to_path_buf(),
-            label,
+            label: run_label(dir),
             evaluations,
         })
     }
+}
+
+/// A run's label: its directory's name.
+fn run_label(dir: &Path) -> String {
+    dir.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| dir.display().to_string())
 }
 
 /// One row of the comparison table.
@@ -179,11 +173,7 @@ pub fn draw_comparison(dirs: &[PathBuf], out: &Path) -> Result<()> {
     let mut runs = Vec::new();
     for d in dirs {
         let rows = metric_rows(&d.join("metrics.jsonl"))?;
-        let label = d
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| d.display().to_string());
-        runs.push((label, rows));
+        runs.push((run_label(d), rows));
     }
     let panel = |title: &str, key: &str| LinePanel {
         title: title.to_owned(),

@@ -6,8 +6,8 @@ use avn_env::metrics::Aggregate;
 
 use super::spec::ExperimentSpec;
 use crate::train::{
-    EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, checkpoints, evaluate_model,
-    load_checkpoint_model, tested_checkpoint, train,
+    Context, EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, checkpoints,
+    evaluate_model, invalid, io, load_checkpoint_model, tested_checkpoint, train,
 };
 
 /// What is done with a run of the grid.
@@ -52,11 +52,7 @@ fn finished(cfg: &RunConfig, dir: &Path) -> Result<bool> {
 }
 
 fn refuse(dir: &Path, reason: &str) -> TrainError {
-    TrainError::Invalid {
-        name: "run directory",
-        value: dir.display().to_string(),
-        reason: reason.to_owned(),
-    }
+    invalid("run directory", dir.display(), reason)
 }
 
 /// Trains every run of `spec` that is not finished and evaluates each run's tested checkpoint
@@ -92,10 +88,7 @@ pub fn run_experiment(
                 RunStatus::Done
             } else if checkpoints(&dir)?.is_empty() {
                 // Interrupted before its first checkpoint: nothing to continue from.
-                std::fs::remove_dir_all(&dir).map_err(|source| TrainError::Io {
-                    path: dir.clone(),
-                    source,
-                })?;
+                std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
                 RunStatus::Fresh
             } else if resume {
                 RunStatus::Resumed
@@ -118,7 +111,7 @@ pub fn run_experiment(
                 resume: status == RunStatus::Resumed,
             };
             train(cfg.clone(), &opts, &mut |p| events(RunEvent::Update(p)))
-                .map_err(|e| context(&dir, e))?;
+                .context_with(|| format!("run {}", dir.display()))?;
         }
         let Some(ckpt) = tested_checkpoint(&dir)? else {
             return Err(refuse(&dir, "has no checkpoint to evaluate"));
@@ -133,18 +126,11 @@ pub fn run_experiment(
             let m = evaluate_model(
                 &cfg, &world, &model, &e.scenes, &e.sounds, e.episodes, e.seed,
             )
-            .map_err(|err| context(&dir, err))?;
+            .context_with(|| format!("run {}", dir.display()))?;
             EvalRecord::new(&ckpt, &e.scenes, &e.sounds, Aggregate::new(&m, e.seed))
                 .write(&path)?;
         }
         dirs.push(dir);
     }
     Ok(dirs)
-}
-
-fn context(dir: &Path, source: TrainError) -> TrainError {
-    TrainError::Context {
-        context: format!("run {}", dir.display()),
-        source: Box::new(source),
-    }
 }

@@ -20,6 +20,7 @@ pub use config::{
 };
 pub use curves::draw_curves;
 pub(crate) use curves::{aux_loss_keys, metric_rows};
+pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
 pub use run::{
     EvalRecord, Progress, RunOptions, RunSummary, build_trainer, check_unheard, checkpoints,

@@ -8,42 +8,23 @@ use avn_acoustics::SoundId;
 use avn_env::Environment;
 use avn_env::sensors::AudioSensor;
 
-use super::train::{avn, copy_up_to_update_2, learning_lines, ok};
+use super::train::{TINY, avn, copy_up_to_update_2, learning_lines, ok};
 
-const TINY: &str = r#"
-[world]
-scenes = "val"
-sounds = "train"
-episodes_per_scene = 4
-max_steps = 40
-
-[model]
-preset = "cpu"
-visual = "depth"
-
-[train]
-n_envs = 2
-num_steps = 8
-num_updates = 3
-seed = 5
-checkpoint_interval = 1
-
-[ppo]
-epochs = 2
-minibatches = 2
-
-[eval]
-interval = 0
-val_sounds = "val"
-test_sounds = "test"
-test_episodes = 2
-
-[afso]
-samples = 6
-"#;
+/// train.rs's tiny run on the training sounds, tested on the unheard ones, without
+/// validation, and with AFSO's settings for such a run (6 pairs per minibatch); AFSO still off.
+fn tiny() -> RunConfig {
+    let mut cfg: RunConfig = toml::from_str(TINY).unwrap();
+    cfg.world.sounds = "train".into();
+    cfg.eval.interval = 0;
+    cfg.eval.val_sounds = "val".into();
+    cfg.eval.test_sounds = "test".into();
+    cfg.eval.test_episodes = 2;
+    cfg.afso.samples = 6;
+    cfg
+}
 
 fn tiny_afso() -> RunConfig {
-    let mut cfg: RunConfig = toml::from_str(TINY).unwrap();
+    let mut cfg = tiny();
     cfg.enable_afso();
     cfg
 }
@@ -156,7 +137,7 @@ fn an_unheard_evaluation_that_meets_a_training_sound_fails_loudly() {
 fn an_afso_run_logs_its_loss_and_resumes_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tmp.path().join("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
+    std::fs::write(&cfg, tiny().to_toml()).unwrap();
     let a = tmp.path().join("a");
     let args = [
         "train",
@@ -187,13 +168,9 @@ fn an_afso_run_logs_its_loss_and_resumes_bit_for_bit() {
 fn an_experiment_trains_its_grid_resumes_and_compares() {
     let tmp = tempfile::tempdir().unwrap();
     let base = tmp.path().join("base.toml");
-    std::fs::write(&base, TINY).unwrap();
+    std::fs::write(&base, tiny().to_toml()).unwrap();
     let afso = tmp.path().join("with_afso.toml");
-    std::fs::write(
-        &afso,
-        format!("{TINY}enabled = true\n\n[augment]\nepisode_sound = true\n"),
-    )
-    .unwrap();
+    std::fs::write(&afso, tiny_afso().to_toml()).unwrap();
     let out = tmp.path().join("exp");
     let spec = tmp.path().join("exp.toml");
     std::fs::write(

@@ -3,7 +3,8 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const TINY: &str = r#"
+/// A run of a few seconds: 2 environments × 8 steps, 3 updates, tiny evaluations.
+pub(crate) const TINY: &str = r#"
 [world]
 scenes = "val"
 episodes_per_scene = 4
