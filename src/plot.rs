@@ -142,18 +142,42 @@ pub fn scene_top_down(
     register_font();
     let draw_err = draw_error(path);
     let plan = scene.plan();
-    let (x1, y1) = plan.rooms.iter().fold((0.0_f64, 0.0_f64), |(x, y), r| {
-        (x.max(r.max[0]), y.max(r.max[1]))
-    });
-    let scale = (900.0 / x1.max(y1)).min(120.0);
-    let (w, h) = ((x1 * scale) as u32 + 80, (y1 * scale) as u32 + 100);
+    let g = scene.graph();
+    // The drawn extent: the rooms (from the origin) or, for a scene read from data, the nodes
+    // with half a cell around them.
+    let (x0, y0, x1, y1) = match plan {
+        Some(plan) => plan.rooms.iter().fold((0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64), |b, r| {
+            (b.0, b.1, b.2.max(r.max[0]), b.3.max(r.max[1]))
+        }),
+        None => {
+            let half = g.grid_m() / 2.0;
+            g.handles().map(|n| g.node(n).position).fold(
+                (f64::MAX, f64::MAX, f64::MIN, f64::MIN),
+                |b, p| {
+                    (
+                        b.0.min(p.x - half),
+                        b.1.min(p.y - half),
+                        b.2.max(p.x + half),
+                        b.3.max(p.y + half),
+                    )
+                },
+            )
+        }
+    };
+    let scale = (900.0 / (x1 - x0).max(y1 - y0)).min(120.0);
+    let (w, h) = (
+        ((x1 - x0) * scale) as u32 + 80,
+        ((y1 - y0) * scale) as u32 + 100,
+    );
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let g = scene.graph();
+    let rooms = match plan {
+        Some(plan) => format!("{} rooms", plan.rooms.len()),
+        None => "no floor plan".to_owned(),
+    };
     let title = format!(
-        "{}: {} rooms, {} nodes, {} edges",
+        "{}: {rooms}, {} nodes, {} edges",
         scene.id(),
-        plan.rooms.len(),
         g.len(),
         g.n_edges()
     );
@@ -162,7 +186,7 @@ pub fn scene_top_down(
         .margin(10)
         .x_label_area_size(25)
         .y_label_area_size(30)
-        .build_cartesian_2d(0.0..x1, 0.0..y1)
+        .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| draw_err(&e))?;
     chart
         .configure_mesh()
@@ -171,48 +195,50 @@ pub fn scene_top_down(
         .y_desc("y (m)")
         .draw()
         .map_err(|e| draw_err(&e))?;
-    for f in &plan.furniture {
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(f.min.x, f.min.y), (f.max.x, f.max.y)],
-                RGBColor(180, 180, 180).filled(),
-            )))
-            .map_err(|e| draw_err(&e))?;
-    }
-    for r in &plan.rooms {
-        let corners = vec![
-            (r.min[0], r.min[1]),
-            (r.max[0], r.min[1]),
-            (r.max[0], r.max[1]),
-            (r.min[0], r.max[1]),
-            (r.min[0], r.min[1]),
-        ];
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                corners,
-                BLACK.stroke_width(2),
-            )))
-            .map_err(|e| draw_err(&e))?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                r.name.clone(),
-                (r.min[0] + 0.1, r.max[1] - 0.1),
-                ("sans-serif", 12),
-            )))
-            .map_err(|e| draw_err(&e))?;
-    }
-    for d in 0..plan.doors.len() {
-        if let Ok(geo) = plan.door_geometry(d) {
-            let seg = match geo.axis {
-                avn_core::geometry::WallAxis::X => [(geo.at, geo.span.0), (geo.at, geo.span.1)],
-                avn_core::geometry::WallAxis::Y => [(geo.span.0, geo.at), (geo.span.1, geo.at)],
-            };
+    if let Some(plan) = plan {
+        for f in &plan.furniture {
             chart
-                .draw_series(std::iter::once(PathElement::new(
-                    seg.to_vec(),
-                    RGBColor(0, 170, 0).stroke_width(5),
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(f.min.x, f.min.y), (f.max.x, f.max.y)],
+                    RGBColor(180, 180, 180).filled(),
                 )))
                 .map_err(|e| draw_err(&e))?;
+        }
+        for r in &plan.rooms {
+            let corners = vec![
+                (r.min[0], r.min[1]),
+                (r.max[0], r.min[1]),
+                (r.max[0], r.max[1]),
+                (r.min[0], r.max[1]),
+                (r.min[0], r.min[1]),
+            ];
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    corners,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(|e| draw_err(&e))?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    r.name.clone(),
+                    (r.min[0] + 0.1, r.max[1] - 0.1),
+                    ("sans-serif", 12),
+                )))
+                .map_err(|e| draw_err(&e))?;
+        }
+        for d in 0..plan.doors.len() {
+            if let Ok(geo) = plan.door_geometry(d) {
+                let seg = match geo.axis {
+                    avn_core::geometry::WallAxis::X => [(geo.at, geo.span.0), (geo.at, geo.span.1)],
+                    avn_core::geometry::WallAxis::Y => [(geo.span.0, geo.at), (geo.span.1, geo.at)],
+                };
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        seg.to_vec(),
+                        RGBColor(0, 170, 0).stroke_width(5),
+                    )))
+                    .map_err(|e| draw_err(&e))?;
+            }
         }
     }
     let blue = RGBColor(60, 90, 200);

@@ -43,12 +43,13 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
                 "scene", "rooms", "nodes", "edges", "area m²"
             )?;
             for s in set.scenes(preset)? {
-                let area: f64 = s.plan().rooms.iter().map(|r| r.size_x() * r.size_y()).sum();
+                let plan = s.require_plan("a floor-plan summary")?;
+                let area: f64 = plan.rooms.iter().map(|r| r.size_x() * r.size_y()).sum();
                 writeln!(
                     out,
                     "{:<22} {:>5} {:>6} {:>6} {:>9.1}",
                     s.id(),
-                    s.plan().rooms.len(),
+                    plan.rooms.len(),
                     s.graph().len(),
                     s.graph().n_edges(),
                     area

@@ -320,20 +320,28 @@ impl AudioGoalEnv {
             sound: self.sound.clone(),
         };
         let scene = &self.scene;
-        let depth = self.depth.as_mut().map(|(cam, cache)| {
-            Arc::clone(
-                cache
-                    .entry((node, heading))
-                    .or_insert_with(|| cam.render(scene, node, heading).into()),
-            )
-        });
-        let rgb = self.rgb.as_mut().map(|(cam, cache)| {
-            Arc::clone(
-                cache
-                    .entry((node, heading))
-                    .or_insert_with(|| cam.render_rgb(scene, node, heading).into()),
-            )
-        });
+        let depth = match self.depth.as_mut() {
+            Some((cam, cache)) => Some(match cache.get(&(node, heading)) {
+                Some(img) => Arc::clone(img),
+                None => {
+                    let img: Arc<[f32]> = cam.render(scene, node, heading)?.into();
+                    cache.insert((node, heading), Arc::clone(&img));
+                    img
+                }
+            }),
+            None => None,
+        };
+        let rgb = match self.rgb.as_mut() {
+            Some((cam, cache)) => Some(match cache.get(&(node, heading)) {
+                Some(img) => Arc::clone(img),
+                None => {
+                    let img: Arc<[u8]> = cam.render_rgb(scene, node, heading)?.into();
+                    cache.insert((node, heading), Arc::clone(&img));
+                    img
+                }
+            }),
+            None => None,
+        };
         let pointgoal = pointgoal(&self.scene, node, heading, goal);
         Ok(Observation {
             spectrogram,

@@ -36,6 +36,25 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// Something needs a scene's geometry, and the scene (read from data) has none.
+    #[error(
+        "scene {scene:?} has no floor plan (it was read from data without meshes), so {what} \
+         is not available: use an audio-only (blind) agent"
+    )]
+    NoGeometry {
+        /// The scene's id.
+        scene: String,
+        /// What needed it.
+        what: &'static str,
+    },
+    /// A SoundSpaces data file is malformed or disagrees with another.
+    #[error("{}: {reason}", path.display())]
+    DataFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the offending value.
+        reason: String,
+    },
     /// A value is out of range.
     #[error("invalid {name} = {value}: {reason}")]
     InvalidConfig {

@@ -8,17 +8,22 @@ use std::path::Path;
 
 use avn_core::FloorPlan;
 
-pub use nav_graph::{Heading, NavGraph, Node, NodeHandle};
+pub use nav_graph::{EdgeReport, Heading, NavGraph, Node, NodeHandle};
 pub use preset::{Preset, PresetParams};
 
 use crate::{Error, Result};
 
-/// A home: its floor plan, navigation graph and preset.
+/// A home: its navigation graph and preset, and its floor plan where it has one.
+///
+/// Generated homes have a floor plan, from which the graph, depth images and impulse responses
+/// are made. Scenes read from SoundSpaces data ([`crate::soundspaces`]) have only the graph:
+/// their impulse responses come from the dataset's files, and without the scanned meshes they
+/// have no depth or colour images (audio-only agents).
 #[derive(Clone, Debug)]
 pub struct Scene {
     id: String,
     preset: Preset,
-    plan: FloorPlan,
+    plan: Option<FloorPlan>,
     graph: NavGraph,
 }
 
@@ -53,7 +58,29 @@ impl Scene {
         Ok(Self {
             id,
             preset,
-            plan,
+            plan: Some(plan),
+            graph,
+        })
+    }
+
+    /// A scene with a graph and no floor plan (read from data): `preset` gives its grid and
+    /// audio rate.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when the graph's grid is not the preset's.
+    pub fn from_graph(id: impl Into<String>, graph: NavGraph, preset: Preset) -> Result<Self> {
+        let grid = preset.params().grid_m;
+        if (graph.grid_m() - grid).abs() > 1e-9 {
+            return Err(Error::InvalidConfig {
+                name: "graph grid_m",
+                value: graph.grid_m().to_string(),
+                reason: "must equal the preset's grid",
+            });
+        }
+        Ok(Self {
+            id: id.into(),
+            preset,
+            plan: None,
             graph,
         })
     }
@@ -68,9 +95,20 @@ impl Scene {
         self.preset
     }
 
-    /// The floor plan.
-    pub fn plan(&self) -> &FloorPlan {
-        &self.plan
+    /// The floor plan (`None` for a scene read from data).
+    pub fn plan(&self) -> Option<&FloorPlan> {
+        self.plan.as_ref()
+    }
+
+    /// The floor plan, or [`Error::NoGeometry`] naming `what` needed it.
+    ///
+    /// # Errors
+    /// [`Error::NoGeometry`] for a scene without a floor plan.
+    pub fn require_plan(&self, what: &'static str) -> Result<&FloorPlan> {
+        self.plan.as_ref().ok_or_else(|| Error::NoGeometry {
+            scene: self.id.clone(),
+            what,
+        })
     }
 
     /// The navigation graph.
@@ -81,13 +119,14 @@ impl Scene {
     /// Writes the scene as JSON (`{"id", "preset", "plan"}`; the graph is rebuilt on load).
     ///
     /// # Errors
-    /// [`Error::Io`] naming the file.
+    /// [`Error::Io`] naming the file; [`Error::NoGeometry`] for a scene read from data (save
+    /// its source files instead).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let file = SceneFile {
             id: self.id.clone(),
             preset: self.preset,
-            plan: self.plan.clone(),
+            plan: self.require_plan("saving a scene file")?.clone(),
         };
         let text = serde_json::to_string_pretty(&file).expect("a scene always serialises");
         std::fs::write(path, text).map_err(|source| Error::Io {

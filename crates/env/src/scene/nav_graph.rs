@@ -73,12 +73,31 @@ impl Heading {
 /// A navigable point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Node {
-    /// Where the agent stands (z = 0, the floor), metres.
+    /// Where the agent stands, metres: x east, y north, z up (0 on a generated floor plan; the
+    /// floor height of a SoundSpaces point, habitat's y).
     pub position: Vec3,
-    /// The grid cell `(i, j)`: the node is at `((i + ½)·grid, (j + ½)·grid)`.
+    /// The grid cell `(i, j)`: on a floor plan the node is at `((i + ½)·grid, (j + ½)·grid)`;
+    /// in a graph read from data, the nearest grid point, `(⌊x / grid + ½⌋, ⌊y / grid + ½⌋)`.
     pub cell: (i32, i32),
-    /// The room it is in.
+    /// The room it is in (0 in a graph read from data, which has no rooms).
     pub room: usize,
+    /// The node's id in its source: SoundSpaces' graph node id (RIR files are named by it) for
+    /// a graph read from data, the node's index for one built from a floor plan.
+    pub id: u32,
+}
+
+/// What [`NavGraph::from_edges`] did with the edges it was given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EdgeReport {
+    /// Edges that became moves (each counted once).
+    pub used: usize,
+    /// Edges whose direction is not within half a degree of a grid heading (SoundSpaces'
+    /// forward move rounds the direction to whole degrees), or that join a node to itself:
+    /// the agent can never take them, so they are left out.
+    pub off_axis: usize,
+    /// Edges left out because another edge of the node already goes that way (SoundSpaces
+    /// moves along the first one it finds).
+    pub duplicate_heading: usize,
 }
 
 /// Grid points where an agent of radius `r` fits, with 4-neighbour edges where the straight
@@ -90,6 +109,9 @@ pub struct NavGraph {
     /// `neighbours[node][heading]`: the node one forward step away, if the move is clear.
     neighbours: Vec<[Option<NodeHandle>; 4]>,
     by_cell: HashMap<(i32, i32), NodeHandle>,
+    /// Added to `position / grid` before flooring to a cell: 0 for floor-plan graphs (nodes at
+    /// cell centres), ½ for graphs from data (nodes near grid points).
+    cell_shift: f64,
 }
 
 impl NavGraph {
@@ -157,6 +179,7 @@ impl NavGraph {
                             position: p,
                             cell: (i, j),
                             room: room_idx,
+                            id: 0,
                         });
                     }
                 }
@@ -228,7 +251,14 @@ impl NavGraph {
             .enumerate()
             .map(|(new, &old)| (old, new as u32))
             .collect();
-        let nodes_kept: Vec<Node> = keep.iter().map(|&k| nodes[k]).collect();
+        let nodes_kept: Vec<Node> = keep
+            .iter()
+            .enumerate()
+            .map(|(new, &k)| Node {
+                id: new as u32,
+                ..nodes[k]
+            })
+            .collect();
         let neighbours_kept = keep
             .iter()
             .map(|&k| neighbours[k].map(|o| o.and_then(|m| remap.get(&m).copied().map(NodeHandle))))
@@ -243,7 +273,108 @@ impl NavGraph {
             nodes: nodes_kept,
             neighbours: neighbours_kept,
             by_cell,
+            cell_shift: 0.0,
         })
+    }
+
+    /// A graph from data: nodes `(id, position)` (plan coordinates: x east, y north, z up) and
+    /// undirected `edges` between ids, on a grid of `grid_m` (SoundSpaces' `graph.pkl`).
+    ///
+    /// Each edge becomes a move in the heading its direction points to; edges that no heading
+    /// matches are left out (see [`EdgeReport`]). Every node is kept, connected or not, so that
+    /// handles and ids stay in the data's order; [`NavGraph::hops_from`] gives `u32::MAX` across
+    /// components. [`NavGraph::node_at`] finds the first node of a cell (floors of a multi-storey
+    /// scene share cells).
+    ///
+    /// # Errors
+    /// [`Error::NoNavigableNode`] for no node, [`Error::InvalidConfig`] for a non-positive grid,
+    /// a repeated node id, or an edge naming an id that is not a node.
+    pub fn from_edges(
+        scene: &str,
+        grid_m: f64,
+        nodes: &[(u32, Vec3)],
+        edges: &[(u32, u32)],
+    ) -> Result<(Self, EdgeReport)> {
+        if !(grid_m > 0.0 && grid_m.is_finite()) {
+            return Err(Error::InvalidConfig {
+                name: "grid_m",
+                value: grid_m.to_string(),
+                reason: "must be positive",
+            });
+        }
+        if nodes.is_empty() {
+            return Err(Error::NoNavigableNode {
+                scene: scene.into(),
+            });
+        }
+        let mut index = HashMap::with_capacity(nodes.len());
+        let mut out = Vec::with_capacity(nodes.len());
+        for (k, &(id, position)) in nodes.iter().enumerate() {
+            if index.insert(id, k).is_some() {
+                return Err(Error::InvalidConfig {
+                    name: "node id",
+                    value: id.to_string(),
+                    reason: "appears twice in the graph",
+                });
+            }
+            out.push(Node {
+                position,
+                cell: (
+                    (position.x / grid_m + 0.5).floor() as i32,
+                    (position.y / grid_m + 0.5).floor() as i32,
+                ),
+                room: 0,
+                id,
+            });
+        }
+        let lookup = |id: u32| {
+            index.get(&id).copied().ok_or(Error::InvalidConfig {
+                name: "edge end",
+                value: id.to_string(),
+                reason: "is not a node of the graph",
+            })
+        };
+        // Half a degree: SoundSpaces compares the direction rounded to whole degrees.
+        let tolerance = 0.5_f64.to_radians();
+        let mut report = EdgeReport::default();
+        let mut neighbours = vec![[None; 4]; out.len()];
+        for &(a, b) in edges {
+            let (ia, ib) = (lookup(a)?, lookup(b)?);
+            let d = out[ib].position - out[ia].position;
+            let heading = Heading::ALL.into_iter().find(|h| {
+                let (sx, sy) = h.step();
+                let (sx, sy) = (f64::from(sx), f64::from(sy));
+                let along = d.x * sx + d.y * sy;
+                let across = d.x * sy - d.y * sx;
+                along > 0.0 && across.abs().atan2(along) < tolerance
+            });
+            let Some(h) = heading.filter(|_| ia != ib) else {
+                report.off_axis += 1;
+                continue;
+            };
+            let back = h.left().left();
+            if neighbours[ia][h.index()].is_some() || neighbours[ib][back.index()].is_some() {
+                report.duplicate_heading += 1;
+                continue;
+            }
+            neighbours[ia][h.index()] = Some(NodeHandle(ib as u32));
+            neighbours[ib][back.index()] = Some(NodeHandle(ia as u32));
+            report.used += 1;
+        }
+        let mut by_cell = HashMap::with_capacity(out.len());
+        for (k, n) in out.iter().enumerate() {
+            by_cell.entry(n.cell).or_insert(NodeHandle(k as u32));
+        }
+        Ok((
+            Self {
+                grid_m,
+                nodes: out,
+                neighbours,
+                by_cell,
+                cell_shift: 0.5,
+            },
+            report,
+        ))
     }
 
     /// The grid spacing (and forward step), metres.
@@ -291,13 +422,14 @@ impl NavGraph {
     /// The node whose cell holds the horizontal position of `p`, if any.
     pub fn node_at(&self, p: Vec3) -> Option<NodeHandle> {
         let cell = (
-            (p.x / self.grid_m).floor() as i32,
-            (p.y / self.grid_m).floor() as i32,
+            (p.x / self.grid_m + self.cell_shift).floor() as i32,
+            (p.y / self.grid_m + self.cell_shift).floor() as i32,
         );
         self.by_cell.get(&cell).copied()
     }
 
-    /// Hop counts from `from` to every node (`u32::MAX` for none: the graph is connected).
+    /// Hop counts from `from` to every node (`u32::MAX` for a node it cannot reach: none in a
+    /// graph built from a floor plan, which keeps one component).
     pub fn hops_from(&self, from: NodeHandle) -> Vec<u32> {
         let mut dist = vec![u32::MAX; self.nodes.len()];
         let mut queue = VecDeque::from([from.index()]);

@@ -116,22 +116,29 @@ impl DepthCamera {
     }
 
     /// The depth image at `node` facing `heading`: `size × size` values, row-major.
-    pub fn render(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Vec<f32> {
+    ///
+    /// # Errors
+    /// [`Error::NoGeometry`] for a scene without a floor plan (read from data).
+    pub fn render(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Result<Vec<f32>> {
         let max = self.config.max_depth_m;
-        self.cast(scene, node, heading)
+        Ok(self
+            .cast(scene, node, heading)?
             .iter()
             .map(|h| (h.t.min(max) / max) as f32)
-            .collect()
+            .collect())
     }
 
     /// A flat-shaded colour image at `node` facing `heading`: `size × size × 3` bytes, row-major,
     /// RGB. Each material has a base colour ([`material_colour`]); walls facing x, walls facing
     /// y, floors and ceilings are shaded differently, furniture gets one colour per piece, and
     /// nothing within range is black.
-    pub fn render_rgb(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Vec<u8> {
-        let plan = scene.plan();
+    ///
+    /// # Errors
+    /// [`Error::NoGeometry`] for a scene without a floor plan (read from data).
+    pub fn render_rgb(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Result<Vec<u8>> {
+        let plan = scene.require_plan("a colour camera")?;
         let mut out = Vec::with_capacity(self.config.size * self.config.size * 3);
-        for hit in self.cast(scene, node, heading) {
+        for hit in self.cast(scene, node, heading)? {
             let (base, shade) = match hit.surface {
                 Surface::Nothing => ([0, 0, 0], 1.0),
                 Surface::Furniture(i) => {
@@ -146,13 +153,13 @@ impl DepthCamera {
             };
             out.extend(base.map(|c: u8| (f64::from(c) * shade) as u8));
         }
-        out
+        Ok(out)
     }
 
     /// One ray per pixel: the planar depth and what it hit.
-    fn cast(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Vec<Hit> {
+    fn cast(&self, scene: &Scene, node: NodeHandle, heading: Heading) -> Result<Vec<Hit>> {
         let c = &self.config;
-        let plan = scene.plan();
+        let plan = scene.require_plan("a depth camera")?;
         let g = scene.graph();
         let p = g.node(node).position;
         let origin = Vec3::new(p.x, p.y, c.camera_height_m);
@@ -234,7 +241,7 @@ impl DepthCamera {
                 out.push(hit);
             }
         }
-        out
+        Ok(out)
     }
 }
 

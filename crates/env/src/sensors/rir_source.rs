@@ -73,7 +73,12 @@ impl RirSource for RenderedRirs {
             .renderer
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        Ok(renderer.render(scene.plan(), s, r, heading.degrees())?)
+        Ok(renderer.render(
+            scene.require_plan("rendered impulse responses")?,
+            s,
+            r,
+            heading.degrees(),
+        )?)
     }
 
     fn sample_rate(&self) -> SampleRate {

@@ -121,11 +121,11 @@ fn depth_sees_walls_and_boxes_at_their_distance() {
     let g = scene.graph();
     // Room a is 3 × 2 m; at (0.5, 0.5) facing east the wall at x = 3 is 2.5 m ahead.
     let n = g.node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
-    let img = cam.render(&scene, n, Heading::East);
+    let img = cam.render(&scene, n, Heading::East).unwrap();
     let centre = |img: &[f32]| img[32 * 64 + 32];
     assert!((centre(&img) - 0.25).abs() < 1e-4, "{}", centre(&img));
     // Facing north: the wall at y = 2 is 1.5 m ahead.
-    assert!((centre(&cam.render(&scene, n, Heading::North)) - 0.15).abs() < 1e-4);
+    assert!((centre(&cam.render(&scene, n, Heading::North).unwrap()) - 0.15).abs() < 1e-4);
     // A tall box 1 m ahead shows at 1 m; a low one (0.3 m) does not hide the wall at eye level.
     plan.furniture.push(avn_core::geometry::Furniture {
         room: 0,
@@ -134,11 +134,11 @@ fn depth_sees_walls_and_boxes_at_their_distance() {
     });
     let with_box = Scene::from_plan("box", plan.clone(), Preset::MpLike).unwrap();
     let n = with_box.graph().node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
-    assert!((centre(&cam.render(&with_box, n, Heading::East)) - 0.1).abs() < 1e-4);
+    assert!((centre(&cam.render(&with_box, n, Heading::East).unwrap()) - 0.1).abs() < 1e-4);
     plan.furniture[0].max.z = 0.3;
     let low = Scene::from_plan("low", plan, Preset::MpLike).unwrap();
     let n = low.graph().node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
-    let img = cam.render(&low, n, Heading::East);
+    let img = cam.render(&low, n, Heading::East).unwrap();
     assert!((centre(&img) - 0.25).abs() < 1e-4);
     assert!(
         img[63 * 64 + 32] < 0.2,
@@ -158,7 +158,7 @@ fn depth_looks_through_an_open_door() {
     .unwrap();
     let n = scene.graph().node_at(Vec3::new(0.5, 0.5, 0.0)).unwrap();
     // Facing east along y = 0.5 through the door at x = 3: the far wall of room b at x = 6.
-    let img = cam.render(&scene, n, Heading::East);
+    let img = cam.render(&scene, n, Heading::East).unwrap();
     assert!(
         (img[32 * 64 + 32] - 0.55).abs() < 1e-4,
         "{}",
@@ -180,7 +180,7 @@ fn rgb_is_flat_shaded_by_material() {
     .unwrap();
     let n = scene.graph().node_at(Vec3::new(0.5, 1.5, 0.0)).unwrap();
     // Facing east at y = 1.5 (no door in that row): the plaster wall at x = 3, a wall facing x.
-    let img = cam.render_rgb(&scene, n, Heading::East);
+    let img = cam.render_rgb(&scene, n, Heading::East).unwrap();
     assert_eq!(img.len(), 32 * 32 * 3);
     let px = |row: usize, col: usize| {
         [

@@ -27,11 +27,11 @@ fn every_scene_of_every_set_is_connected_and_large_enough() {
                 let rooms: HashSet<usize> = g.handles().map(|n| g.node(n).room).collect();
                 assert_eq!(
                     rooms.len(),
-                    scene.plan().rooms.len(),
+                    scene.plan().unwrap().rooms.len(),
                     "{}: rooms without nodes",
                     scene.id()
                 );
-                assert!((2..=8).contains(&scene.plan().rooms.len()));
+                assert!((2..=8).contains(&scene.plan().unwrap().rooms.len()));
             }
         }
     }
@@ -41,7 +41,7 @@ fn every_scene_of_every_set_is_connected_and_large_enough() {
 fn same_seed_same_scene_and_sets_are_disjoint() {
     let a = Scene::generate(5, Preset::MpLike).unwrap();
     let b = Scene::generate(5, Preset::MpLike).unwrap();
-    assert_eq!(a.plan(), b.plan());
+    assert_eq!(a.plan().unwrap(), b.plan().unwrap());
     assert_ne!(a.plan(), Scene::generate(6, Preset::MpLike).unwrap().plan());
     let (tr, va, te) = (
         SceneSet::Train.seeds(),
