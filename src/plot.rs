@@ -146,9 +146,12 @@ pub fn scene_top_down(
     // The drawn extent: the rooms (from the origin) or, for a scene read from data, the nodes
     // with half a cell around them.
     let (x0, y0, x1, y1) = match plan {
-        Some(plan) => plan.rooms.iter().fold((0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64), |b, r| {
-            (b.0, b.1, b.2.max(r.max[0]), b.3.max(r.max[1]))
-        }),
+        Some(plan) => plan
+            .rooms
+            .iter()
+            .fold((0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64), |b, r| {
+                (b.0, b.1, b.2.max(r.max[0]), b.3.max(r.max[1]))
+            }),
         None => {
             let half = g.grid_m() / 2.0;
             g.handles().map(|n| g.node(n).position).fold(

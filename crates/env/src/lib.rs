@@ -8,6 +8,7 @@ mod multi_scene;
 pub mod scene;
 pub mod sensors;
 mod sound_sets;
+pub mod soundspaces;
 pub mod task;
 mod vec_env;
 
@@ -17,7 +18,7 @@ pub use env::{
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
 pub use multi_scene::{MultiSceneEnv, MultiSceneSnapshot};
-pub use scene::{Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
+pub use scene::{EdgeReport, Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
 pub use sound_sets::sound_set_by_name;
 pub use task::{Action, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Transition};
 pub use vec_env::{EpisodeIter, EpisodeIterState, VecEnv, VecEnvSlot};

@@ -6,55 +6,11 @@ use std::path::Path;
 use avn_core::Vec3;
 
 use super::EpisodeSpec;
-use crate::scene::{Heading, NodeHandle, Scene};
+use crate::scene::{NodeHandle, Scene};
+use crate::soundspaces::{
+    EpisodeFile, RawEpisode, RawGoal, RawInfo, plan_to_habitat, yaw_heading, yaw_quaternion,
+};
 use crate::{Error, Result};
-
-#[derive(serde::Serialize, serde::Deserialize)]
-struct FileEpisodes {
-    episodes: Vec<FileEpisode>,
-}
-
-#[derive(serde::Serialize, serde::Deserialize)]
-struct FileEpisode {
-    episode_id: String,
-    scene_id: String,
-    start_position: [f64; 3],
-    start_rotation: [f64; 4],
-    goals: Vec<FileGoal>,
-    info: FileInfo,
-}
-
-#[derive(serde::Serialize, serde::Deserialize)]
-struct FileGoal {
-    position: [f64; 3],
-    #[serde(default)]
-    radius: Option<f64>,
-}
-
-#[derive(serde::Serialize, serde::Deserialize)]
-struct FileInfo {
-    geodesic_distance: f64,
-    num_action: Option<u32>,
-    sound: String,
-}
-
-/// Our floor coordinates `(x, y)` (z up) in habitat's (x, y up, z) convention: `(x, 0, −y)`,
-/// the conversion SoundSpaces applies to its mesh points (`reference/soundspaces.md` §1.3).
-fn to_habitat(p: Vec3) -> [f64; 3] {
-    [p.x, p.z, -p.y]
-}
-
-/// Habitat's yaw quaternion `[x, y, z, w]` for a heading: the rotation angle is counter-
-/// clockwise about +Y with 0 facing −Z (our +y), so it is `−heading`.
-fn rotation(heading: Heading) -> [f64; 4] {
-    let angle = (-heading.degrees()).to_radians();
-    [0.0, (angle / 2.0).sin(), 0.0, (angle / 2.0).cos()]
-}
-
-fn heading_of(q: [f64; 4]) -> Heading {
-    let angle = 2.0 * q[1].atan2(q[3]);
-    Heading::from_degrees(-angle.to_degrees())
-}
 
 /// Writes episodes as `{"episodes": [...]}` in SoundSpaces' schema; a path ending in `.gz` is
 /// gzipped.
@@ -76,24 +32,24 @@ pub fn write_episodes(
             reason: "no such scene among those given",
         })?;
         let g = scene.graph();
-        out.push(FileEpisode {
+        out.push(RawEpisode {
             episode_id: e.episode_id.clone(),
             scene_id: e.scene_id.clone(),
-            start_position: to_habitat(g.node(e.start).position),
-            start_rotation: rotation(e.heading),
-            goals: vec![FileGoal {
-                position: to_habitat(g.node(e.goal).position),
+            start_position: plan_to_habitat(g.node(e.start).position),
+            start_rotation: yaw_quaternion(e.heading),
+            goals: vec![RawGoal {
+                position: plan_to_habitat(g.node(e.goal).position),
                 radius: None,
             }],
-            info: FileInfo {
-                geodesic_distance: e.geodesic_m,
+            info: RawInfo {
+                geodesic_distance: Some(e.geodesic_m),
                 num_action: Some(e.num_action),
-                sound: e.sound.clone(),
+                sound: Some(e.sound.clone()),
             },
         });
     }
     let json =
-        serde_json::to_vec(&FileEpisodes { episodes: out }).expect("episodes always serialise");
+        serde_json::to_vec(&EpisodeFile { episodes: out }).expect("episodes always serialise");
     let io = |source| Error::Io {
         path: path.into(),
         source,
@@ -138,7 +94,7 @@ pub fn read_episodes(path: impl AsRef<Path>, scenes: &[Scene]) -> Result<Vec<Epi
         path: path.into(),
         reason,
     };
-    let file: FileEpisodes = serde_json::from_slice(&bytes).map_err(|e| bad(e.to_string()))?;
+    let file: EpisodeFile = serde_json::from_slice(&bytes).map_err(|e| bad(e.to_string()))?;
     file.episodes
         .into_iter()
         .map(|e| {
@@ -172,7 +128,16 @@ pub fn read_episodes(path: impl AsRef<Path>, scenes: &[Scene]) -> Result<Vec<Epi
                 .ok_or_else(|| bad(format!("episode {}: no goal", e.episode_id)))?
                 .position;
             let goal = node(goal_pos, "goal position")?;
-            let heading = heading_of(e.start_rotation);
+            let heading = yaw_heading(e.start_rotation)
+                .map_err(|r| bad(format!("episode {}: start rotation {r}", e.episode_id)))?;
+            let sound = e
+                .info
+                .sound
+                .ok_or_else(|| bad(format!("episode {}: no info.sound", e.episode_id)))?;
+            let geodesic_m = match e.info.geodesic_distance {
+                Some(d) => d,
+                None => g.geodesic_m(start, goal),
+            };
             let num_action = e
                 .info
                 .num_action
@@ -183,8 +148,8 @@ pub fn read_episodes(path: impl AsRef<Path>, scenes: &[Scene]) -> Result<Vec<Epi
                 start,
                 heading,
                 goal,
-                sound: e.info.sound,
-                geodesic_m: e.info.geodesic_distance,
+                sound,
+                geodesic_m,
                 num_action,
             })
         })

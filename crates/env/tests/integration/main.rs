@@ -7,4 +7,5 @@ mod audio_env;
 mod metrics_tables;
 mod nav_graph;
 mod scenes;
+mod soundspaces;
 mod task;
