@@ -1,14 +1,17 @@
-//! `avn eval`: the agents without learning on an episode set of the embedded world.
+//! `avn eval`: an agent on an episode set of the embedded world or of SoundSpaces data.
 
 use std::io::Write;
 use std::sync::Arc;
 
-use avn_acoustics::RirConfig;
+use avn::train::{RunConfig, World};
 use avn_env::listening::{DirectionFollower, evaluate_listening};
 use avn_env::metrics::MeanCi;
-use avn_env::sensors::RenderedRirs;
+use avn_env::soundspaces::Dataset;
 use avn_env::task::{OracleAgent, RandomAgent, evaluate};
-use avn_env::{Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSpec, Preset};
+use avn_env::{Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSpec};
+
+/// Episodes of an embedded evaluation when `--episodes` is not given.
+const EMBEDDED_EPISODES: usize = 200;
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -19,21 +22,33 @@ pub(crate) struct Args {
     /// run's `config.toml` must sit beside it). Actions are sampled, as SoundSpaces evaluates.
     #[arg(long, conflicts_with = "agent")]
     checkpoint: Option<std::path::PathBuf>,
-    /// Scene set: `train`, `val` or `test`.
+    /// Scene set of the embedded world: `train`, `val` or `test`.
     #[arg(long, default_value = "test")]
     scenes: String,
-    /// Sounds: `heard` (telephone), `train`, `val`, `test` (the catalog splits) or `dir:PATH`
-    /// (every WAV in a folder).
+    /// Sounds of the embedded world: `heard` (telephone), `train`, `val`, `test` (the catalog
+    /// splits) or `dir:PATH` (every WAV in a folder).
     #[arg(long, default_value = "test")]
     sounds: String,
-    /// Number of episodes, spread evenly over the scenes.
-    #[arg(long, default_value_t = 200)]
-    episodes: usize,
+    /// Real data instead: `soundspaces:ROOT`, SoundSpaces' `data/` folder (metadata,
+    /// binaural_rirs, datasets, sounds). Its episodes name their scenes and sounds; agents are
+    /// audio-only (no meshes, so no depth).
+    #[arg(long, requires = "split", value_name = "soundspaces:ROOT")]
+    data: Option<String>,
+    /// The dataset under `--data`: `mp3d` or `replica`.
+    #[arg(long, default_value = "mp3d", requires = "data")]
+    dataset: String,
+    /// The split under `--data`, e.g. `test_telephone` or `test_multiple_unheard`.
+    #[arg(long, requires = "data")]
+    split: Option<String>,
+    /// Number of episodes: spread evenly over the embedded scenes (default 200), or the first
+    /// ones of the split (default all).
+    #[arg(long)]
+    episodes: Option<usize>,
     /// Seed of the episodes and of the random agent.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// World preset: `mp3d-like`, `replica-like` or `compact` (with `--checkpoint`, the run's
-    /// own preset is used).
+    /// own preset is used; with `--data`, the dataset's).
     #[arg(long, default_value = "mp3d-like")]
     preset: String,
     /// Print one JSON object (means in [0, 1], distance in metres, with 95 % intervals).
@@ -41,36 +56,78 @@ pub(crate) struct Args {
     json: bool,
 }
 
+/// The world asked for by `--data` / `--dataset`, if any.
+fn data_world(args: &Args) -> anyhow::Result<Option<World>> {
+    let Some(data) = &args.data else {
+        return Ok(None);
+    };
+    let root = data.strip_prefix("soundspaces:").ok_or_else(|| {
+        anyhow::anyhow!("--data {data:?}: write soundspaces:ROOT (SoundSpaces' data folder)")
+    })?;
+    let dataset: Dataset = args.dataset.parse()?;
+    Ok(Some(World::soundspaces(root, dataset)?))
+}
+
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
-    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    anyhow::ensure!(args.episodes != Some(0), "--episodes must be at least 1");
+    let data = data_world(args)?;
+    let (set, sounds) = match (&data, &args.split) {
+        (Some(_), Some(split)) => (split.as_str(), "episodes"),
+        _ => (args.scenes.as_str(), args.sounds.as_str()),
+    };
+    let n = args.episodes.unwrap_or(if data.is_some() {
+        usize::MAX
+    } else {
+        EMBEDDED_EPISODES
+    });
     if let Some(ckpt) = &args.checkpoint {
-        let (cfg, world, model) = avn::train::load_checkpoint_model(ckpt)?;
-        let metrics = avn::train::evaluate_model(
-            &cfg,
-            &world,
-            &model,
-            &args.scenes,
-            &args.sounds,
-            args.episodes,
-            args.seed,
-        )?;
+        let (cfg, run_world, model) = avn::train::load_checkpoint_model(ckpt)?;
+        let world = match data {
+            Some(w) => {
+                let (ours, theirs) = (
+                    avn::train::spectrogram_shape(run_world.preset)?,
+                    avn::train::spectrogram_shape(w.preset)?,
+                );
+                anyhow::ensure!(
+                    ours == theirs,
+                    "{} was trained on {:?} spectrograms ({}), the data gives {:?} ({})",
+                    ckpt.display(),
+                    ours,
+                    run_world.preset.as_str(),
+                    theirs,
+                    w.preset.as_str()
+                );
+                w
+            }
+            None => run_world,
+        };
+        let metrics = avn::train::evaluate_model(&cfg, &world, &model, set, sounds, n, args.seed)?;
         let name = ckpt.display().to_string();
-        return report(args, &name, &Aggregate::new(&metrics, args.seed));
+        return report(
+            args,
+            &name,
+            set,
+            sounds,
+            &world,
+            &Aggregate::new(&metrics, args.seed),
+        );
     }
+    let world = match data {
+        Some(w) => w,
+        None => {
+            let mut cfg = RunConfig::default();
+            cfg.world.preset.clone_from(&args.preset);
+            World::new(&cfg)?
+        }
+    };
     let agent = args.agent.as_deref().unwrap_or_default();
-    let preset: Preset = args.preset.parse()?;
-    let (scenes, lists, sounds) =
-        avn::train::eval_episodes(preset, &args.scenes, &args.sounds, args.episodes, args.seed)?;
+    let (scenes, lists, sound_set) = avn::train::eval_episodes(&world, set, sounds, n, args.seed)?;
     let episodes: Vec<EpisodeSpec> = lists.into_iter().flatten().collect();
     let cfg = AudioGoalConfig::default();
     let metrics = match agent {
         "random" => evaluate(&scenes, &episodes, &mut RandomAgent::new(args.seed), cfg)?,
         "oracle" => evaluate(&scenes, &episodes, &mut OracleAgent::default(), cfg)?,
         "direction-follower" => {
-            let rirs = Arc::new(RenderedRirs::new(RirConfig {
-                sample_rate: preset.params().sample_rate,
-                ..RirConfig::default()
-            })?);
             let mut all = Vec::new();
             for scene in scenes {
                 let id = scene.id().to_owned();
@@ -81,8 +138,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                     .collect();
                 let mut env = AudioGoalEnv::new(
                     Arc::new(scene),
-                    sounds.clone(),
-                    rirs.clone(),
+                    sound_set.clone(),
+                    world.rirs.clone(),
                     cfg,
                     256 << 20,
                     args.seed,
@@ -97,16 +154,42 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         other => anyhow::bail!("unknown agent {other:?}: use random, oracle or direction-follower"),
     };
-    report(args, agent, &Aggregate::new(&metrics, args.seed))
+    report(
+        args,
+        agent,
+        set,
+        sounds,
+        &world,
+        &Aggregate::new(&metrics, args.seed),
+    )
 }
 
-/// Prints the metrics with their intervals, as a table or (`--json`) one object.
-fn report(args: &Args, agent: &str, agg: &Aggregate) -> anyhow::Result<()> {
+/// Prints the metrics with their intervals, as a table or (`--json`) one object, and a note on
+/// impulse-response files that could not be decoded (heard as silence).
+fn report(
+    args: &Args,
+    agent: &str,
+    set: &str,
+    sounds: &str,
+    world: &World,
+    agg: &Aggregate,
+) -> anyhow::Result<()> {
+    let unreadable = world.rirs.unreadable();
+    if let Some(first) = unreadable.first() {
+        eprintln!(
+            "note: {} impulse-response file(s) could not be decoded and were heard as silence, \
+             as SoundSpaces does (first: {})",
+            unreadable.len(),
+            first.display()
+        );
+    }
+    let data = args.data.as_deref().unwrap_or("embedded");
     let mut out = std::io::stdout().lock();
     if args.json {
         #[derive(serde::Serialize)]
         struct Json<'a> {
             agent: &'a str,
+            data: &'a str,
             scenes: &'a str,
             sounds: &'a str,
             episodes: usize,
@@ -115,27 +198,34 @@ fn report(args: &Args, agent: &str, agg: &Aggregate) -> anyhow::Result<()> {
             soft_spl: f64,
             sna: f64,
             distance_to_goal: f64,
+            unreadable_rirs: usize,
             ci95: &'a Aggregate,
         }
         let j = Json {
             agent,
-            scenes: &args.scenes,
-            sounds: &args.sounds,
+            data,
+            scenes: set,
+            sounds,
             episodes: agg.episodes,
             success: agg.success.mean,
             spl: agg.spl.mean,
             soft_spl: agg.soft_spl.mean,
             sna: agg.sna.mean,
             distance_to_goal: agg.distance_to_goal.mean,
+            unreadable_rirs: unreadable.len(),
             ci95: agg,
         };
         serde_json::to_writer(&mut out, &j)?;
         writeln!(out)?;
     } else {
+        let what = match &args.data {
+            Some(d) => format!("split {set} of {d} ({})", args.dataset),
+            None => format!("{set} scenes, {sounds} sounds"),
+        };
         writeln!(
             out,
-            "{agent} on {} episodes ({} scenes, {} sounds), mean [95 % bootstrap interval]",
-            agg.episodes, args.scenes, args.sounds
+            "{agent} on {} episodes ({what}), mean [95 % bootstrap interval]",
+            agg.episodes
         )?;
         print_table(&mut out, agg)?;
     }

@@ -3,6 +3,7 @@
 mod bench;
 mod compare;
 mod convolve;
+mod dataset;
 mod eval;
 mod experiment;
 mod progress;
@@ -32,9 +33,12 @@ enum Command {
     Spectrogram(spectrogram::Args),
     /// Convolve a mono source WAV with a (binaural) RIR WAV and write the result.
     Convolve(convolve::Args),
-    /// Evaluate an agent on the embedded world: a trained checkpoint, or one without learning
-    /// (random, oracle, direction follower).
+    /// Evaluate an agent on the embedded world or on SoundSpaces data: a trained checkpoint, or
+    /// one without learning (random, oracle, direction follower).
     Eval(eval::Args),
+    /// SoundSpaces data: `avn dataset check ROOT --dataset mp3d|replica`.
+    #[command(subcommand)]
+    Dataset(dataset::Command),
     /// Train an agent (AV-NAV with PPO, optionally with AFSO) from a configuration file;
     /// resume a run.
     Train(train::Args),
@@ -61,6 +65,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Spectrogram(args) => spectrogram::run(&args),
         Command::Convolve(args) => convolve::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Dataset(cmd) => dataset::run(&cmd),
         Command::Train(args) => train::run(&args),
         Command::Experiment(args) => experiment::run(&args),
         Command::Compare(args) => compare::run(&args),

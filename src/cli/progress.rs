@@ -1,4 +1,5 @@
-//! The training progress bar shared by `avn train` and `avn experiment`.
+//! Progress display: the training bar shared by `avn train` and `avn experiment`, and a spinner
+//! for work of unknown length.
 
 use anyhow::Context;
 use avn::train::Progress;
@@ -14,6 +15,17 @@ pub(crate) fn training_bar() -> anyhow::Result<ProgressBar> {
         .context("progress bar template")?,
     );
     Ok(bar)
+}
+
+/// A spinner with elapsed time and a message (the step in progress), ticking on its own.
+pub(crate) fn spinner(msg: &str) -> ProgressBar {
+    let bar = ProgressBar::new_spinner();
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed_precise}  {msg}") {
+        bar.set_style(style);
+    }
+    bar.set_message(msg.to_owned());
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
 }
 
 /// Moves `bar` to the reported update: throughput, the training window's return, success and

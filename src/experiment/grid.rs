@@ -127,8 +127,13 @@ pub fn run_experiment(
                 &cfg, &world, &model, &e.scenes, &e.sounds, e.episodes, e.seed,
             )
             .context_with(|| format!("run {}", dir.display()))?;
-            EvalRecord::new(&ckpt, &e.scenes, &e.sounds, Aggregate::new(&m, e.seed))
-                .write(&path)?;
+            EvalRecord::new(
+                &ckpt,
+                &e.scenes,
+                world.sounds_label(&e.sounds),
+                Aggregate::new(&m, e.seed),
+            )
+            .write(&path)?;
         }
         dirs.push(dir);
     }

@@ -7,6 +7,7 @@ use avn_acoustics::{RirConfig, SourceSampler, SpectrogramConfig};
 use avn_augment::{AfsoSampler, AfsoSamplerConfig};
 use avn_core::seed::derive_named;
 use avn_env::sensors::{DepthConfig, RenderedRirs, RirSource};
+use avn_env::soundspaces::{Dataset, Layout, LoadOptions, SoundSpacesData, SoundSpacesRirs};
 use avn_env::{
     AudioGoalConfig, AudioGoalEnv, EpisodeIter, EpisodeSampling, EpisodeSpec, MultiSceneEnv,
     Preset, SamplerHooks, Scene, SceneSet, VecEnv,
@@ -20,34 +21,154 @@ use super::error::{Context, Result, invalid};
 /// Bytes of impulse-response spectra each scene's environment may cache.
 const RIR_CACHE_BYTES: usize = 24 << 20;
 
-/// The embedded world of a configuration: preset and impulse-response source.
+/// Scenes, each with its episodes.
+pub type SceneEpisodes = Vec<(Scene, Vec<EpisodeSpec>)>;
+
+/// Where a run's scenes, episodes, sounds and impulse responses come from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum WorldData {
+    /// The procedural homes: scene sets `train` / `val` / `test`, episodes drawn on them, sounds
+    /// by name, responses rendered from the geometry.
+    Embedded,
+    /// SoundSpaces' files: a scene set is a split (`train_telephone`, …) whose episode files
+    /// give the scenes, the episodes and their sounds (the sound settings are not used), and
+    /// responses are read from the RIR tree. Scenes have no meshes: audio-only agents.
+    SoundSpaces(Layout),
+}
+
+/// The world of a configuration: preset, data and impulse-response source.
 pub struct World {
-    /// The world preset.
+    /// The world preset (for SoundSpaces data, the dataset's: its grid and audio rate).
     pub preset: Preset,
     /// Where impulse responses come from.
     pub rirs: Arc<dyn RirSource>,
+    /// Where scenes and episodes come from.
+    pub data: WorldData,
 }
 
 impl World {
-    /// The world of `cfg`.
+    /// The world of `cfg`: `world.data` is `embedded` or `soundspaces:ROOT` (SoundSpaces' `data/`
+    /// folder), whose dataset `world.preset` names (`mp3d-like` → `mp3d`, `replica-like` →
+    /// `replica`).
     ///
     /// # Errors
-    /// An unknown preset, or a data source other than `embedded`.
+    /// An unknown preset or data source, a SoundSpaces root that is not a folder, or the
+    /// `compact` preset with SoundSpaces data.
     pub fn new(cfg: &RunConfig) -> Result<Self> {
-        if cfg.world.data != "embedded" {
+        let preset: Preset = cfg.world.preset.parse()?;
+        if cfg.world.data == "embedded" {
+            let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
+                sample_rate: preset.params().sample_rate,
+                ..RirConfig::default()
+            })?);
+            return Ok(Self {
+                preset,
+                rirs,
+                data: WorldData::Embedded,
+            });
+        }
+        let Some(root) = cfg.world.data.strip_prefix("soundspaces:") else {
             return Err(invalid(
                 "world.data",
                 &cfg.world.data,
-                "only the embedded world is available in this release; the SoundSpaces readers \
-                 (soundspaces:ROOT) are a separate, open issue",
+                "use embedded or soundspaces:ROOT (SoundSpaces' data folder)",
             ));
+        };
+        let dataset = match preset {
+            Preset::MpLike => Dataset::Mp3d,
+            Preset::ReplicaLike => Dataset::Replica,
+            Preset::Compact => {
+                return Err(invalid(
+                    "world.preset",
+                    "compact",
+                    "SoundSpaces data is mp3d-like (Matterport3D) or replica-like (Replica)",
+                ));
+            }
+        };
+        Self::soundspaces(root, dataset)
+    }
+
+    /// The world of SoundSpaces data under `root` (SoundSpaces' `data/` folder).
+    ///
+    /// # Errors
+    /// A root that is not a readable folder.
+    pub fn soundspaces(root: impl Into<std::path::PathBuf>, dataset: Dataset) -> Result<Self> {
+        let layout = Layout::new(root, dataset)?;
+        Ok(Self {
+            preset: dataset.preset(),
+            rirs: Arc::new(SoundSpacesRirs::new(layout.clone())),
+            data: WorldData::SoundSpaces(layout),
+        })
+    }
+
+    /// How the sounds of an evaluation are named in records: `sounds` on the embedded world,
+    /// `episodes` on SoundSpaces data (the episode files name them).
+    pub fn sounds_label<'a>(&self, sounds: &'a str) -> &'a str {
+        match self.data {
+            WorldData::Embedded => sounds,
+            WorldData::SoundSpaces(_) => "episodes",
         }
-        let preset: Preset = cfg.world.preset.parse()?;
-        let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
-            sample_rate: preset.params().sample_rate,
-            ..RirConfig::default()
-        })?);
-        Ok(Self { preset, rirs })
+    }
+
+    /// The scenes of `set` with their episodes, and the sounds those play.
+    ///
+    /// Embedded: the scene set's homes, `per_scene` episodes drawn on each (seeded by `seed` and
+    /// `tag`), sounds from `sounds`. SoundSpaces: the split `set`'s scenes and episodes (the
+    /// first `limit` in file order, if given) and the sounds they name; `sounds`, `per_scene`,
+    /// `seed` and `tag` are not used.
+    ///
+    /// # Errors
+    /// An unknown scene set, split or sound set; data files that cannot be read.
+    pub fn scene_episodes(
+        &self,
+        set: &str,
+        sounds: &str,
+        per_scene: usize,
+        limit: Option<usize>,
+        seed: u64,
+        tag: &str,
+    ) -> Result<(SceneEpisodes, SoundSet)> {
+        match &self.data {
+            WorldData::Embedded => {
+                let scene_set: SceneSet = set.parse()?;
+                let sound_set =
+                    avn_env::sound_set_by_name(sounds, self.preset.params().sample_rate)
+                        .context_with(|| format!("sounds {sounds:?}"))?;
+                let names: Vec<&str> = sound_set.names().iter().map(String::as_str).collect();
+                let mut left = limit.unwrap_or(usize::MAX);
+                let mut out = Vec::new();
+                for s in scene_set.scenes(self.preset)? {
+                    if left == 0 {
+                        break;
+                    }
+                    let mut eps = episodes(std::slice::from_ref(&s), &names, per_scene, seed, tag)?;
+                    eps.truncate(left);
+                    left -= eps.len();
+                    out.push((s, eps));
+                }
+                Ok((out, sound_set))
+            }
+            WorldData::SoundSpaces(layout) => {
+                let data = SoundSpacesData::load(
+                    layout,
+                    set,
+                    &LoadOptions {
+                        max_episodes: limit,
+                        ..LoadOptions::default()
+                    },
+                )
+                .context_with(|| {
+                    format!("SoundSpaces split {set:?} of {}", layout.root().display())
+                })?;
+                let out = data
+                    .episodes_by_scene()
+                    .into_iter()
+                    .filter(|(_, eps)| !eps.is_empty())
+                    .map(|(s, eps)| ((*s).clone(), eps))
+                    .collect();
+                Ok((out, data.sounds))
+            }
+        }
     }
 }
 
@@ -152,6 +273,10 @@ pub fn scene_env(
         }
         .build()
     };
+    if m.visual != Visual::Blind {
+        // Fail here, not at the first reset: a scene read from data has no geometry to image.
+        scene_needs_plan(&env, m)?;
+    }
     if matches!(m.visual, Visual::Depth | Visual::RgbDepth) {
         env = env.with_depth(camera()?);
     }
@@ -159,6 +284,15 @@ pub fn scene_env(
         env = env.with_rgb(camera()?);
     }
     Ok(env)
+}
+
+fn scene_needs_plan(env: &AudioGoalEnv, m: &AvNavConfig) -> Result<()> {
+    env.scene().require_plan(match m.visual {
+        Visual::Rgb => "model.visual = \"rgb\" (a colour camera)",
+        Visual::RgbDepth => "model.visual = \"rgb-depth\" (depth and colour cameras)",
+        _ => "model.visual = \"depth\" (a depth camera)",
+    })?;
+    Ok(())
 }
 
 /// `per_scene` episodes on each scene, sounds drawn from `names`, seeded by `seed` and `tag`.
@@ -201,8 +335,17 @@ pub fn training_envs(
     if n == 0 {
         return Err(invalid("train.n_envs", 0, "must be at least 1"));
     }
-    let set: SceneSet = cfg.world.scenes.parse()?;
-    let scenes = set.scenes(world.preset)?;
+    let seed = cfg.train.seed;
+    let (scenes, sounds) = world
+        .scene_episodes(
+            &cfg.world.scenes,
+            &cfg.world.sounds,
+            cfg.world.episodes_per_scene,
+            None,
+            seed,
+            "train",
+        )
+        .context_with(|| format!("world.scenes = {:?}", cfg.world.scenes))?;
     if scenes.len() < n {
         return Err(invalid(
             "train.n_envs",
@@ -214,10 +357,6 @@ pub fn training_envs(
             ),
         ));
     }
-    let sounds = avn_env::sound_set_by_name(&cfg.world.sounds, world.preset.params().sample_rate)
-        .context_with(|| format!("world.sounds = {:?}", cfg.world.sounds))?;
-    let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
-    let seed = cfg.train.seed;
     let sampler: Option<Arc<dyn SourceSampler>> = if cfg.uses_sampler() {
         Some(Arc::new(source_sampler(cfg, sounds.clone())?))
     } else {
@@ -227,21 +366,21 @@ pub fn training_envs(
         extra_view: cfg.afso.enabled,
         swap_sound_at_reset: cfg.augment.episode_sound,
     };
-    let mut groups: Vec<Vec<Scene>> = (0..n).map(|_| Vec::new()).collect();
+    let mut groups: Vec<SceneEpisodes> = (0..n).map(|_| Vec::new()).collect();
     for (k, s) in scenes.into_iter().enumerate() {
         groups[k % n].push(s);
     }
     let mut envs = Vec::with_capacity(n);
     let mut iters = Vec::with_capacity(n);
     for (i, group) in groups.into_iter().enumerate() {
-        let eps = episodes(&group, &names, cfg.world.episodes_per_scene, seed, "train")?;
+        let eps: Vec<EpisodeSpec> = group.iter().flat_map(|(_, e)| e.iter().cloned()).collect();
         iters.push(EpisodeIter::new(
             eps,
             avn_core::seed::derive(seed, 1000 + i as u64),
         )?);
         let per_scene = group
             .into_iter()
-            .map(|s| {
+            .map(|(s, _)| {
                 let env_seed = derive_named(seed, &format!("env-{i}-{}", s.id()));
                 let env = scene_env(world, Arc::new(s), sounds.clone(), m, task(cfg), env_seed)?;
                 Ok(match &sampler {
@@ -255,14 +394,15 @@ pub fn training_envs(
     Ok(VecEnv::new(envs, iters)?)
 }
 
-/// An evaluation set: `n_episodes` spread evenly over the scene set's scenes (the first
-/// scenes get `⌈n / scenes⌉` each until `n` are drawn), sounds from `sounds`, seeded by
-/// `seed`. Every agent, learned or not, is evaluated on these same episodes.
+/// An evaluation set: embedded, `n_episodes` spread evenly over the scene set's scenes (the
+/// first scenes get `⌈n / scenes⌉` each until `n` are drawn), sounds from `sounds`, seeded by
+/// `seed`; SoundSpaces, the first `n_episodes` of the split `scene_set` (see
+/// [`World::scene_episodes`]). Every agent, learned or not, is evaluated on these same episodes.
 ///
 /// # Errors
-/// An unknown scene set or sound set, or `n_episodes = 0`.
+/// An unknown scene set, split or sound set, or `n_episodes = 0`.
 pub fn eval_episodes(
-    preset: Preset,
+    world: &World,
     scene_set: &str,
     sounds: &str,
     n_episodes: usize,
@@ -275,24 +415,13 @@ pub fn eval_episodes(
             "an evaluation needs at least one episode",
         ));
     }
-    let set: SceneSet = scene_set.parse()?;
-    let mut scenes = set.scenes(preset)?;
-    let sound_set = avn_env::sound_set_by_name(sounds, preset.params().sample_rate)
-        .context_with(|| format!("sounds {sounds:?}"))?;
-    let names: Vec<&str> = sound_set.names().iter().map(String::as_str).collect();
-    let per_scene = n_episodes.div_ceil(scenes.len());
-    let mut left = n_episodes;
-    let mut lists = Vec::new();
-    for s in &scenes {
-        if left == 0 {
-            break;
-        }
-        let mut eps = episodes(std::slice::from_ref(s), &names, per_scene, seed, "eval")?;
-        eps.truncate(left);
-        left -= eps.len();
-        lists.push(eps);
-    }
-    scenes.truncate(lists.len());
+    let per_scene = match &world.data {
+        WorldData::Embedded => n_episodes.div_ceil(scene_set.parse::<SceneSet>()?.seeds().count()),
+        WorldData::SoundSpaces(_) => 0,
+    };
+    let (pairs, sound_set) =
+        world.scene_episodes(scene_set, sounds, per_scene, Some(n_episodes), seed, "eval")?;
+    let (scenes, lists) = pairs.into_iter().unzip();
     Ok((scenes, lists, sound_set))
 }
 
@@ -309,8 +438,7 @@ pub fn eval_envs(
     n_episodes: usize,
     seed: u64,
 ) -> Result<(Vec<AudioGoalEnv>, Vec<Vec<EpisodeSpec>>)> {
-    let (scenes, lists, sound_set) =
-        eval_episodes(world.preset, scene_set, sounds, n_episodes, seed)?;
+    let (scenes, lists, sound_set) = eval_episodes(world, scene_set, sounds, n_episodes, seed)?;
     let envs = scenes
         .into_iter()
         .map(|s| scene_env(world, Arc::new(s), sound_set.clone(), m, task(cfg), seed))

@@ -11,8 +11,8 @@ mod run;
 
 pub use bench::{TrainBench, bench_train};
 pub use build::{
-    World, episodes, eval_envs, eval_episodes, layout, model_config, scene_env, source_sampler,
-    spectrogram_shape, task, training_envs,
+    SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes, layout, model_config,
+    scene_env, source_sampler, spectrogram_shape, task, training_envs,
 };
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,

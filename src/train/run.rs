@@ -181,15 +181,16 @@ pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
 }
 
 /// Refuses an evaluation on an unheard split (`val`, `test`) that contains a sound the run
-/// trained on, as AFSO's released code exits when a training sound appears at evaluation.
+/// trained on, as AFSO's released code exits when a training sound appears at evaluation. On
+/// SoundSpaces data the episode files' splits decide the sounds, and nothing is checked.
 ///
 /// # Errors
 /// [`super::TrainError::Invalid`] naming the sound.
-pub fn check_unheard(cfg: &RunConfig, preset: avn_env::Preset, sounds: &str) -> Result<()> {
-    if !matches!(sounds, "val" | "test") {
+pub fn check_unheard(cfg: &RunConfig, world: &World, sounds: &str) -> Result<()> {
+    if !matches!(sounds, "val" | "test") || world.data != super::WorldData::Embedded {
         return Ok(());
     }
-    let rate = preset.params().sample_rate;
+    let rate = world.preset.params().sample_rate;
     let trained = avn_env::sound_set_by_name(&cfg.world.sounds, rate)?;
     let eval = avn_env::sound_set_by_name(sounds, rate)?;
     match eval.names().iter().find(|n| trained.names().contains(n)) {
@@ -220,7 +221,7 @@ pub fn evaluate_model(
     n: usize,
     seed: u64,
 ) -> Result<Vec<EpisodeMetrics>> {
-    check_unheard(cfg, world.preset, sounds)?;
+    check_unheard(cfg, world, sounds)?;
     let m = build::model_config(cfg, world.preset)?;
     let (mut envs, lists) = build::eval_envs(cfg, world, &m, scenes, sounds, n, seed)?;
     Ok(evaluate_policy(
@@ -419,8 +420,13 @@ pub fn train(
             seed,
         )?;
         let agg = Aggregate::new(&m, seed);
-        EvalRecord::new(ckpt, &cfg.eval.test_scenes, &cfg.eval.test_sounds, agg)
-            .write(&dir.join("test.json"))?;
+        EvalRecord::new(
+            ckpt,
+            &cfg.eval.test_scenes,
+            world.sounds_label(&cfg.eval.test_sounds),
+            agg,
+        )
+        .write(&dir.join("test.json"))?;
         test = Some(agg);
     }
     Ok(RunSummary {

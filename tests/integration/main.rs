@@ -5,5 +5,6 @@
 
 mod afso;
 mod cli;
+mod soundspaces;
 mod tidy;
 mod train;

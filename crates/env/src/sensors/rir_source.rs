@@ -25,6 +25,12 @@ pub trait RirSource: Send + Sync {
 
     /// The sample rate of every response.
     fn sample_rate(&self) -> SampleRate;
+
+    /// Files that could not be decoded and were heard as silence, for a source backed by files
+    /// (SoundSpaces' behaviour, reported rather than hidden); none for rendered responses.
+    fn unreadable(&self) -> Vec<std::path::PathBuf> {
+        Vec::new()
+    }
 }
 
 /// Renders responses with [`RirRenderer`]: the source 1.0 m above its node (a phone on a

@@ -20,7 +20,7 @@ use crate::{Error, Result};
 /// Nothing is cached here: the [`crate::sensors::AudioSensor`] that asks keeps the responses'
 /// spectra in its LRU cache, bounded in bytes. A file that exists but cannot be decoded (or is
 /// empty) gives a silent response of one second, as SoundSpaces does, and is remembered so it
-/// can be reported ([`SoundSpacesRirs::unreadable`]); a missing file is an error naming it.
+/// can be reported ([`RirSource::unreadable`]); a missing file is an error naming it.
 #[derive(Debug)]
 pub struct SoundSpacesRirs {
     layout: Layout,
@@ -34,16 +34,6 @@ impl SoundSpacesRirs {
             layout,
             unreadable: Mutex::new(BTreeSet::new()),
         }
-    }
-
-    /// The files that could not be decoded so far (heard as silence), sorted.
-    pub fn unreadable(&self) -> Vec<PathBuf> {
-        self.unreadable
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .iter()
-            .cloned()
-            .collect()
     }
 
     /// The file of one response.
@@ -100,5 +90,15 @@ impl RirSource for SoundSpacesRirs {
 
     fn sample_rate(&self) -> SampleRate {
         self.layout.dataset().sample_rate()
+    }
+
+    /// The files that could not be decoded so far (heard as silence), sorted.
+    fn unreadable(&self) -> Vec<PathBuf> {
+        self.unreadable
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .iter()
+            .cloned()
+            .collect()
     }
 }

@@ -1,0 +1,102 @@
+//! `avn dataset check`: what a SoundSpaces data folder holds, and what is missing.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use avn_env::soundspaces::{Dataset, DatasetSummary, Layout};
+
+#[derive(Debug, clap::Subcommand)]
+pub(crate) enum Command {
+    /// Read every scene's metadata and every split's episodes; count nodes, edges, episodes and
+    /// the binaural RIR files the episodes need that are missing. Exits with an error when
+    /// anything is missing or unreadable.
+    Check {
+        /// SoundSpaces' `data/` folder (holding metadata/, binaural_rirs/, datasets/, sounds/).
+        root: PathBuf,
+        /// `mp3d` or `replica`.
+        #[arg(long, default_value = "mp3d")]
+        dataset: String,
+        /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
+    let Command::Check {
+        root,
+        dataset,
+        json,
+    } = cmd;
+    let dataset: Dataset = dataset.parse()?;
+    let layout = Layout::new(root, dataset)?;
+    let bar = super::progress::spinner("reading");
+    let summary = DatasetSummary::scan(&layout, |step| bar.set_message(step.to_owned()))?;
+    bar.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    if *json {
+        serde_json::to_writer(&mut out, &summary)?;
+        writeln!(out)?;
+    } else {
+        print(&mut out, &layout, &summary)?;
+    }
+    anyhow::ensure!(
+        summary.is_clean(),
+        "{}: some scenes, splits or RIR files are missing or unreadable (see above)",
+        root.display()
+    );
+    Ok(())
+}
+
+fn print(out: &mut dyn Write, layout: &Layout, s: &DatasetSummary) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{} ({}): {} scenes, {} splits",
+        layout.root().display(),
+        s.dataset,
+        s.scenes.len(),
+        s.splits.len()
+    )?;
+    writeln!(
+        out,
+        "{:<28} {:>7} {:>7} {:>9} {:>10}",
+        "scene", "nodes", "edges", "left out", "components"
+    )?;
+    for sc in &s.scenes {
+        match &sc.error {
+            None => writeln!(
+                out,
+                "{:<28} {:>7} {:>7} {:>9} {:>10}",
+                sc.name, sc.nodes, sc.edges, sc.edges_left_out, sc.components
+            )?,
+            Some(e) => writeln!(out, "{:<28} error: {e}", sc.name)?,
+        }
+    }
+    writeln!(
+        out,
+        "{:<28} {:>8} {:>6} {:>6} {:>10} {:>10} {:>12}",
+        "split", "episodes", "scenes", "sounds", "num_action", "geodesic≠", "RIRs missing"
+    )?;
+    for sp in &s.splits {
+        match &sp.error {
+            None => {
+                writeln!(
+                    out,
+                    "{:<28} {:>8} {:>6} {:>6} {:>10} {:>10} {:>12}",
+                    sp.split,
+                    sp.episodes,
+                    sp.scenes,
+                    sp.sounds,
+                    format!("{} null", sp.computed_num_action),
+                    sp.geodesic_mismatches,
+                    format!("{} / {}", sp.rirs_missing, sp.rirs_needed)
+                )?;
+                for p in &sp.missing_examples {
+                    writeln!(out, "    missing {}", p.display())?;
+                }
+            }
+            Some(e) => writeln!(out, "{:<28} error: {e}", sp.split)?,
+        }
+    }
+    Ok(())
+}
