@@ -98,16 +98,20 @@ impl RunConfig {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct WorldConfig {
-    /// `embedded` (the procedural homes) or `soundspaces:ROOT` (the real data; needs the
-    /// SoundSpaces readers, not in this release).
+    /// `embedded` (the procedural homes) or `soundspaces:ROOT`, SoundSpaces' `data/` folder
+    /// (the real data: audio-only agents, scene sets are split names, the episode files give
+    /// the sounds).
     pub data: String,
-    /// `mp3d-like` or `replica-like`.
+    /// `mp3d-like`, `replica-like` or `compact`; with SoundSpaces data, the dataset
+    /// (`mp3d-like`: Matterport3D, `replica-like`: Replica).
     pub preset: String,
-    /// The training scene set (`train`, `val`, `test`).
+    /// The training scene set (`train`, `val`, `test`; a split such as `train_telephone` on
+    /// SoundSpaces data).
     pub scenes: String,
-    /// The training sounds: `heard` (telephone), `train`, `val`, `test` or `dir:PATH`.
+    /// The training sounds: `heard` (telephone), `train`, `val`, `test` or `dir:PATH` (not used
+    /// on SoundSpaces data).
     pub sounds: String,
-    /// Training episodes drawn per scene.
+    /// Training episodes drawn per scene (embedded world; SoundSpaces' splits list theirs).
     pub episodes_per_scene: usize,
     /// Episode limit in actions (500).
     pub max_steps: u32,
