@@ -22,6 +22,15 @@ pub(crate) enum Command {
     },
 }
 
+/// The world of a `--data soundspaces:ROOT --dataset mp3d|replica` argument pair.
+pub(crate) fn soundspaces_world(data: &str, dataset: &str) -> anyhow::Result<avn::train::World> {
+    let root = data.strip_prefix("soundspaces:").ok_or_else(|| {
+        anyhow::anyhow!("--data {data:?}: write soundspaces:ROOT (SoundSpaces' data folder)")
+    })?;
+    let dataset: Dataset = dataset.parse()?;
+    Ok(avn::train::World::soundspaces(root, dataset)?)
+}
+
 pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
     let Command::Check {
         root,

@@ -6,7 +6,6 @@ use std::sync::Arc;
 use avn::train::{RunConfig, World};
 use avn_env::listening::{DirectionFollower, evaluate_listening};
 use avn_env::metrics::MeanCi;
-use avn_env::soundspaces::Dataset;
 use avn_env::task::{OracleAgent, RandomAgent, evaluate};
 use avn_env::{Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSpec};
 
@@ -58,14 +57,13 @@ pub(crate) struct Args {
 
 /// The world asked for by `--data` / `--dataset`, if any.
 fn data_world(args: &Args) -> anyhow::Result<Option<World>> {
-    let Some(data) = &args.data else {
-        return Ok(None);
-    };
-    let root = data.strip_prefix("soundspaces:").ok_or_else(|| {
-        anyhow::anyhow!("--data {data:?}: write soundspaces:ROOT (SoundSpaces' data folder)")
-    })?;
-    let dataset: Dataset = args.dataset.parse()?;
-    Ok(Some(World::soundspaces(root, dataset)?))
+    match &args.data {
+        Some(data) => Ok(Some(super::dataset::soundspaces_world(
+            data,
+            &args.dataset,
+        )?)),
+        None => Ok(None),
+    }
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {

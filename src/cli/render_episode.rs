@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use avn_acoustics::RirConfig;
 use avn_env::listening::{DirectionFollower, ListeningAgent};
-use avn_env::sensors::RenderedRirs;
+use avn_env::sensors::{RenderedRirs, RirSource};
 use avn_env::task::{NavAgent, OracleAgent, RandomAgent};
 use avn_env::{
     AudioGoal, AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSampling, Preset, Scene,
@@ -32,6 +32,19 @@ pub(crate) struct Args {
     /// The episode's sounds: `test` (unheard), `heard`, `train`, `val` or `dir:PATH`.
     #[arg(long, default_value = "test")]
     sounds: String,
+    /// Real data instead of a generated home: `soundspaces:ROOT` (SoundSpaces' `data/` folder);
+    /// the episode is `--episode` of `--split`.
+    #[arg(long, requires = "split", value_name = "soundspaces:ROOT")]
+    data: Option<String>,
+    /// The dataset under `--data`: `mp3d` or `replica`.
+    #[arg(long, default_value = "mp3d", requires = "data")]
+    dataset: String,
+    /// The split under `--data`.
+    #[arg(long, requires = "data")]
+    split: Option<String>,
+    /// Which episode of the split (0-based, in file order).
+    #[arg(long, default_value_t = 0, requires = "data")]
+    episode: usize,
     /// The PNG to write.
     #[arg(short, long, value_name = "OUT.png")]
     output: PathBuf,
@@ -42,16 +55,40 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         Some(ckpt) => Some(avn::train::load_checkpoint_model(ckpt)?),
         None => None,
     };
-    let preset: Preset = match &trained {
-        Some((_, world, _)) => world.preset,
-        None => args.preset.parse()?,
+    let data = match &args.data {
+        Some(d) => Some(super::dataset::soundspaces_world(d, &args.dataset)?),
+        None => None,
     };
-    let scene = Arc::new(Scene::generate(args.scene, preset)?);
-    let sounds = avn_env::sound_set_by_name(&args.sounds, preset.params().sample_rate)?;
-    let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
-    let ep = EpisodeSampling::default()
-        .sample(&scene, 1, &names, args.seed)?
-        .remove(0);
+    let (scene, ep, sounds) = match (&data, &args.split) {
+        (Some(world), Some(split)) => {
+            let (pairs, sounds) = world.scene_episodes(split, "", 0, None, 0, "")?;
+            let total: usize = pairs.iter().map(|(_, e)| e.len()).sum();
+            let (scene, ep) = pairs
+                .into_iter()
+                .flat_map(|(s, eps)| {
+                    let s = Arc::new(s);
+                    eps.into_iter().map(move |e| (Arc::clone(&s), e))
+                })
+                .nth(args.episode)
+                .ok_or_else(|| {
+                    anyhow::anyhow!("--episode {}: split {split} has {total}", args.episode)
+                })?;
+            (scene, ep, sounds)
+        }
+        _ => {
+            let preset: Preset = match &trained {
+                Some((_, world, _)) => world.preset,
+                None => args.preset.parse()?,
+            };
+            let scene = Arc::new(Scene::generate(args.scene, preset)?);
+            let sounds = avn_env::sound_set_by_name(&args.sounds, preset.params().sample_rate)?;
+            let names: Vec<&str> = sounds.names().iter().map(String::as_str).collect();
+            let ep = EpisodeSampling::default()
+                .sample(&scene, 1, &names, args.seed)?
+                .remove(0);
+            (scene, ep, sounds)
+        }
+    };
     let cfg = AudioGoalConfig::default();
     let agent_name = if trained.is_some() {
         "trained"
@@ -75,7 +112,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         "direction-follower" | "trained" => {
             let (mut env, mut agent): (AudioGoalEnv, Box<dyn ListeningAgent>) = match trained {
-                Some((run_cfg, world, model)) => {
+                Some((run_cfg, run_world, model)) => {
+                    let world = data.unwrap_or(run_world);
                     let m = avn::train::model_config(&run_cfg, world.preset)?;
                     let env = avn::train::scene_env(
                         &world,
@@ -96,10 +134,13 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                     (env, Box::new(agent))
                 }
                 None => {
-                    let rirs = Arc::new(RenderedRirs::new(RirConfig {
-                        sample_rate: preset.params().sample_rate,
-                        ..RirConfig::default()
-                    })?);
+                    let rirs: Arc<dyn RirSource> = match &data {
+                        Some(world) => Arc::clone(&world.rirs),
+                        None => Arc::new(RenderedRirs::new(RirConfig {
+                            sample_rate: scene.preset().params().sample_rate,
+                            ..RirConfig::default()
+                        })?),
+                    };
                     let env = AudioGoalEnv::new(
                         scene.clone(),
                         sounds.clone(),

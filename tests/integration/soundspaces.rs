@@ -80,6 +80,21 @@ fn eval_on_soundspaces_data_runs_the_agents_without_learning() {
         "--json",
     ])));
     assert_eq!(two["episodes"], 2);
+    // The oracle's path on episode 1, drawn over the graph (no floor plan to draw).
+    let tmp = tempfile::tempdir().unwrap();
+    let png = tmp.path().join("ep1.png");
+    ok(&avn(&[
+        "render-episode",
+        "--data",
+        &data,
+        "--split",
+        "test_fixture",
+        "--episode",
+        "1",
+        "-o",
+        png.to_str().unwrap(),
+    ]));
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     // A data argument without the prefix is refused with what to write.
     let bad = avn(&[
         "eval",

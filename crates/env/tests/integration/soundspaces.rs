@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use avn_acoustics::{ChannelRule, read_wav};
+use avn_acoustics::{ChannelRule, ResamplerConfig, read_wav, resample_with};
 use avn_core::Vec3;
 use avn_core::testing::testdata;
 use avn_env::sensors::RirSource;
@@ -170,6 +170,30 @@ fn spectrogram_at_episode_0_matches_soundspaces() {
     // soxr_hq): about 6e-4 expected, 2e-3 allowed.
     eprintln!("largest difference from expected_observation.json: {worst:.2e}");
     assert!(worst < 2e-3, "largest difference {worst}");
+
+    // The check can fail: the same sound through a resampler cut off at 0.90 of Nyquist misses.
+    let clip = read_wav(layout.sounds_dir().join("telephone.wav"), ChannelRule::Any).unwrap();
+    let narrow = ResamplerConfig {
+        f_cutoff: 0.90,
+        ..ResamplerConfig::default()
+    };
+    let mut signal = resample_with(&clip, Dataset::Mp3d.sample_rate(), &narrow)
+        .unwrap()
+        .into_channels()
+        .swap_remove(0);
+    signal.resize(16_000, 0.0);
+    let spec = env.render_key(&obs.audio_key, &signal).unwrap();
+    let mut narrow_worst = 0.0_f32;
+    for ch in 0..c {
+        for fi in 0..f {
+            for ti in 0..t {
+                let w = want[ch][fi][ti].as_f64().unwrap() as f32;
+                narrow_worst = narrow_worst.max((spec.at(ch, fi, ti) - w).abs());
+            }
+        }
+    }
+    eprintln!("with a 0.90 cut-off: {narrow_worst:.2e}");
+    assert!(narrow_worst > 2e-3, "a 0.90 cut-off gave {narrow_worst}");
 }
 
 #[test]
@@ -333,4 +357,70 @@ fn a_missing_rir_is_an_error_and_an_unreadable_one_is_silence_counted() {
     assert_eq!(s.splits[0].rirs_missing, 1);
     assert_eq!(s.splits[0].missing_examples, [missing]);
     assert!(!s.is_clean());
+}
+
+#[test]
+fn edges_off_the_grid_headings_are_left_out_and_counted() {
+    use avn_env::NavGraph;
+    let at = |x: f64, y: f64| Vec3::new(x, y, 0.0);
+    let nodes = [
+        (4, at(0.0, 0.0)),
+        (9, at(1.0, 0.0)),
+        (2, at(1.0, 1.0)),
+        (7, at(1.004, 0.0)),
+    ];
+    // 4–9 east; 4–2 diagonal (off axis); 4–7 east again (a second edge that way); 9–2 north.
+    let (g, report) =
+        NavGraph::from_edges("hand", 1.0, &nodes, &[(4, 9), (4, 2), (4, 7), (9, 2)]).unwrap();
+    assert_eq!(
+        (report.used, report.off_axis, report.duplicate_heading),
+        (2, 1, 1)
+    );
+    assert_eq!(g.n_edges(), 2);
+    let h = |id: u32| g.handles().find(|&n| g.node(n).id == id).unwrap();
+    assert_eq!(g.neighbour(h(4), Heading::East), Some(h(9)));
+    assert_eq!(g.neighbour(h(9), Heading::West), Some(h(4)));
+    assert_eq!(g.neighbour(h(9), Heading::North), Some(h(2)));
+    // Node 7 is not reachable; hops say so rather than pretending.
+    assert_eq!(g.hops_from(h(4))[h(7).index()], u32::MAX);
+    assert_eq!(g.node_at(at(1.3, 0.2)), Some(h(9)));
+    // Bad input names the offending id.
+    let e = NavGraph::from_edges("hand", 1.0, &nodes, &[(4, 5)])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains('5'), "{e}");
+    let e = NavGraph::from_edges("hand", 1.0, &[(1, at(0.0, 0.0)), (1, at(1.0, 0.0))], &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("appears twice"), "{e}");
+}
+
+#[test]
+fn position_keys_round_to_two_decimals_and_ignore_the_sign_of_zero() {
+    use avn_env::soundspaces::{habitat_to_plan, plan_to_habitat, position_key};
+    assert_eq!(position_key([3.0, 0.05, -2.0]), "3.00_0.05_-2.00");
+    assert_eq!(
+        position_key([0.0, 0.05, -0.0]),
+        position_key([0.0, 0.049, 0.001])
+    );
+    assert_eq!(position_key([-0.001, 0.0, 0.0]), "0.00_0.00_0.00");
+    let p = [1.25, -0.5, 3.75];
+    assert_eq!(plan_to_habitat(habitat_to_plan(p)), p);
+}
+
+#[test]
+fn a_rotation_off_the_four_headings_is_an_error() {
+    let Some((_dir, layout)) = copy() else { return };
+    let path = layout.content_dir(SPLIT).join("fixtureScene.json.gz");
+    // 45° about +y.
+    let text = r#"{"episodes": [{"episode_id": "0", "scene_id": "fixtureScene/fixtureScene.glb",
+        "start_position": [3.0, 0.05, -2.0], "start_rotation": [0.0, 0.3826834, 0.0, 0.9238795],
+        "info": {"geodesic_distance": 5.0, "num_action": null, "sound": "telephone"},
+        "goals": [{"position": [0.0, 0.05, -0.0], "radius": 1e-05}]}]}"#;
+    write_gz(&path, text);
+    let e = load_err(&layout);
+    assert!(
+        e.contains("start_rotation") && e.contains("not a multiple of 90"),
+        "{e}"
+    );
 }
