@@ -96,6 +96,9 @@ pub struct Step<O> {
 pub struct Observation {
     /// The binaural spectrogram `[2, freq, time]` (SoundSpaces' recipe).
     pub spectrogram: Spectrogram,
+    /// The onset intensity of the binaural waveform behind it
+    /// ([`crate::mapping::onset_intensity`]: AV-WaN's acoustic memory).
+    pub intensity: f32,
     /// The last FORWARD hit something.
     pub collided: bool,
     /// Where the agent stands.
@@ -155,7 +158,8 @@ pub struct AudioGoalEnv {
     actions: Vec<Action>,
     depth: Option<(DepthCamera, DepthCache)>,
     rgb: Option<(DepthCamera, RgbCache)>,
-    spectrograms: std::collections::HashMap<(NodeHandle, Heading), Spectrogram>,
+    /// Per pose: the spectrogram and the waveform's onset intensity.
+    spectrograms: std::collections::HashMap<(NodeHandle, Heading), (Spectrogram, f32)>,
 }
 
 impl std::fmt::Debug for AudioGoalEnv {
@@ -291,14 +295,15 @@ impl AudioGoalEnv {
         let (node, heading, goal) = (task.node(), task.heading(), task.episode().goal);
         // The episode's source and sound are fixed, so its spectrograms depend on the pose only
         // (SoundSpaces' `_spectrogram_cache`); the cache is cleared at every reset.
-        let spectrogram = match self.spectrograms.get(&(node, heading)) {
+        let (spectrogram, intensity) = match self.spectrograms.get(&(node, heading)) {
             Some(s) => s.clone(),
             None => {
                 let s = self
                     .sensor
                     .observe(&self.scene, goal, node, heading, &self.signal)?;
-                self.spectrograms.insert((node, heading), s.clone());
-                s
+                let i = crate::mapping::onset_intensity(self.sensor.last_waveform());
+                self.spectrograms.insert((node, heading), (s.clone(), i));
+                (s, i)
             }
         };
         let extra_view = match &self.sampler {
@@ -345,6 +350,7 @@ impl AudioGoalEnv {
         let pointgoal = pointgoal(&self.scene, node, heading, goal);
         Ok(Observation {
             spectrogram,
+            intensity,
             collided,
             node,
             heading,

@@ -3,6 +3,7 @@
 mod env;
 mod error;
 pub mod listening;
+pub mod mapping;
 pub mod metrics;
 mod multi_scene;
 pub mod scene;
@@ -11,6 +12,7 @@ mod sound_sets;
 pub mod soundspaces;
 pub mod task;
 mod vec_env;
+pub mod waypoint;
 
 pub use env::{
     AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, SamplerHooks, Step,

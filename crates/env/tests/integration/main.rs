@@ -4,8 +4,10 @@
 #![allow(clippy::unwrap_used)]
 
 mod audio_env;
+mod mapping;
 mod metrics_tables;
 mod nav_graph;
 mod scenes;
 mod soundspaces;
 mod task;
+mod waypoint;

@@ -45,6 +45,7 @@ impl CueEnv {
         let extra = Spectrogram::from_vec([2, SIDE, SIDE], data.iter().map(|v| 2.0 * v).collect());
         Observation {
             spectrogram,
+            intensity: 0.0,
             collided: false,
             node: NodeHandle(0),
             heading: Heading::ALL[0],

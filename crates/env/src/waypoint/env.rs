@@ -1,0 +1,336 @@
+//! The waypoint environment over an [`AudioGoalEnv`].
+
+use avn_acoustics::{SoundId, Spectrogram};
+
+use super::ActionMap;
+use crate::env::{AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, Step};
+use crate::mapping::{AcousticMap, GeometricMap, MapConfig, MapPose, Planner, ego_map, ego_to_map};
+use crate::scene::{Heading, NodeHandle};
+use crate::sensors::{AudioKey, DepthConfig};
+use crate::task::{Action, EpisodeSpec};
+use crate::{Error, Result};
+
+/// Settings of the waypoint layer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WaypointConfig {
+    /// The maps (their grid must be the scene's).
+    pub maps: MapConfig,
+    /// Primitive steps per waypoint at most (`PREDICTION_INTERVAL`, 10).
+    pub max_primitive_steps: u32,
+    /// The depth camera the inner environment has (its intrinsics project depth to the map).
+    pub camera: DepthConfig,
+    /// Seed of the planner's random turns.
+    pub seed: u64,
+}
+
+/// What the AV-WaN agent perceives after each reset and waypoint.
+#[derive(Clone, Debug)]
+pub struct WaypointObservation {
+    /// The binaural spectrogram `[2, freq, time]` where the agent stands.
+    pub spectrogram: Spectrogram,
+    /// The egocentric geometric crop `[2][crop][crop]` (obstacle, explored), agent facing up.
+    pub geometric: Vec<f32>,
+    /// The egocentric acoustic crop `[acoustic_crop][acoustic_crop]`.
+    pub acoustic: Vec<f32>,
+    /// Per action (`size²`): 1 where the action map's cell is not a mapped obstacle, else 0; the
+    /// centre (STOP) is always 1.
+    pub action_mask: Vec<f32>,
+    /// Where the agent stands.
+    pub node: NodeHandle,
+    /// Where it faces.
+    pub heading: Heading,
+    /// How the audio was made.
+    pub audio_key: AudioKey,
+    /// AFSO's positive view, when the inner environment has a sampler.
+    pub extra_view: Option<(Spectrogram, SoundId)>,
+}
+
+/// Counts over the current episode's waypoints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct WaypointStats {
+    /// Waypoint actions taken (STOP included).
+    pub waypoints: u32,
+    /// Waypoints the agent stood on when their primitive loop ended.
+    pub reached: u32,
+    /// Waypoints given up because the planner had no path any more (SoundSpaces'
+    /// `cant_reach_waypoint`).
+    pub unreachable: u32,
+    /// Primitive steps taken.
+    pub primitive_steps: u32,
+}
+
+/// A [`WaypointEnv`]'s episode in progress: the inner episode's start, the planner's RNG at the
+/// reset and the waypoint actions since; restoring replays them.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WaypointSnapshot {
+    /// The inner environment at the reset (no primitive actions).
+    pub inner: AudioGoalSnapshot,
+    /// The planner's RNG state just before the reset.
+    pub planner_rng_at_reset: u64,
+    /// The waypoint actions since the reset.
+    pub actions: Vec<usize>,
+}
+
+/// AV-WaN's environment: a waypoint action is one of `size²` cells of the egocentric action
+/// map; the planner walks toward it on the mapped grid for up to `max_primitive_steps` primitive
+/// actions, ending early on arrival, at the episode's end, or (from the second step on) when no
+/// path is left. The reward is the sum of the primitive rewards (configure the inner task with
+/// `distance_reward_scale = 0.25`, AV-WaN's value); the episode limit counts primitive steps.
+/// The maps are updated after every primitive step, the pose dead-reckoned from the actions.
+#[derive(Debug)]
+pub struct WaypointEnv {
+    inner: AudioGoalEnv,
+    config: WaypointConfig,
+    actions: ActionMap,
+    geometric: GeometricMap,
+    acoustic: AcousticMap,
+    planner: Planner,
+    pose: MapPose,
+    stats: WaypointStats,
+    planner_rng_at_reset: u64,
+    taken: Vec<usize>,
+    last: Option<Observation>,
+}
+
+impl WaypointEnv {
+    /// The waypoint layer over `inner` (which should have a depth camera of `config.camera`;
+    /// without one the geometric map stays unexplored, as on data without meshes).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] for map settings that do not fit together or a map grid other
+    /// than the scene's.
+    pub fn new(inner: AudioGoalEnv, config: WaypointConfig) -> Result<Self> {
+        config.maps.validate()?;
+        let grid = inner.scene().graph().grid_m();
+        if (grid - config.maps.grid_m).abs() > 1e-9 {
+            return Err(Error::InvalidConfig {
+                name: "map grid_m",
+                value: config.maps.grid_m.to_string(),
+                reason: "must equal the scene's navigation grid",
+            });
+        }
+        let (row, col) = config.maps.origin();
+        Ok(Self {
+            actions: ActionMap::new(config.maps.action_size)?,
+            geometric: GeometricMap::for_config(&config.maps),
+            acoustic: AcousticMap::new(config.maps.grid_cells(), config.maps.stride()),
+            planner: Planner::new(&config.maps, config.seed),
+            pose: MapPose {
+                row,
+                col,
+                heading: Heading::North,
+            },
+            stats: WaypointStats::default(),
+            planner_rng_at_reset: 0,
+            taken: Vec::new(),
+            last: None,
+            inner,
+            config,
+        })
+    }
+
+    /// The inner (primitive) environment.
+    pub fn inner(&self) -> &AudioGoalEnv {
+        &self.inner
+    }
+
+    /// The action map.
+    pub fn action_map(&self) -> ActionMap {
+        self.actions
+    }
+
+    /// The current episode's waypoint counts.
+    pub fn stats(&self) -> WaypointStats {
+        self.stats
+    }
+
+    /// The agent's pose on the internal map.
+    pub fn pose(&self) -> MapPose {
+        self.pose
+    }
+
+    /// The geometric map built so far.
+    pub fn geometric_map(&self) -> &GeometricMap {
+        &self.geometric
+    }
+
+    /// The planner.
+    pub fn planner(&self) -> &Planner {
+        &self.planner
+    }
+
+    /// Folds one primitive observation into the maps (the pose must already be updated).
+    fn map(&mut self, obs: &Observation) {
+        if let Some(depth) = &obs.depth {
+            let ego = ego_map(depth, &self.config.camera, &self.config.maps);
+            let bbox = self.geometric.update(&ego, self.pose);
+            self.planner.update(&self.geometric, bbox);
+        }
+        self.acoustic.update(self.pose, obs.intensity);
+    }
+
+    /// The observation the policy sees, from the last primitive one.
+    fn observe(&self, obs: &Observation) -> WaypointObservation {
+        let m = &self.config.maps;
+        let here = self.planner.node_of(self.pose);
+        let n = self.actions.size();
+        let mut action_mask = vec![0.0; self.actions.len()];
+        for (k, slot) in action_mask.iter_mut().enumerate() {
+            let Ok(t) = self.actions.target(k) else {
+                continue;
+            };
+            let (dr, dc) = ego_to_map(self.pose.heading, t.forward, t.right);
+            let s = m.stride() as i32;
+            let cell = ((here.0 + dr) * s, (here.1 + dc) * s);
+            let on_map = self.geometric.contains(cell.0, cell.1);
+            if k == self.actions.stop() || (on_map && !self.geometric.is_obstacle(cell.0, cell.1)) {
+                *slot = 1.0;
+            }
+        }
+        debug_assert_eq!(action_mask.len(), n * n);
+        WaypointObservation {
+            spectrogram: obs.spectrogram.clone(),
+            geometric: self.geometric.crop(self.pose, m.crop_size),
+            acoustic: self.acoustic.crop(self.pose, m.acoustic_crop),
+            action_mask,
+            node: obs.node,
+            heading: obs.heading,
+            audio_key: obs.audio_key.clone(),
+            extra_view: obs.extra_view.clone(),
+        }
+    }
+}
+
+impl Environment for WaypointEnv {
+    type Observation = WaypointObservation;
+    type Action = usize;
+
+    fn reset(&mut self, episode: &EpisodeSpec) -> Result<WaypointObservation> {
+        let obs = self.inner.reset(episode)?;
+        let m = self.config.maps;
+        let (row, col) = m.origin();
+        self.geometric = GeometricMap::for_config(&m);
+        self.acoustic = AcousticMap::new(m.grid_cells(), m.stride());
+        let rng = self.planner.rng_state();
+        self.planner = Planner::new(&m, 0);
+        self.planner.set_rng_state(rng);
+        self.planner_rng_at_reset = rng;
+        self.pose = MapPose {
+            row,
+            col,
+            heading: obs.heading,
+        };
+        self.stats = WaypointStats::default();
+        self.taken.clear();
+        self.map(&obs);
+        let out = self.observe(&obs);
+        self.last = Some(obs);
+        Ok(out)
+    }
+
+    fn step(&mut self, action: &usize) -> Result<Step<WaypointObservation>> {
+        let target_offset = self.actions.target(*action)?;
+        self.taken.push(*action);
+        self.stats.waypoints += 1;
+        let here = self.planner.node_of(self.pose);
+        let (dr, dc) = ego_to_map(
+            self.pose.heading,
+            target_offset.forward,
+            target_offset.right,
+        );
+        let target = (here.0 + dr, here.1 + dc);
+        let mut reward = 0.0;
+        let mut last: Option<Step<Observation>> = None;
+        for k in 0..self.config.max_primitive_steps {
+            let primitive = if *action == self.actions.stop() {
+                Action::Stop
+            } else {
+                if k >= 1
+                    && self
+                        .planner
+                        .path(self.planner.node_of(self.pose), target)
+                        .is_none()
+                {
+                    self.stats.unreachable += 1;
+                    break;
+                }
+                self.planner.next_action(self.pose, target).action()
+            };
+            let before = self.pose;
+            let step = self.inner.step(&primitive)?;
+            self.stats.primitive_steps += 1;
+            reward += step.reward;
+            let collided = step.observation.collided;
+            if collided {
+                self.planner
+                    .remove_edge(self.planner.node_of(before), before.heading);
+            }
+            self.pose = before.after(primitive, collided, self.config.maps.stride());
+            self.map(&step.observation);
+            let ended = step.terminated || step.truncated;
+            last = Some(step);
+            if ended {
+                break;
+            }
+            if self.planner.node_of(self.pose) == target {
+                self.stats.reached += 1;
+                break;
+            }
+        }
+        let obs = match &last {
+            Some(s) => s.observation.clone(),
+            None => self.last.clone().expect("a waypoint step follows a reset"),
+        };
+        let out = self.observe(&obs);
+        self.last = Some(obs);
+        let (terminated, truncated, success, metrics) = match last {
+            Some(s) => (s.terminated, s.truncated, s.success, s.metrics),
+            None => (false, false, false, None),
+        };
+        Ok(Step {
+            observation: out,
+            reward,
+            terminated,
+            truncated,
+            success,
+            metrics,
+        })
+    }
+
+    fn max_steps(&self) -> u32 {
+        self.inner.max_steps()
+    }
+}
+
+impl Resumable for WaypointEnv {
+    type Snapshot = WaypointSnapshot;
+
+    fn snapshot(&self) -> Option<WaypointSnapshot> {
+        let inner = self.inner.snapshot()?;
+        Some(WaypointSnapshot {
+            inner: AudioGoalSnapshot {
+                actions: Vec::new(),
+                ..inner
+            },
+            planner_rng_at_reset: self.planner_rng_at_reset,
+            actions: self.taken.clone(),
+        })
+    }
+
+    fn restore(&mut self, snapshot: &WaypointSnapshot) -> Result<WaypointObservation> {
+        self.inner.set_rng_state(snapshot.inner.rng_at_reset);
+        self.planner.set_rng_state(snapshot.planner_rng_at_reset);
+        let mut obs = self.reset(&snapshot.inner.episode)?;
+        for a in &snapshot.actions {
+            if self.inner.task().is_some_and(crate::AudioGoal::is_done) {
+                return Err(Error::InvalidConfig {
+                    name: "snapshot actions",
+                    value: format!("{} waypoints", snapshot.actions.len()),
+                    reason: "the episode ends before the last of them",
+                });
+            }
+            obs = self.step(a)?.observation;
+        }
+        Ok(obs)
+    }
+}
