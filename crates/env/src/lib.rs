@@ -19,7 +19,7 @@ pub use env::{
 };
 pub use error::{Error, Result};
 pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
-pub use multi_scene::{MultiSceneEnv, MultiSceneSnapshot};
+pub use multi_scene::{MultiSceneEnv, MultiSceneSnapshot, SceneEnvironment};
 pub use scene::{EdgeReport, Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
 pub use sound_sets::sound_set_by_name;
 pub use task::{Action, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Transition};

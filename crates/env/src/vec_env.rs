@@ -120,8 +120,9 @@ impl<E> std::fmt::Debug for VecEnv<E> {
 
 impl<E> VecEnv<E>
 where
-    E: Environment<Action = crate::task::Action> + Send,
+    E: Environment + Send,
     E::Observation: Send,
+    E::Action: Sync,
 {
     /// # Errors
     /// [`Error::InvalidConfig`] when the lists differ in length or are empty.
@@ -174,7 +175,7 @@ where
     ///
     /// # Panics
     /// If `actions.len()` differs from the number of environments.
-    pub fn step(&mut self, actions: &[crate::task::Action]) -> Result<Vec<Step<E::Observation>>> {
+    pub fn step(&mut self, actions: &[E::Action]) -> Result<Vec<Step<E::Observation>>> {
         assert_eq!(actions.len(), self.envs.len(), "one action per environment");
         self.envs
             .par_iter_mut()
@@ -202,8 +203,9 @@ pub struct VecEnvSlot<S> {
 
 impl<E> VecEnv<E>
 where
-    E: Resumable<Action = crate::task::Action> + Send,
+    E: Resumable + Send,
     E::Observation: Send,
+    E::Action: Sync,
     E::Snapshot: Send + Sync,
 {
     /// Every environment's episode in progress and iterator, for a checkpoint.

@@ -61,16 +61,6 @@ impl Planner {
         }
     }
 
-    /// The state of the random draws (for snapshots).
-    pub fn rng_state(&self) -> u64 {
-        self.rng.state()
-    }
-
-    /// Sets the state [`Planner::rng_state`] returned.
-    pub fn set_rng_state(&mut self, state: u64) {
-        self.rng = SplitMixRng::from_state(state);
-    }
-
     fn index(&self, (r, c): GridNode) -> Option<usize> {
         (r >= 0 && c >= 0 && (r as usize) < self.size && (c as usize) < self.size)
             .then(|| r as usize * self.size + c as usize)

@@ -19,7 +19,8 @@ pub struct WaypointConfig {
     pub max_primitive_steps: u32,
     /// The depth camera the inner environment has (its intrinsics project depth to the map).
     pub camera: DepthConfig,
-    /// Seed of the planner's random turns.
+    /// Seed of the planner's random turns (each episode's draws derive from it, the episode id
+    /// and the inner environment's RNG state at the reset).
     pub seed: u64,
 }
 
@@ -59,14 +60,13 @@ pub struct WaypointStats {
     pub primitive_steps: u32,
 }
 
-/// A [`WaypointEnv`]'s episode in progress: the inner episode's start, the planner's RNG at the
-/// reset and the waypoint actions since; restoring replays them.
+/// A [`WaypointEnv`]'s episode in progress: the inner episode's start (its RNG state at the
+/// reset, from which the planner's draws are derived too) and the waypoint actions since;
+/// restoring replays them.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaypointSnapshot {
     /// The inner environment at the reset (no primitive actions).
     pub inner: AudioGoalSnapshot,
-    /// The planner's RNG state just before the reset.
-    pub planner_rng_at_reset: u64,
     /// The waypoint actions since the reset.
     pub actions: Vec<usize>,
 }
@@ -87,7 +87,6 @@ pub struct WaypointEnv {
     planner: Planner,
     pose: MapPose,
     stats: WaypointStats,
-    planner_rng_at_reset: u64,
     taken: Vec<usize>,
     last: Option<Observation>,
 }
@@ -121,7 +120,6 @@ impl WaypointEnv {
                 heading: Heading::North,
             },
             stats: WaypointStats::default(),
-            planner_rng_at_reset: 0,
             taken: Vec::new(),
             last: None,
             inner,
@@ -206,15 +204,17 @@ impl Environment for WaypointEnv {
     type Action = usize;
 
     fn reset(&mut self, episode: &EpisodeSpec) -> Result<WaypointObservation> {
+        let rng_at_reset = self.inner.rng_state();
         let obs = self.inner.reset(episode)?;
         let m = self.config.maps;
         let (row, col) = m.origin();
         self.geometric = GeometricMap::for_config(&m);
         self.acoustic = AcousticMap::new(m.grid_cells(), m.stride());
-        let rng = self.planner.rng_state();
-        self.planner = Planner::new(&m, 0);
-        self.planner.set_rng_state(rng);
-        self.planner_rng_at_reset = rng;
+        let seed = avn_core::seed::derive(
+            avn_core::seed::derive_named(self.config.seed, &episode.episode_id),
+            rng_at_reset,
+        );
+        self.planner = Planner::new(&m, seed);
         self.pose = MapPose {
             row,
             col,
@@ -312,14 +312,12 @@ impl Resumable for WaypointEnv {
                 actions: Vec::new(),
                 ..inner
             },
-            planner_rng_at_reset: self.planner_rng_at_reset,
             actions: self.taken.clone(),
         })
     }
 
     fn restore(&mut self, snapshot: &WaypointSnapshot) -> Result<WaypointObservation> {
         self.inner.set_rng_state(snapshot.inner.rng_at_reset);
-        self.planner.set_rng_state(snapshot.planner_rng_at_reset);
         let mut obs = self.reset(&snapshot.inner.episode)?;
         for a in &snapshot.actions {
             if self.inner.task().is_some_and(crate::AudioGoal::is_done) {
@@ -332,5 +330,20 @@ impl Resumable for WaypointEnv {
             obs = self.step(a)?.observation;
         }
         Ok(obs)
+    }
+}
+
+impl crate::SceneEnvironment for WaypointEnv {
+    fn scene(&self) -> &crate::Scene {
+        self.inner.scene()
+    }
+    fn rng_state(&self) -> u64 {
+        self.inner.rng_state()
+    }
+    fn set_rng_state(&mut self, state: u64) {
+        self.inner.set_rng_state(state);
+    }
+    fn snapshot_episode(snapshot: &WaypointSnapshot) -> &EpisodeSpec {
+        &snapshot.inner.episode
     }
 }
