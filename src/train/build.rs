@@ -246,6 +246,7 @@ pub fn layout(m: &AvNavConfig, extra_views: bool) -> ObsLayout {
         spectrogram: m.spectrogram,
         pointgoal: m.pointgoal,
         extra_views,
+        maps: None,
     }
 }
 

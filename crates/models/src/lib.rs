@@ -16,5 +16,6 @@ pub use gru::MaskedGru;
 pub use layers::{Conv, Dense, ProjectionHead};
 pub use params::parameter_bits;
 pub use policy::{
-    ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, ObsBatch, Policy,
+    ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, MapBatch, ObsBatch,
+    Policy,
 };

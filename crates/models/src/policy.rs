@@ -12,7 +12,8 @@ use rand_core::Rng;
 /// - `visual`: `[batch, channels, size, size]` (depth in `[0, 1]`, RGB in `[0, 1]`, RGB
 ///   channels first), or `None` for a blind agent;
 /// - `spectrogram`: `[batch, 2, freq, time]`;
-/// - `pointgoal`: `[batch, 2]` (`[ρ, −φ]`), or `None`.
+/// - `pointgoal`: `[batch, 2]` (`[ρ, −φ]`), or `None`;
+/// - `maps`: AV-WaN's inputs, or `None`.
 #[derive(Clone, Debug)]
 pub struct ObsBatch {
     /// The image channels.
@@ -21,6 +22,23 @@ pub struct ObsBatch {
     pub spectrogram: Tensor<4>,
     /// The point goal, for point-goal ablations.
     pub pointgoal: Option<Tensor<2>>,
+    /// AV-WaN's maps and action mask.
+    pub maps: Option<MapBatch>,
+}
+
+/// AV-WaN's map inputs for a batch.
+///
+/// # Shapes
+/// `geometric` `[batch, 2, g, g]` (obstacle, explored), `acoustic` `[batch, 1, a, a]`,
+/// `action_mask` `[batch, n_actions]` (1 allowed, 0 masked).
+#[derive(Clone, Debug)]
+pub struct MapBatch {
+    /// The egocentric geometric crops.
+    pub geometric: Tensor<4>,
+    /// The egocentric acoustic crops.
+    pub acoustic: Tensor<4>,
+    /// Which actions are allowed.
+    pub action_mask: Tensor<2>,
 }
 
 /// What an actor-critic computes for a batch.

@@ -57,7 +57,7 @@ impl<A: Policy> ListeningAgent for PolicyAgent<A> {
         let out = policy_step(
             &self.policy,
             &self.layout,
-            (&batch.spec, &batch.visual, &batch.pointgoal),
+            batch.rows(),
             &self.hidden,
             &mask,
             &self.device,

@@ -2,12 +2,13 @@
 //! argmax, by default), batched across environments.
 
 use avn_core::seed::SplitMixRng;
-use avn_env::{Action, Environment, EpisodeMetrics, EpisodeSpec, Observation};
+use avn_env::{Environment, EpisodeMetrics, EpisodeSpec};
 use avn_models::Policy;
 use burn::prelude::*;
 use rayon::prelude::*;
 
 use crate::Result;
+use crate::input::{PolicyAction, PolicyInput};
 use crate::obs::ObsLayout;
 use crate::policy_step::policy_step;
 use crate::sample::sample_actions;
@@ -49,7 +50,9 @@ pub fn evaluate_policy<A, E>(
 ) -> Result<Vec<EpisodeMetrics>>
 where
     A: Policy,
-    E: Environment<Observation = Observation, Action = Action> + Send,
+    E: Environment + Send,
+    E::Observation: PolicyInput + Clone + Send,
+    E::Action: PolicyAction + Send,
 {
     assert_eq!(
         envs.len(),
@@ -61,10 +64,10 @@ where
     // Per environment: the next episode's index, the current observation, the GRU state and
     // whether this is the episode's first step.
     let mut next: Vec<usize> = vec![0; envs.len()];
-    let mut current: Vec<Option<Observation>> = vec![None; envs.len()];
+    let mut current: Vec<Option<E::Observation>> = vec![None; envs.len()];
     let mut hidden = vec![vec![0f32; h]; envs.len()];
     let mut results: Vec<Vec<EpisodeMetrics>> = vec![Vec::new(); envs.len()];
-    let start = |i: usize, env: &mut E, next: &mut Vec<usize>| -> Result<Option<Observation>> {
+    let start = |i: usize, env: &mut E, next: &mut Vec<usize>| -> Result<Option<E::Observation>> {
         match episodes[i].get(next[i]) {
             Some(ep) => {
                 next[i] += 1;
@@ -92,14 +95,7 @@ where
             .iter()
             .flat_map(|&i| hidden[i].iter().copied())
             .collect();
-        let out = policy_step(
-            policy,
-            &layout,
-            (&batch.spec, &batch.visual, &batch.pointgoal),
-            &h0,
-            &masks,
-            device,
-        );
+        let out = policy_step(policy, &layout, batch.rows(), &h0, &masks, device);
         let actions = sample_actions(&out.log_probs, n_actions, !config.sample, &mut rng);
         for (r, &i) in active.iter().enumerate() {
             hidden[i].copy_from_slice(&out.hidden[r * h..(r + 1) * h]);
@@ -107,14 +103,14 @@ where
         }
         // Step the active environments in parallel; `active` lists them in order, so the
         // environments that have an observation pair up with the actions.
-        let picked: Vec<(usize, &mut E, Action)> = envs
+        let picked: Vec<(usize, &mut E, E::Action)> = envs
             .iter_mut()
             .enumerate()
             .filter(|(i, _)| current[*i].is_some())
             .zip(&actions)
-            .map(|((i, env), &a)| Ok((i, env, Action::from_index(a)?)))
+            .map(|((i, env), &a)| Ok((i, env, E::Action::from_index(a)?)))
             .collect::<Result<_>>()?;
-        let stepped: Vec<(usize, avn_env::Result<avn_env::Step<Observation>>)> = picked
+        let stepped: Vec<(usize, avn_env::Result<avn_env::Step<E::Observation>>)> = picked
             .into_par_iter()
             .map(|(i, env, a)| (i, env.step(&a)))
             .collect();

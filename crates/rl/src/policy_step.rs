@@ -1,13 +1,13 @@
 //! One inference step of a policy from host buffers to host results: what rollouts,
 //! evaluation, single-environment agents and the inference benchmark all run.
 
-use avn_env::Observation;
 use avn_models::Policy;
 use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
 
 use crate::Result;
-use crate::obs::{ObsLayout, ObsSlots};
+use crate::input::PolicyInput;
+use crate::obs::{HostRows, ObsLayout, ObsSlots};
 
 /// Host buffers of `rows` observations (what [`ObsLayout::write`] makes), without extra views.
 #[derive(Clone, Debug)]
@@ -18,6 +18,20 @@ pub struct HostBatch {
     pub visual: Vec<f32>,
     /// Point goals, `rows · pointgoal_len`.
     pub pointgoal: Vec<f32>,
+    /// Maps, `rows · maps_len`.
+    pub maps: Vec<f32>,
+}
+
+impl HostBatch {
+    /// The buffers as [`HostRows`].
+    pub fn rows(&self) -> HostRows<'_> {
+        HostRows {
+            spec: &self.spec,
+            visual: &self.visual,
+            pointgoal: &self.pointgoal,
+            maps: &self.maps,
+        }
+    }
 }
 
 impl ObsLayout {
@@ -25,24 +39,26 @@ impl ObsLayout {
     ///
     /// # Errors
     /// An observation that does not fit the layout.
-    pub fn host_batch<'a>(
+    pub fn host_batch<'a, O: PolicyInput + 'a>(
         &self,
-        observations: impl ExactSizeIterator<Item = &'a Observation>,
+        observations: impl ExactSizeIterator<Item = &'a O>,
     ) -> Result<HostBatch> {
         let layout = ObsLayout {
             extra_views: false,
             ..*self
         };
         let m = observations.len();
-        let (sl, vl, pl) = (
+        let (sl, vl, pl, ml) = (
             layout.spec_len(),
             layout.visual_len(),
             layout.pointgoal_len(),
+            layout.maps_len(),
         );
         let mut b = HostBatch {
             spec: vec![0.0; m * sl],
             visual: vec![0.0; m * vl],
             pointgoal: vec![0.0; m * pl],
+            maps: vec![0.0; m * ml],
         };
         for (r, obs) in observations.enumerate() {
             layout.write(
@@ -51,6 +67,7 @@ impl ObsLayout {
                     spec: &mut b.spec[r * sl..(r + 1) * sl],
                     visual: &mut b.visual[r * vl..(r + 1) * vl],
                     pointgoal: &mut b.pointgoal[r * pl..(r + 1) * pl],
+                    maps: &mut b.maps[r * ml..(r + 1) * ml],
                     extra: &mut [],
                 },
             )?;
@@ -71,22 +88,22 @@ pub struct HostStep {
 }
 
 /// Runs one step of `policy` (on `device`, normally plain) for `masks.len()` rows of host
-/// buffers (`spec`, `visual`, `pointgoal` as [`ObsLayout::batch`] takes them), with the GRU
-/// states `hidden` (`[rows, hidden]`) and the masks (0 where a row starts an episode).
+/// buffers (as [`ObsLayout::batch`] takes them), with the GRU states `hidden`
+/// (`[rows, hidden]`) and the masks (0 where a row starts an episode).
 ///
 /// # Panics
 /// If the buffers do not hold `masks.len()` rows.
 pub fn policy_step<A: Policy>(
     policy: &A,
     layout: &ObsLayout,
-    (spec, visual, pointgoal): (&[f32], &[f32], &[f32]),
+    host: HostRows<'_>,
     hidden: &[f32],
     masks: &[f32],
     device: &Device,
 ) -> HostStep {
     let (rows, h) = (masks.len(), policy.hidden_size());
     let out = policy.forward(
-        layout.batch(spec, visual, pointgoal, rows, device),
+        layout.batch(host, rows, device),
         Tensor::from_data(TensorData::new(hidden.to_vec(), [rows, h]), device),
         Tensor::from_data(TensorData::new(masks.to_vec(), [rows, 1]), device),
         rows,

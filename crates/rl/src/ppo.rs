@@ -9,6 +9,7 @@ use burn::prelude::*;
 
 use crate::advantage::{gae, normalise};
 use crate::grad_clip::clip_global_norm;
+use crate::obs::HostRows;
 use crate::ppo_loss::{PpoBatch, ppo_loss};
 use crate::rollout::Rollout;
 use crate::{Error, Result};
@@ -293,9 +294,11 @@ impl<A: Policy + 'static> Ppo<A> {
         let rows = steps * m;
         let (sl, vl) = (r.layout.spec_len(), r.layout.visual_len());
         let (pl, el) = (r.layout.pointgoal_len(), r.layout.extra_len());
+        let ml = r.layout.maps_len();
         let mut spec = Vec::with_capacity(rows * sl);
         let mut visual = Vec::with_capacity(rows * vl);
         let mut pg = Vec::with_capacity(rows * pl);
+        let mut maps = Vec::with_capacity(rows * ml);
         let mut extra = Vec::with_capacity(rows * el);
         let (mut masks, mut acts, mut old_lp, mut old_v, mut a, mut ret) = (
             Vec::with_capacity(rows),
@@ -311,6 +314,7 @@ impl<A: Policy + 'static> Ppo<A> {
                 spec.extend_from_slice(&r.spec[k * sl..(k + 1) * sl]);
                 visual.extend_from_slice(&r.visual[k * vl..(k + 1) * vl]);
                 pg.extend_from_slice(&r.pointgoal[k * pl..(k + 1) * pl]);
+                maps.extend_from_slice(&r.maps[k * ml..(k + 1) * ml]);
                 extra.extend_from_slice(&r.extra[k * el..(k + 1) * el]);
                 masks.push(r.masks[k]);
                 acts.push(r.actions[k]);
@@ -326,7 +330,16 @@ impl<A: Policy + 'static> Ppo<A> {
             .flat_map(|&i| r.hidden0[i * h..(i + 1) * h].iter().copied())
             .collect();
         let col = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [rows, 1]), dev);
-        let obs = r.layout.batch(&spec, &visual, &pg, rows, dev);
+        let obs = r.layout.batch(
+            HostRows {
+                spec: &spec,
+                visual: &visual,
+                pointgoal: &pg,
+                maps: &maps,
+            },
+            rows,
+            dev,
+        );
         let eval = self.model.evaluate_actions(
             obs,
             Tensor::from_data(TensorData::new(h0, [m, h]), dev),

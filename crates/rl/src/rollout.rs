@@ -2,10 +2,9 @@
 //! masks, values and log-probabilities of `steps` steps, on the host (SoundSpaces'
 //! `RolloutStorage`, `reference/soundspaces.md` §7).
 
-use avn_env::Observation;
-
 use crate::Result;
-use crate::obs::{ObsLayout, ObsSlots};
+use crate::input::PolicyInput;
+use crate::obs::{HostRows, ObsLayout, ObsSlots};
 
 /// One rollout of `steps × n_envs`, time-major (index `t·n_envs + i`).
 ///
@@ -21,6 +20,7 @@ pub struct Rollout {
     pub(crate) spec: Vec<f32>,
     pub(crate) visual: Vec<f32>,
     pub(crate) pointgoal: Vec<f32>,
+    pub(crate) maps: Vec<f32>,
     pub(crate) extra: Vec<f32>,
     pub(crate) masks: Vec<f32>,
     pub(crate) hidden0: Vec<f32>,
@@ -43,6 +43,7 @@ impl Rollout {
             spec: vec![0.0; slots * layout.spec_len()],
             visual: vec![0.0; slots * layout.visual_len()],
             pointgoal: vec![0.0; slots * layout.pointgoal_len()],
+            maps: vec![0.0; slots * layout.maps_len()],
             extra: vec![0.0; slots * layout.extra_len()],
             masks: vec![0.0; slots],
             hidden0: vec![0.0; n_envs * hidden_size],
@@ -68,10 +69,17 @@ impl Rollout {
     ///
     /// # Errors
     /// An observation that does not fit the layout.
-    pub fn insert_obs(&mut self, t: usize, env: usize, obs: &Observation, mask: f32) -> Result<()> {
+    pub fn insert_obs<O: PolicyInput + ?Sized>(
+        &mut self,
+        t: usize,
+        env: usize,
+        obs: &O,
+        mask: f32,
+    ) -> Result<()> {
         let k = t * self.n_envs + env;
         let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
         let (pl, el) = (self.layout.pointgoal_len(), self.layout.extra_len());
+        let ml = self.layout.maps_len();
         self.masks[k] = mask;
         self.layout.write(
             obs,
@@ -79,20 +87,24 @@ impl Rollout {
                 spec: &mut self.spec[k * sl..(k + 1) * sl],
                 visual: &mut self.visual[k * vl..(k + 1) * vl],
                 pointgoal: &mut self.pointgoal[k * pl..(k + 1) * pl],
+                maps: &mut self.maps[k * ml..(k + 1) * ml],
                 extra: &mut self.extra[k * el..(k + 1) * el],
             },
         )
     }
 
-    /// The host rows of slot `t` (all environments): spectrograms, images, point goals, masks.
-    pub(crate) fn slot(&self, t: usize) -> (&[f32], &[f32], &[f32], &[f32]) {
+    /// The host rows of slot `t` (all environments) and their masks.
+    pub(crate) fn slot(&self, t: usize) -> (HostRows<'_>, &[f32]) {
         let n = self.n_envs;
         let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
-        let pl = self.layout.pointgoal_len();
+        let (pl, ml) = (self.layout.pointgoal_len(), self.layout.maps_len());
         (
-            &self.spec[t * n * sl..(t + 1) * n * sl],
-            &self.visual[t * n * vl..(t + 1) * n * vl],
-            &self.pointgoal[t * n * pl..(t + 1) * n * pl],
+            HostRows {
+                spec: &self.spec[t * n * sl..(t + 1) * n * sl],
+                visual: &self.visual[t * n * vl..(t + 1) * n * vl],
+                pointgoal: &self.pointgoal[t * n * pl..(t + 1) * n * pl],
+                maps: &self.maps[t * n * ml..(t + 1) * n * ml],
+            },
             &self.masks[t * n..(t + 1) * n],
         )
     }
@@ -107,6 +119,7 @@ impl Rollout {
         mv(&mut self.spec, self.layout.spec_len());
         mv(&mut self.visual, self.layout.visual_len());
         mv(&mut self.pointgoal, self.layout.pointgoal_len());
+        mv(&mut self.maps, self.layout.maps_len());
         mv(&mut self.masks, 1);
         // The extra view belongs to the slot's observation, so it moves with it.
         mv(&mut self.extra, self.layout.extra_len());

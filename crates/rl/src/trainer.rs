@@ -4,10 +4,11 @@
 use std::time::Instant;
 
 use avn_core::seed::{SplitMixRng, derive};
-use avn_env::{Action, Observation, Resumable, VecEnv};
+use avn_env::{Resumable, VecEnv};
 use avn_models::Policy;
 use burn::prelude::*;
 
+use crate::input::{PolicyAction, PolicyInput};
 use crate::obs::ObsLayout;
 use crate::policy_step::{HostStep, policy_step};
 use crate::ppo::{Ppo, PpoConfig, UpdateStats};
@@ -92,7 +93,9 @@ impl<A, E> std::fmt::Debug for Trainer<A, E> {
 impl<A, E> Trainer<A, E>
 where
     A: Policy + 'static,
-    E: Resumable<Observation = Observation, Action = Action> + Send,
+    E: Resumable + Send,
+    E::Observation: PolicyInput + Send,
+    E::Action: PolicyAction + Sync,
     E::Snapshot: Send + Sync,
 {
     /// A trainer whose learner is `ppo` (model on an autodiff device), stepping `envs`, with
@@ -195,10 +198,10 @@ where
             }
             t_infer += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
-            let acts: Vec<Action> = actions
+            let acts: Vec<E::Action> = actions
                 .iter()
-                .map(|&a| Action::from_index(a))
-                .collect::<avn_env::Result<_>>()?;
+                .map(|&a| E::Action::from_index(a))
+                .collect::<Result<_>>()?;
             let results = self.envs.step(&acts)?;
             for (i, s) in results.iter().enumerate() {
                 self.rollout.rewards[t * n + i] = s.reward;
@@ -245,7 +248,7 @@ where
 
     /// Rollout inference on slot `t` with the GRU states `hidden`.
     fn infer(&self, model: &A, t: usize, hidden: &[f32], dev: &Device) -> HostStep {
-        let (spec, visual, pg, masks) = self.rollout.slot(t);
-        policy_step(model, &self.layout, (spec, visual, pg), hidden, masks, dev)
+        let (rows, masks) = self.rollout.slot(t);
+        policy_step(model, &self.layout, rows, hidden, masks, dev)
     }
 }

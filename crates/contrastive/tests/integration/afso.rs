@@ -49,6 +49,7 @@ fn afso_gradients(model: &AvNav, dev: &Device) -> Vec<(String, Option<f32>)> {
         visual: Some(random([ROWS, 1, 64, 64], &mut rng, dev)),
         spectrogram: random([ROWS, 2, SPEC[0], SPEC[1]], &mut rng, dev),
         pointgoal: None,
+        maps: None,
     };
     let views = random([ROWS, 2, SPEC[0], SPEC[1]], &mut rng, dev);
     let n_envs = 3;

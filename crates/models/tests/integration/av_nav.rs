@@ -33,6 +33,7 @@ fn forward_shapes_and_seeded_weights() {
         )),
         spectrogram: Tensor::random([b, 2, 65, 26], burn::tensor::Distribution::Default, &dev),
         pointgoal: None,
+        maps: None,
     };
     let out = net.forward(
         obs.clone(),

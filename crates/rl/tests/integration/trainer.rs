@@ -43,6 +43,7 @@ fn layout(extra_views: bool) -> ObsLayout {
         spectrogram: [SIDE, SIDE],
         pointgoal: false,
         extra_views,
+        maps: None,
     }
 }
 
