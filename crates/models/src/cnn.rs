@@ -5,7 +5,7 @@ use avn_core::seed::SplitMixRng;
 use burn::prelude::*;
 use burn::tensor::activation::relu;
 
-use crate::init::kaiming_normal_a_sqrt2;
+use crate::init::{kaiming_normal_a_sqrt2, kaiming_normal_relu};
 use crate::layers::{Conv, Dense};
 use crate::{Error, Result};
 
@@ -23,15 +23,20 @@ pub struct ConvEncoder {
 }
 
 /// `(kernel, stride, out channels)` of the three convolutions.
-type Stack = [(usize, usize, usize); 3];
+pub type Stack = [(usize, usize, usize); 3];
+
+/// A weight initialiser: `(count, fan_in, rng)` → PyTorch-layout weights.
+type Init = fn(usize, usize, &mut SplitMixRng) -> Vec<f32>;
 
 impl ConvEncoder {
+    #[allow(clippy::too_many_arguments)]
     fn new(
         what: &'static str,
         in_channels: usize,
         [h, w]: [usize; 2],
         stack: Stack,
         out: usize,
+        init: Init,
         rng: &mut SplitMixRng,
         device: &Device,
     ) -> Result<Self> {
@@ -47,7 +52,7 @@ impl ConvEncoder {
                 });
             };
             let fan_in = c_in * k * k;
-            let weight = kaiming_normal_a_sqrt2(c * fan_in, fan_in, rng);
+            let weight = init(c * fan_in, fan_in, rng);
             convs.push(Conv::from_weights(
                 weight,
                 vec![0.0; c],
@@ -58,12 +63,7 @@ impl ConvEncoder {
             (h_o, w_o, c_in) = (hh, ww, c);
         }
         let flat = c_in * h_o * w_o;
-        let fc = Dense::from_torch(
-            &kaiming_normal_a_sqrt2(out * flat, flat, rng),
-            vec![0.0; out],
-            flat,
-            device,
-        );
+        let fc = Dense::from_torch(&init(out * flat, flat, rng), vec![0.0; out], flat, device);
         let [c1, c2, c3] = <[Conv; 3]>::try_from(convs).expect("three layers");
         Ok(Self { c1, c2, c3, fc })
     }
@@ -100,6 +100,7 @@ pub fn visual_cnn(
         [size, size],
         [(8, 4, 32), (4, 2, 64), (3, 2, 64)],
         out,
+        kaiming_normal_a_sqrt2,
         rng,
         device,
     )
@@ -133,6 +134,70 @@ pub fn audio_cnn(
         spectrogram,
         audio_kernel_rule(spectrogram),
         out,
+        kaiming_normal_a_sqrt2,
+        rng,
+        device,
+    )
+}
+
+/// AV-WaN's AudioCNN (`reference/avwan_afso.md` §1.5): SoundSpaces' kernel rule with channels
+/// 32, 64, **32**, a linear layer to `out`, Kaiming-normal (ReLU gain) weights.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] for a spectrogram too small for the kernels.
+pub fn wan_audio_cnn(
+    spectrogram: [usize; 2],
+    out: usize,
+    rng: &mut SplitMixRng,
+    device: &Device,
+) -> Result<ConvEncoder> {
+    let mut stack = audio_kernel_rule(spectrogram);
+    stack[2].2 = 32;
+    ConvEncoder::new(
+        "spectrogram size",
+        2,
+        spectrogram,
+        stack,
+        out,
+        kaiming_normal_relu,
+        rng,
+        device,
+    )
+}
+
+/// The kernels and strides of AV-WaN's MapCNN for a square map of side `side`
+/// (`reference/avwan_afso.md` §1.5), channels 32, 64, 32: MP3D's 400-cell geometric crop
+/// (and larger) 8/5, 4/4, 3/2; Replica's 200-cell crop (and sides down to 40) 8/4, 4/2, 3/1;
+/// the 20-cell acoustic crop (and smaller) 5/2, 3/1, 3/1.
+pub fn map_kernel_rule(side: usize) -> Stack {
+    if side >= 400 {
+        [(8, 5, 32), (4, 4, 64), (3, 2, 32)]
+    } else if side >= 40 {
+        [(8, 4, 32), (4, 2, 64), (3, 1, 32)]
+    } else {
+        [(5, 2, 32), (3, 1, 64), (3, 1, 32)]
+    }
+}
+
+/// AV-WaN's MapCNN on a `channels × side × side` map with [`map_kernel_rule`], a linear layer
+/// to `out`, Kaiming-normal (ReLU gain) weights.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] for a map too small for the kernels.
+pub fn map_cnn(
+    channels: usize,
+    side: usize,
+    out: usize,
+    rng: &mut SplitMixRng,
+    device: &Device,
+) -> Result<ConvEncoder> {
+    ConvEncoder::new(
+        "map size",
+        channels,
+        [side, side],
+        map_kernel_rule(side),
+        out,
+        kaiming_normal_relu,
         rng,
         device,
     )

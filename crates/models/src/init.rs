@@ -30,6 +30,13 @@ pub fn kaiming_normal_a_sqrt2(n: usize, fan_in: usize, rng: &mut SplitMixRng) ->
     normal(n, std, rng)
 }
 
+/// `nn.init.kaiming_normal_(w, nonlinearity="relu")`, fan-in mode: std `√2/√fan_in` (He init;
+/// AV-WaN's encoders, `reference/avwan_afso.md` §1.5).
+pub fn kaiming_normal_relu(n: usize, fan_in: usize, rng: &mut SplitMixRng) -> Vec<f32> {
+    let std = 2.0f32.sqrt() / (fan_in as f32).sqrt();
+    normal(n, std, rng)
+}
+
 /// PyTorch's `orthogonal_(w, gain)` for a `rows × cols` matrix (row-major): the Q factor of a
 /// Gaussian matrix's QR decomposition, with the signs of R's diagonal folded in, transposed
 /// when `rows < cols` so that the rows (or the columns) are orthonormal; times `gain`.

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod av_nav;
+mod av_wan;
 mod cnn;
 mod error;
 mod gru;
@@ -10,7 +11,11 @@ mod params;
 mod policy;
 
 pub use av_nav::{AvNav, AvNavConfig, Visual};
-pub use cnn::{ConvEncoder, audio_cnn, audio_kernel_rule, visual_cnn};
+pub use av_wan::{AvWan, AvWanConfig, MASKED_LOGIT};
+pub use cnn::{
+    ConvEncoder, Stack, audio_cnn, audio_kernel_rule, map_cnn, map_kernel_rule, visual_cnn,
+    wan_audio_cnn,
+};
 pub use error::{Error, Result};
 pub use gru::MaskedGru;
 pub use layers::{Conv, Dense, ProjectionHead};

@@ -2,4 +2,5 @@
 #![allow(clippy::unwrap_used)]
 
 mod av_nav;
+mod av_wan;
 mod gru;
