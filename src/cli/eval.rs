@@ -79,27 +79,12 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         EMBEDDED_EPISODES
     });
     if let Some(ckpt) = &args.checkpoint {
-        let (cfg, run_world, model) = avn::train::load_checkpoint_model(ckpt)?;
+        let metrics =
+            avn::train::evaluate_checkpoint(ckpt, data.as_ref(), set, sounds, n, args.seed)?;
         let world = match data {
-            Some(w) => {
-                let (ours, theirs) = (
-                    avn::train::spectrogram_shape(run_world.preset)?,
-                    avn::train::spectrogram_shape(w.preset)?,
-                );
-                anyhow::ensure!(
-                    ours == theirs,
-                    "{} was trained on {:?} spectrograms ({}), the data gives {:?} ({})",
-                    ckpt.display(),
-                    ours,
-                    run_world.preset.as_str(),
-                    theirs,
-                    w.preset.as_str()
-                );
-                w
-            }
-            None => run_world,
+            Some(w) => w,
+            None => World::new(&avn::train::checkpoint_config(ckpt)?)?,
         };
-        let metrics = avn::train::evaluate_model(&cfg, &world, &model, set, sounds, n, args.seed)?;
         let name = ckpt.display().to_string();
         return report(
             args,

@@ -52,7 +52,18 @@ pub(crate) struct Args {
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let trained = match &args.checkpoint {
-        Some(ckpt) => Some(avn::train::load_checkpoint_model(ckpt)?),
+        Some(ckpt) => {
+            let kind = avn::train::AgentKind::of(&avn::train::checkpoint_config(ckpt)?)?;
+            anyhow::ensure!(
+                kind == avn::train::AgentKind::AvNav,
+                "{}: render-episode draws AV-NAV runs; AV-WaN episodes are drawn by \
+                 `cargo run --release --example av_wan`",
+                ckpt.display()
+            );
+            Some(avn::train::load_checkpoint_model::<avn_models::AvNav>(
+                ckpt,
+            )?)
+        }
         None => None,
     };
     let data = match &args.data {

@@ -6,8 +6,8 @@ use avn_env::metrics::Aggregate;
 
 use super::spec::ExperimentSpec;
 use crate::train::{
-    Context, EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, checkpoints,
-    evaluate_model, invalid, io, load_checkpoint_model, tested_checkpoint, train,
+    Context, EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, World,
+    checkpoint_config, checkpoints, evaluate_checkpoint, invalid, io, tested_checkpoint, train,
 };
 
 /// What is done with a run of the grid.
@@ -122,11 +122,9 @@ pub fn run_experiment(
                 continue;
             }
             events(RunEvent::Evaluation { name: &e.name });
-            let (cfg, world, model) = load_checkpoint_model(&ckpt)?;
-            let m = evaluate_model(
-                &cfg, &world, &model, &e.scenes, &e.sounds, e.episodes, e.seed,
-            )
-            .context_with(|| format!("run {}", dir.display()))?;
+            let world = World::new(&checkpoint_config(&ckpt)?)?;
+            let m = evaluate_checkpoint(&ckpt, None, &e.scenes, &e.sounds, e.episodes, e.seed)
+                .context_with(|| format!("run {}", dir.display()))?;
             EvalRecord::new(
                 &ckpt,
                 &e.scenes,

@@ -52,7 +52,7 @@ pub fn bench_train(preset: &str, loop_config: RunConfig, repeats: usize) -> Resu
     learner_cfg.ppo.minibatches = 1;
     let world = World::new(&learner_cfg)?;
     // The learner: each update's `learn` part is exactly one optimiser step on 750 samples.
-    let mut t = build_trainer(&learner_cfg, &world)?;
+    let mut t = build_trainer::<avn_models::AvNav>(&learner_cfg, &world)?;
     t.update()?;
     let mut learn = Vec::new();
     for _ in 0..repeats {
@@ -92,7 +92,7 @@ pub fn bench_train(preset: &str, loop_config: RunConfig, repeats: usize) -> Resu
     // The whole loop of the given configuration with this preset's network.
     let mut loop_cfg = loop_config;
     loop_cfg.model.preset = preset.to_owned();
-    let mut t = build_trainer(&loop_cfg, &world)?;
+    let mut t = build_trainer::<avn_models::AvNav>(&loop_cfg, &world)?;
     t.update()?;
     let mut fps = Vec::new();
     for _ in 0..repeats {

@@ -15,11 +15,15 @@ use avn_env::{
 use avn_models::{AvNavConfig, Visual};
 use avn_rl::ObsLayout;
 
+use super::agent::{RunAgent, agent_scene_env};
 use super::config::RunConfig;
 use super::error::{Context, Result, invalid};
 
 /// Bytes of impulse-response spectra each scene's environment may cache.
 const RIR_CACHE_BYTES: usize = 24 << 20;
+
+/// Evaluation environments (one per scene) and each one's episodes.
+pub type EvalEnvs<E> = (Vec<E>, Vec<Vec<EpisodeSpec>>);
 
 /// Scenes, each with its episodes.
 pub type SceneEpisodes = Vec<(Scene, Vec<EpisodeSpec>)>;
@@ -250,7 +254,60 @@ pub fn layout(m: &AvNavConfig, extra_views: bool) -> ObsLayout {
     }
 }
 
-/// One scene's environment with the sensors the model needs.
+/// The primitive AudioGoal environment on `scene`, without sensors beyond audio.
+///
+/// # Errors
+/// Sounds at another rate than the impulse responses.
+pub fn primitive_env(
+    world: &World,
+    scene: Arc<Scene>,
+    sounds: SoundSet,
+    task: AudioGoalConfig,
+    seed: u64,
+) -> Result<AudioGoalEnv> {
+    Ok(AudioGoalEnv::new(
+        scene,
+        sounds,
+        world.rirs.clone(),
+        task,
+        RIR_CACHE_BYTES,
+        seed,
+    )?)
+}
+
+/// `env` with the cameras an AV-NAV `visual` input needs (`size` pixels).
+///
+/// # Errors
+/// A scene without a floor plan (read from data) for a camera model, naming the setting.
+pub fn with_cameras(mut env: AudioGoalEnv, visual: Visual, size: usize) -> Result<AudioGoalEnv> {
+    if visual != Visual::Blind {
+        // Fail here, not at the first reset: a scene read from data has no geometry to image.
+        env.scene().require_plan(match visual {
+            Visual::Rgb => "model.visual = \"rgb\" (a colour camera)",
+            Visual::RgbDepth => "model.visual = \"rgb-depth\" (depth and colour cameras)",
+            _ => "model.visual = \"depth\" (a depth camera)",
+        })?;
+    }
+    let camera = || {
+        DepthConfig {
+            size,
+            ..DepthConfig::default()
+        }
+        .build()
+    };
+    if matches!(visual, Visual::Depth | Visual::RgbDepth) {
+        env = env.with_depth(camera()?);
+    }
+    if matches!(visual, Visual::Rgb | Visual::RgbDepth) {
+        env = env.with_rgb(camera()?);
+    }
+    Ok(env)
+}
+
+/// One scene's AV-NAV environment with the sensors the model needs.
+///
+/// # Errors
+/// As [`primitive_env`] and [`with_cameras`].
 pub fn scene_env(
     world: &World,
     scene: Arc<Scene>,
@@ -259,41 +316,11 @@ pub fn scene_env(
     task: AudioGoalConfig,
     seed: u64,
 ) -> Result<AudioGoalEnv> {
-    let mut env = AudioGoalEnv::new(
-        scene,
-        sounds,
-        world.rirs.clone(),
-        task,
-        RIR_CACHE_BYTES,
-        seed,
-    )?;
-    let camera = || {
-        DepthConfig {
-            size: m.image_size,
-            ..DepthConfig::default()
-        }
-        .build()
-    };
-    if m.visual != Visual::Blind {
-        // Fail here, not at the first reset: a scene read from data has no geometry to image.
-        scene_needs_plan(&env, m)?;
-    }
-    if matches!(m.visual, Visual::Depth | Visual::RgbDepth) {
-        env = env.with_depth(camera()?);
-    }
-    if matches!(m.visual, Visual::Rgb | Visual::RgbDepth) {
-        env = env.with_rgb(camera()?);
-    }
-    Ok(env)
-}
-
-fn scene_needs_plan(env: &AudioGoalEnv, m: &AvNavConfig) -> Result<()> {
-    env.scene().require_plan(match m.visual {
-        Visual::Rgb => "model.visual = \"rgb\" (a colour camera)",
-        Visual::RgbDepth => "model.visual = \"rgb-depth\" (depth and colour cameras)",
-        _ => "model.visual = \"depth\" (a depth camera)",
-    })?;
-    Ok(())
+    with_cameras(
+        primitive_env(world, scene, sounds, task, seed)?,
+        m.visual,
+        m.image_size,
+    )
 }
 
 /// `per_scene` episodes on each scene, sounds drawn from `names`, seeded by `seed` and `tag`.
@@ -324,14 +351,13 @@ pub fn task(cfg: &RunConfig) -> AudioGoalConfig {
     }
 }
 
-/// The training environments: the scene set split across `n_envs` environments (environment
-/// `i` gets scenes `i, i + n, …`, as habitat splits scenes across processes), each cycling
-/// through its scenes' episodes in a seeded shuffled order.
-pub fn training_envs(
+/// The training environments of agent `A`: the scene set split across `n_envs` environments
+/// (environment `i` gets scenes `i, i + n, …`, as habitat splits scenes across processes), each
+/// cycling through its scenes' episodes in a seeded shuffled order.
+pub fn training_envs<A: RunAgent>(
     cfg: &RunConfig,
     world: &World,
-    m: &AvNavConfig,
-) -> Result<VecEnv<MultiSceneEnv>> {
+) -> Result<VecEnv<MultiSceneEnv<A::SceneEnv>>> {
     let n = cfg.train.n_envs;
     if n == 0 {
         return Err(invalid("train.n_envs", 0, "must be at least 1"));
@@ -383,11 +409,14 @@ pub fn training_envs(
             .into_iter()
             .map(|(s, _)| {
                 let env_seed = derive_named(seed, &format!("env-{i}-{}", s.id()));
-                let env = scene_env(world, Arc::new(s), sounds.clone(), m, task(cfg), env_seed)?;
-                Ok(match &sampler {
-                    Some(sp) => env.with_sampler(Arc::clone(sp), hooks),
-                    None => env,
-                })
+                agent_scene_env::<A>(
+                    cfg,
+                    world,
+                    Arc::new(s),
+                    sounds.clone(),
+                    sampler.as_ref().map(|sp| (Arc::clone(sp), hooks)),
+                    env_seed,
+                )
             })
             .collect::<Result<Vec<_>>>()?;
         envs.push(MultiSceneEnv::new(per_scene)?);
@@ -426,23 +455,23 @@ pub fn eval_episodes(
     Ok((scenes, lists, sound_set))
 }
 
-/// Evaluation environments (one per scene) for [`eval_episodes`]' set, with the episodes.
+/// Agent `A`'s evaluation environments (one per scene) for [`eval_episodes`]' set, with the
+/// episodes; no sampler (evaluation never augments).
 ///
 /// # Errors
 /// As [`eval_episodes`]; environment errors.
-pub fn eval_envs(
+pub fn eval_envs<A: RunAgent>(
     cfg: &RunConfig,
     world: &World,
-    m: &AvNavConfig,
     scene_set: &str,
     sounds: &str,
     n_episodes: usize,
     seed: u64,
-) -> Result<(Vec<AudioGoalEnv>, Vec<Vec<EpisodeSpec>>)> {
+) -> Result<EvalEnvs<A::SceneEnv>> {
     let (scenes, lists, sound_set) = eval_episodes(world, scene_set, sounds, n_episodes, seed)?;
     let envs = scenes
         .into_iter()
-        .map(|s| scene_env(world, Arc::new(s), sound_set.clone(), m, task(cfg), seed))
+        .map(|s| agent_scene_env::<A>(cfg, world, Arc::new(s), sound_set.clone(), None, seed))
         .collect::<Result<Vec<_>>>()?;
     Ok((envs, lists))
 }

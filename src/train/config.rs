@@ -134,15 +134,21 @@ impl Default for WorldConfig {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ModelConfig {
-    /// `cpu` (64×64 depth, hidden 128) or `paper` (128×128, hidden 512).
+    /// `av-nav` (SoundSpaces' end-to-end agent) or `av-wan` (waypoints on a 9×9 map with
+    /// geometric and acoustic memory and a planner).
+    pub agent: String,
+    /// `cpu` (AV-NAV: 64×64 depth, hidden 128; AV-WaN: 100-cell map crops at 0.2 m, hidden
+    /// 128) or `paper` (AV-NAV: 128×128, hidden 512; AV-WaN: SoundSpaces' maps, hidden 512).
     pub preset: String,
-    /// `depth`, `rgb`, `rgb-depth` or `blind`.
+    /// AV-NAV's image input: `depth`, `rgb`, `rgb-depth` or `blind`. AV-WaN encodes no image
+    /// (as released): `blind` there means no depth camera, so no geometric map.
     pub visual: String,
 }
 
 impl Default for ModelConfig {
     fn default() -> Self {
         Self {
+            agent: "av-nav".into(),
             preset: "cpu".into(),
             visual: "depth".into(),
         }
@@ -195,11 +201,15 @@ pub struct EvalSettings {
     pub test_sounds: String,
     /// Test episodes (0: no final test).
     pub test_episodes: usize,
+    /// Draw evaluation actions from the policy (`true`) or take the argmax (`false`); unset,
+    /// each agent evaluates as released: AV-NAV samples, AV-WaN takes the argmax.
+    pub sample: Option<bool>,
 }
 
 impl Default for EvalSettings {
     fn default() -> Self {
         Self {
+            sample: None,
             interval: 50,
             val_scenes: "val".into(),
             val_sounds: "heard".into(),

@@ -2,6 +2,7 @@
 //! composition of environments and model, the run directory and its curves. The CLI's
 //! `avn train` and `examples/av_nav.rs` are thin callers of [`train`].
 
+mod agent;
 mod bench;
 mod build;
 mod config;
@@ -9,10 +10,12 @@ mod curves;
 mod error;
 mod run;
 
+pub use agent::{AgentKind, RunAgent, agent_scene_env, map_config, wan_config};
 pub use bench::{TrainBench, bench_train};
 pub use build::{
-    SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes, layout, model_config,
-    scene_env, source_sampler, spectrogram_shape, task, training_envs,
+    EvalEnvs, SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes, layout,
+    model_config, primitive_env, scene_env, source_sampler, spectrogram_shape, task, training_envs,
+    with_cameras,
 };
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,
@@ -23,6 +26,7 @@ pub(crate) use curves::{aux_loss_keys, metric_rows};
 pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
 pub use run::{
-    EvalRecord, Progress, RunOptions, RunSummary, build_trainer, check_unheard, checkpoints,
-    evaluate_model, load_checkpoint_model, tested_checkpoint, train,
+    AgentTrainer, EvalRecord, Progress, RunOptions, RunSummary, build_trainer, check_unheard,
+    checkpoint_config, checkpoints, evaluate_checkpoint, evaluate_model, load_checkpoint_model,
+    tested_checkpoint, train,
 };

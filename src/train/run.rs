@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 use avn_contrastive::AfsoConfig;
 use avn_env::metrics::Aggregate;
 use avn_env::{EpisodeMetrics, MultiSceneEnv};
-use avn_models::AvNav;
+use avn_models::{AvNav, AvWan};
 use avn_rl::{EvalConfig, Ppo, Trainer, TrainerConfig, UpdateReport, evaluate_policy};
 use burn::prelude::*;
 
+use super::agent::{AgentKind, RunAgent};
 use super::build::{self, World};
 use super::config::RunConfig;
 use super::curves::draw_curves;
@@ -145,14 +146,17 @@ pub fn tested_checkpoint(dir: &Path) -> Result<Option<PathBuf>> {
     })
 }
 
-type AvNavTrainer = Trainer<AvNav, MultiSceneEnv>;
+/// The trainer of agent `A` on its environments.
+pub type AgentTrainer<A> = Trainer<A, MultiSceneEnv<<A as RunAgent>::SceneEnv>>;
 
-/// Builds a trainer for `cfg` (fresh weights from the seed).
-pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
-    let m = build::model_config(cfg, world.preset)?;
+/// Builds a trainer of agent `A` for `cfg` (fresh weights from the seed).
+///
+/// # Errors
+/// Invalid settings; environment errors.
+pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<AgentTrainer<A>> {
     let dev = Device::flex().autodiff();
-    let model = m.init(cfg.train.seed, &dev)?;
-    let envs = build::training_envs(cfg, world, &m)?;
+    let model = A::init(cfg, world, cfg.train.seed, &dev)?;
+    let envs = build::training_envs::<A>(cfg, world)?;
     let trainer_cfg = TrainerConfig {
         ppo: cfg.ppo,
         num_steps: cfg.train.num_steps,
@@ -175,7 +179,7 @@ pub fn build_trainer(cfg: &RunConfig, world: &World) -> Result<AvNavTrainer> {
         trainer_cfg,
         ppo,
         envs,
-        build::layout(&m, cfg.afso.enabled),
+        A::layout(cfg, world, cfg.afso.enabled)?,
         cfg.train.seed,
     )?)
 }
@@ -208,42 +212,104 @@ pub fn check_unheard(cfg: &RunConfig, world: &World, sounds: &str) -> Result<()>
 }
 
 /// Evaluates `model` (plain device) on `n` episodes of `scenes` × `sounds`, with no
-/// augmentation (evaluation environments have no sampler).
+/// augmentation (evaluation environments have no sampler); actions are sampled or the argmax
+/// as `eval.sample` says (unset: as the agent was released).
 ///
 /// # Errors
 /// As [`check_unheard`]; environment errors.
-pub fn evaluate_model(
+pub fn evaluate_model<A: RunAgent>(
     cfg: &RunConfig,
     world: &World,
-    model: &AvNav,
+    model: &A,
     scenes: &str,
     sounds: &str,
     n: usize,
     seed: u64,
 ) -> Result<Vec<EpisodeMetrics>> {
     check_unheard(cfg, world, sounds)?;
-    let m = build::model_config(cfg, world.preset)?;
-    let (mut envs, lists) = build::eval_envs(cfg, world, &m, scenes, sounds, n, seed)?;
+    let (mut envs, lists) = build::eval_envs::<A>(cfg, world, scenes, sounds, n, seed)?;
+    let sample = cfg.eval.sample.unwrap_or_else(A::samples_at_eval);
     Ok(evaluate_policy(
         model,
-        build::layout(&m, false),
+        A::layout(cfg, world, false)?,
         &mut envs,
         &lists,
-        EvalConfig { sample: true, seed },
+        EvalConfig { sample, seed },
         &Device::flex(),
     )?)
 }
 
-/// Loads the model of a checkpoint in a run directory (its `config.toml` beside it).
-pub fn load_checkpoint_model(ckpt: &Path) -> Result<(RunConfig, World, AvNav)> {
-    let dir = ckpt.parent().unwrap_or(Path::new("."));
-    let cfg = RunConfig::from_file(&dir.join("config.toml"))
-        .context_with(|| format!("the run configuration beside {}", ckpt.display()))?;
+/// Loads agent `A`'s model from a checkpoint in a run directory (its `config.toml` beside it).
+///
+/// # Errors
+/// A missing or unreadable config or checkpoint; a checkpoint of another network.
+pub fn load_checkpoint_model<A: RunAgent>(ckpt: &Path) -> Result<(RunConfig, World, A)> {
+    let cfg = checkpoint_config(ckpt)?;
     let world = World::new(&cfg)?;
-    let m = build::model_config(&cfg, world.preset)?;
-    let fresh = m.init(cfg.train.seed, &Device::flex())?;
+    let fresh = A::init(&cfg, &world, cfg.train.seed, &Device::flex())?;
     let (model, _) = avn_rl::load_model(ckpt, fresh)?;
     Ok((cfg, world, model))
+}
+
+/// The run configuration beside a checkpoint.
+///
+/// # Errors
+/// A missing or malformed `config.toml`.
+pub fn checkpoint_config(ckpt: &Path) -> Result<RunConfig> {
+    let dir = ckpt.parent().unwrap_or(Path::new("."));
+    RunConfig::from_file(&dir.join("config.toml"))
+        .context_with(|| format!("the run configuration beside {}", ckpt.display()))
+}
+
+/// Evaluates a run's checkpoint, whichever agent it trained, in its own world or in `world`
+/// (e.g. SoundSpaces data for an agent trained on the embedded world; the spectrograms must
+/// have the same shape).
+///
+/// # Errors
+/// As [`load_checkpoint_model`] and [`evaluate_model`]; a world whose spectrograms differ.
+pub fn evaluate_checkpoint(
+    ckpt: &Path,
+    world: Option<&World>,
+    scenes: &str,
+    sounds: &str,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<EpisodeMetrics>> {
+    fn run<A: RunAgent>(
+        ckpt: &Path,
+        world: Option<&World>,
+        (scenes, sounds, n, seed): (&str, &str, usize, u64),
+    ) -> Result<Vec<EpisodeMetrics>> {
+        let (cfg, own, model) = load_checkpoint_model::<A>(ckpt)?;
+        let world = match world {
+            Some(w) => {
+                let (ours, theirs) = (
+                    build::spectrogram_shape(own.preset)?,
+                    build::spectrogram_shape(w.preset)?,
+                );
+                if ours != theirs {
+                    return Err(invalid(
+                        "evaluation world",
+                        w.preset.as_str(),
+                        format!(
+                            "{} was trained on {ours:?} spectrograms ({}), this world gives \
+                             {theirs:?}",
+                            ckpt.display(),
+                            own.preset.as_str()
+                        ),
+                    ));
+                }
+                w
+            }
+            None => &own,
+        };
+        evaluate_model(&cfg, world, &model, scenes, sounds, n, seed)
+    }
+    let what = (scenes, sounds, n, seed);
+    match AgentKind::of(&checkpoint_config(ckpt)?)? {
+        AgentKind::AvNav => run::<AvNav>(ckpt, world, what),
+        AgentKind::AvWan => run::<AvWan>(ckpt, world, what),
+    }
 }
 
 fn keep_metrics_up_to(path: &Path, updates: u64) -> Result<()> {
@@ -278,11 +344,44 @@ pub fn train(
 ) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
-    let (cfg, mut trainer, mut state, world) = if opts.resume {
-        let cfg = RunConfig::from_file(&config_path)
-            .context_with(|| format!("--resume {}: the run's config", dir.display()))?;
+    let cfg = if opts.resume {
+        RunConfig::from_file(&config_path)
+            .context_with(|| format!("--resume {}: the run's config", dir.display()))?
+    } else {
+        if config_path.exists() {
+            return Err(invalid(
+                "--out",
+                dir.display(),
+                "already holds a run; pass --resume to continue it or choose another --out",
+            ));
+        }
+        if cfg.train.checkpoint_interval == 0 {
+            return Err(invalid(
+                "train.checkpoint_interval",
+                0,
+                "must be at least 1",
+            ));
+        }
+        AgentKind::of(&cfg)?;
+        cfg
+    };
+    match AgentKind::of(&cfg)? {
+        AgentKind::AvNav => train_agent::<AvNav>(cfg, opts, progress),
+        AgentKind::AvWan => train_agent::<AvWan>(cfg, opts, progress),
+    }
+}
+
+/// [`train`] for agent `A`.
+fn train_agent<A: RunAgent>(
+    cfg: RunConfig,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<RunSummary> {
+    let dir = &opts.out;
+    let config_path = dir.join("config.toml");
+    let (mut trainer, mut state, world) = if opts.resume {
         let world = World::new(&cfg)?;
-        let mut trainer = build_trainer(&cfg, &world)?;
+        let mut trainer = build_trainer::<A>(&cfg, &world)?;
         let ckpts = checkpoints(dir)?;
         let Some((_, latest)) = ckpts.first() else {
             return Err(invalid(
@@ -305,27 +404,13 @@ pub fn train(
         })?;
         let state: RunState = serde_json::from_value(extra).unwrap_or_default();
         keep_metrics_up_to(&dir.join("metrics.jsonl"), trainer.updates_done())?;
-        (cfg, trainer, state, world)
+        (trainer, state, world)
     } else {
-        if config_path.exists() {
-            return Err(invalid(
-                "--out",
-                dir.display(),
-                "already holds a run; pass --resume to continue it or choose another --out",
-            ));
-        }
-        if cfg.train.checkpoint_interval == 0 {
-            return Err(invalid(
-                "train.checkpoint_interval",
-                0,
-                "must be at least 1",
-            ));
-        }
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
         let world = World::new(&cfg)?;
-        let trainer = build_trainer(&cfg, &world)?;
-        (cfg, trainer, RunState::default(), world)
+        let trainer = build_trainer::<A>(&cfg, &world)?;
+        (trainer, RunState::default(), world)
     };
     let metrics_path = dir.join("metrics.jsonl");
     let mut metrics = std::fs::OpenOptions::new()
@@ -408,7 +493,7 @@ pub fn train(
     if cfg.eval.test_episodes > 0
         && let Some(ckpt) = &tested
     {
-        let (_, _, model) = load_checkpoint_model(ckpt)?;
+        let (_, _, model) = load_checkpoint_model::<A>(ckpt)?;
         let seed = avn_core::seed::derive_named(cfg.train.seed, "test");
         let m = evaluate_model(
             &cfg,

@@ -33,11 +33,10 @@ fn tiny_afso() -> RunConfig {
 fn positives_share_the_anchor_rir_differ_in_source_and_repeat_with_the_seed() {
     let cfg = tiny_afso();
     let world = World::new(&cfg).unwrap();
-    let m = model_config(&cfg, world.preset).unwrap();
     let sounds = avn_env::sound_set_by_name("train", world.preset.params().sample_rate).unwrap();
     let mut sensor = AudioSensor::new(Arc::clone(&world.rirs), 64 << 20).unwrap();
     let observe = |cfg: &RunConfig| {
-        let mut envs = training_envs(cfg, &world, &m).unwrap();
+        let mut envs = training_envs::<avn::models::AvNav>(cfg, &world).unwrap();
         let first = envs.reset().unwrap();
         let acts = vec![avn_env::Action::Left; envs.len()];
         let second: Vec<_> = envs
@@ -106,8 +105,8 @@ fn positives_share_the_anchor_rir_differ_in_source_and_repeat_with_the_seed() {
 fn evaluation_environments_are_not_augmented() {
     let cfg = tiny_afso();
     let world = World::new(&cfg).unwrap();
-    let m = model_config(&cfg, world.preset).unwrap();
-    let (mut envs, lists) = eval_envs(&cfg, &world, &m, "test", "test", 2, 0).unwrap();
+    let (mut envs, lists) =
+        eval_envs::<avn::models::AvNav>(&cfg, &world, "test", "test", 2, 0).unwrap();
     let obs = envs[0].reset(&lists[0][0]).unwrap();
     assert!(obs.extra_view.is_none());
     assert_eq!(
@@ -257,7 +256,7 @@ fn bad_afso_settings_are_refused_naming_them() {
     let refused = |edit: &dyn Fn(&mut RunConfig)| {
         let mut cfg = tiny_afso();
         edit(&mut cfg);
-        match avn::train::build_trainer(&cfg, &world) {
+        match avn::train::build_trainer::<avn::models::AvNav>(&cfg, &world) {
             Ok(_) => panic!("accepted"),
             Err(e) => e.to_string(),
         }

@@ -12,12 +12,13 @@ use std::io::Write;
 use std::path::Path;
 
 use avn_core::seed::SplitMixRng;
-use avn_env::{Action, Observation, Resumable, VecEnvSlot};
+use avn_env::{Resumable, VecEnvSlot};
 use avn_models::Policy;
 use burn::optim::AdamConfig;
 use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
 
+use crate::input::{PolicyAction, PolicyInput};
 use crate::trainer::Trainer;
 use crate::window::EpisodeWindow;
 use crate::{Error, Result};
@@ -132,7 +133,9 @@ fn floats(v: &[u32]) -> Vec<f32> {
 impl<A, E> Trainer<A, E>
 where
     A: Policy + 'static,
-    E: Resumable<Observation = Observation, Action = Action> + Send,
+    E: Resumable + Send,
+    E::Observation: PolicyInput + Send,
+    E::Action: PolicyAction + Sync,
     E::Snapshot: Send + Sync,
 {
     /// Writes a checkpoint of the run as it stands (between updates), with the caller's
