@@ -139,6 +139,41 @@ pub fn scene_top_down(
     trajectory: &[(f64, f64)],
     source: Option<(f64, f64)>,
 ) -> Result<(), PlotError> {
+    scene_top_down_with(
+        path,
+        scene,
+        &TopDown {
+            trajectory,
+            source,
+            ..TopDown::default()
+        },
+    )
+}
+
+/// What [`scene_top_down_with`] draws over a scene, all in metres (plan coordinates).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TopDown<'a> {
+    /// The path, a polyline of `(x, y)` points (red), with its start (green) and end (red).
+    pub trajectory: &'a [(f64, f64)],
+    /// The sound source (a black-ringed orange dot).
+    pub source: Option<(f64, f64)>,
+    /// Waypoints an AV-WaN agent chose, in order (purple crosses).
+    pub waypoints: &'a [(f64, f64)],
+    /// The agent's own map: centres of obstacle cells (dark) and of explored free cells (light),
+    /// and the cell side.
+    pub occupancy: Option<(&'a [(f64, f64)], &'a [(f64, f64)], f64)>,
+}
+
+/// [`scene_top_down`] with an agent's map and waypoints drawn under and over the path.
+///
+/// # Errors
+/// [`PlotError::Draw`] when the file cannot be written.
+pub fn scene_top_down_with(
+    path: &Path,
+    scene: &avn_env::Scene,
+    over: &TopDown<'_>,
+) -> Result<(), PlotError> {
+    let (trajectory, source) = (over.trajectory, over.source);
     register_font();
     let draw_err = draw_error(path);
     let plan = scene.plan();
@@ -244,6 +279,18 @@ pub fn scene_top_down(
             }
         }
     }
+    if let Some((obstacles, explored, cell)) = over.occupancy {
+        let h = cell / 2.0;
+        let square = |&(x, y): &(f64, f64), colour: RGBColor| {
+            Rectangle::new([(x - h, y - h), (x + h, y + h)], colour.filled())
+        };
+        chart
+            .draw_series(explored.iter().map(|p| square(p, RGBColor(205, 225, 245))))
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .draw_series(obstacles.iter().map(|p| square(p, RGBColor(60, 60, 60))))
+            .map_err(|e| draw_err(&e))?;
+    }
     let blue = RGBColor(60, 90, 200);
     for n in g.handles() {
         let p = g.node(n).position;
@@ -282,6 +329,14 @@ pub fn scene_top_down(
             ])
             .map_err(|e| draw_err(&e))?;
     }
+    let purple = RGBColor(140, 40, 170);
+    chart
+        .draw_series(
+            over.waypoints
+                .iter()
+                .map(|&p| Cross::new(p, 6, purple.stroke_width(3))),
+        )
+        .map_err(|e| draw_err(&e))?;
     if let Some(src) = source {
         chart
             .draw_series([

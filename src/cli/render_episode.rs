@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use avn::train::AgentKind;
 use avn_acoustics::RirConfig;
 use avn_env::listening::{DirectionFollower, ListeningAgent};
 use avn_env::sensors::{RenderedRirs, RirSource};
@@ -52,18 +53,16 @@ pub(crate) struct Args {
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let trained = match &args.checkpoint {
-        Some(ckpt) => {
-            let kind = avn::train::AgentKind::of(&avn::train::checkpoint_config(ckpt)?)?;
-            anyhow::ensure!(
-                kind == avn::train::AgentKind::AvNav,
-                "{}: render-episode draws AV-NAV runs; AV-WaN episodes are drawn by \
-                 `cargo run --release --example av_wan`",
-                ckpt.display()
-            );
-            Some(avn::train::load_checkpoint_model::<avn_models::AvNav>(
-                ckpt,
-            )?)
-        }
+        Some(ckpt) => Some(
+            match AgentKind::of(&avn::train::checkpoint_config(ckpt)?)? {
+                AgentKind::AvNav => Trained::AvNav(avn::train::load_checkpoint_model::<
+                    avn_models::AvNav,
+                >(ckpt)?),
+                AgentKind::AvWan => Trained::AvWan(avn::train::load_checkpoint_model::<
+                    avn_models::AvWan,
+                >(ckpt)?),
+            },
+        ),
         None => None,
     };
     let data = match &args.data {
@@ -88,7 +87,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         _ => {
             let preset: Preset = match &trained {
-                Some((_, world, _)) => world.preset,
+                Some(Trained::AvNav((_, world, _))) => world.preset,
+                Some(Trained::AvWan((_, world, _))) => world.preset,
                 None => args.preset.parse()?,
             };
             let scene = Arc::new(Scene::generate(args.scene, preset)?);
@@ -99,6 +99,14 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 .remove(0);
             (scene, ep, sounds)
         }
+    };
+    let trained = match trained {
+        Some(Trained::AvWan((run_cfg, run_world, model))) => {
+            let world = data.unwrap_or(run_world);
+            return draw_waypoint_episode(args, &run_cfg, &world, model, scene, &ep, sounds);
+        }
+        Some(Trained::AvNav(t)) => Some(t),
+        None => None,
     };
     let cfg = AudioGoalConfig::default();
     let agent_name = if trained.is_some() {
@@ -196,6 +204,70 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         metrics.num_actions,
         metrics.success,
         metrics.spl
+    );
+    Ok(())
+}
+
+/// A run's agent, loaded from its checkpoint.
+enum Trained {
+    AvNav((avn::train::RunConfig, avn::train::World, avn_models::AvNav)),
+    AvWan((avn::train::RunConfig, avn::train::World, avn_models::AvWan)),
+}
+
+/// Runs `ep` with a trained AV-WaN agent and draws the path, the waypoints it chose and the
+/// occupancy map it built.
+fn draw_waypoint_episode(
+    args: &Args,
+    cfg: &avn::train::RunConfig,
+    world: &avn::train::World,
+    model: avn_models::AvWan,
+    scene: Arc<Scene>,
+    ep: &avn_env::EpisodeSpec,
+    sounds: avn_acoustics::SoundSet,
+) -> anyhow::Result<()> {
+    use avn::train::RunAgent;
+    let mut env = avn::train::agent_scene_env::<avn_models::AvWan>(
+        cfg,
+        world,
+        scene.clone(),
+        sounds,
+        None,
+        args.seed,
+    )?;
+    let layout = avn_models::AvWan::layout(cfg, world, false)?;
+    let sample = cfg.eval.sample.unwrap_or(false);
+    let mut agent = avn_rl::PolicyAgent::new(
+        model,
+        layout,
+        sample,
+        args.seed,
+        burn::prelude::Device::flex(),
+    );
+    let t = avn::train::trace_waypoint_episode(&mut env, &mut agent, ep)?;
+    let goal = scene.graph().node(ep.goal).position;
+    avn::plot::scene_top_down_with(
+        &args.output,
+        &scene,
+        &avn::plot::TopDown {
+            trajectory: &t.path,
+            source: Some((goal.x, goal.y)),
+            waypoints: &t.waypoints,
+            occupancy: Some((&t.obstacles, &t.explored, t.cell_m)),
+        },
+    )?;
+    eprintln!(
+        "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} unreachable), \
+         {} actions, success {}, SPL {:.3}",
+        args.output.display(),
+        ep.sound,
+        goal.x,
+        goal.y,
+        t.stats.waypoints,
+        t.stats.reached,
+        t.stats.unreachable,
+        t.metrics.num_actions,
+        t.metrics.success,
+        t.metrics.spl
     );
     Ok(())
 }

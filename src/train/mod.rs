@@ -9,6 +9,7 @@ mod config;
 mod curves;
 mod error;
 mod run;
+mod trace;
 
 pub use agent::{AgentKind, RunAgent, agent_scene_env, map_config, wan_config};
 pub use bench::{TrainBench, bench_train};
@@ -30,3 +31,4 @@ pub use run::{
     checkpoint_config, checkpoints, evaluate_checkpoint, evaluate_model, load_checkpoint_model,
     tested_checkpoint, train,
 };
+pub use trace::{WaypointTrace, trace_waypoint_episode};

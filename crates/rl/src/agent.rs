@@ -7,6 +7,8 @@ use avn_env::{Action, Observation};
 use avn_models::Policy;
 use burn::prelude::*;
 
+use crate::Result;
+use crate::input::PolicyInput;
 use crate::obs::ObsLayout;
 use crate::policy_step::policy_step;
 use crate::sample::sample_actions;
@@ -39,20 +41,21 @@ impl<A: Policy> PolicyAgent<A> {
     }
 }
 
-impl<A: Policy> ListeningAgent for PolicyAgent<A> {
-    fn reset(&mut self, _: &Observation) {
+impl<A: Policy> PolicyAgent<A> {
+    /// Forgets the recurrent state: the next observation starts an episode.
+    pub fn start_episode(&mut self) {
         self.first = true;
         self.hidden.fill(0.0);
     }
 
-    /// # Panics
-    /// If the observation does not fit the layout (an environment without the sensors the
+    /// The action index for one observation of any environment (a primitive action or a
+    /// waypoint), carrying the GRU state to the next call.
+    ///
+    /// # Errors
+    /// An observation that does not fit the layout (an environment without the sensors the
     /// model takes).
-    fn act(&mut self, obs: &Observation) -> Action {
-        let batch = self
-            .layout
-            .host_batch(std::iter::once(obs))
-            .expect("the observation fits the model's layout");
+    pub fn act_index<O: PolicyInput>(&mut self, obs: &O) -> Result<usize> {
+        let batch = self.layout.host_batch(std::iter::once(obs))?;
         let mask = [if self.first { 0.0 } else { 1.0 }];
         let out = policy_step(
             &self.policy,
@@ -65,7 +68,22 @@ impl<A: Policy> ListeningAgent for PolicyAgent<A> {
         self.first = false;
         self.hidden = out.hidden;
         let lp = out.log_probs;
-        let a = sample_actions(&lp, self.policy.n_actions(), !self.sample, &mut self.rng)[0];
+        Ok(sample_actions(&lp, self.policy.n_actions(), !self.sample, &mut self.rng)[0])
+    }
+}
+
+impl<A: Policy> ListeningAgent for PolicyAgent<A> {
+    fn reset(&mut self, _: &Observation) {
+        self.start_episode();
+    }
+
+    /// # Panics
+    /// If the observation does not fit the layout (an environment without the sensors the
+    /// model takes), or the policy has other than four actions.
+    fn act(&mut self, obs: &Observation) -> Action {
+        let a = self
+            .act_index(obs)
+            .expect("the observation fits the model's layout");
         Action::from_index(a).expect("the policy has four actions")
     }
 }

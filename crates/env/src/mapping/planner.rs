@@ -180,26 +180,25 @@ impl Planner {
 
     /// The primitive action toward `target` from `pose`: along the first hop of a shortest path,
     /// FORWARD when facing it, RIGHT / LEFT for a quarter turn, a random one of the two when it
-    /// is behind; with no path, a random action.
+    /// is behind; with no path, a random action ([`Planner::random_action`]).
     pub fn next_action(&mut self, pose: MapPose, target: GridNode) -> PlannerStep {
+        match self.plan(pose, target) {
+            Some(a) => PlannerStep::Planned(a),
+            None => PlannerStep::NoPath(self.random_action(pose)),
+        }
+    }
+
+    /// The planned action toward `target` (as [`Planner::next_action`]), or `None` when there
+    /// is no path (no random draw then).
+    pub fn plan(&mut self, pose: MapPose, target: GridNode) -> Option<Action> {
         let here = self.node_of(pose);
-        let hop = self.path(here, target).and_then(|p| p.get(1).copied());
-        let Some(next) = hop else {
-            let forward_open = self.is_open(here, pose.heading);
-            let choices: &[Action] = if forward_open {
-                &[Action::Forward, Action::Left, Action::Right]
-            } else {
-                &[Action::Left, Action::Right]
-            };
-            let k = self.rng.below(choices.len());
-            return PlannerStep::NoPath(choices[k]);
-        };
+        let next = self.path(here, target)?.get(1).copied()?;
         let want = Heading::ALL
             .into_iter()
             .find(|&h| map_step(h) == (next.0 - here.0, next.1 - here.1))
             .unwrap_or(pose.heading);
         let turn = (want.index() + 4 - pose.heading.index()) % 4;
-        PlannerStep::Planned(match turn {
+        Some(match turn {
             0 => Action::Forward,
             1 => Action::Right,
             3 => Action::Left,
@@ -211,5 +210,17 @@ impl Planner {
                 }
             }
         })
+    }
+
+    /// SoundSpaces' fallback with no path: FORWARD, LEFT or RIGHT at random when the edge ahead
+    /// is open, else LEFT or RIGHT.
+    pub fn random_action(&mut self, pose: MapPose) -> Action {
+        let forward_open = self.is_open(self.node_of(pose), pose.heading);
+        let choices: &[Action] = if forward_open {
+            &[Action::Forward, Action::Left, Action::Right]
+        } else {
+            &[Action::Left, Action::Right]
+        };
+        choices[self.rng.below(choices.len())]
     }
 }

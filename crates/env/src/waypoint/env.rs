@@ -132,6 +132,11 @@ impl WaypointEnv {
         &self.inner
     }
 
+    /// The settings.
+    pub fn config(&self) -> &WaypointConfig {
+        &self.config
+    }
+
     /// The action map.
     pub fn action_map(&self) -> ActionMap {
         self.actions
@@ -245,16 +250,16 @@ impl Environment for WaypointEnv {
             let primitive = if *action == self.actions.stop() {
                 Action::Stop
             } else {
-                if k >= 1
-                    && self
-                        .planner
-                        .path(self.planner.node_of(self.pose), target)
-                        .is_none()
-                {
-                    self.stats.unreachable += 1;
-                    break;
+                match self.planner.plan(self.pose, target) {
+                    Some(a) => a,
+                    // From the second step on, no path ends the waypoint (SoundSpaces'
+                    // `check_navigability`); the first step moves at random.
+                    None if k >= 1 => {
+                        self.stats.unreachable += 1;
+                        break;
+                    }
+                    None => self.planner.random_action(self.pose),
                 }
-                self.planner.next_action(self.pose, target).action()
             };
             let before = self.pose;
             let step = self.inner.step(&primitive)?;

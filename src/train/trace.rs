@@ -1,0 +1,97 @@
+//! One AV-WaN episode recorded for drawing: the primitive path, the chosen waypoints and the
+//! occupancy map the agent built.
+
+use avn_env::waypoint::{WaypointEnv, WaypointStats};
+use avn_env::{Environment, EpisodeMetrics, EpisodeSpec};
+use avn_models::AvWan;
+use avn_rl::PolicyAgent;
+
+use super::error::Result;
+
+/// What [`trace_waypoint_episode`] recorded, in plan coordinates (metres).
+#[derive(Clone, Debug)]
+pub struct WaypointTrace {
+    /// Every primitive pose's position, consecutive repeats removed.
+    pub path: Vec<(f64, f64)>,
+    /// The target of every waypoint action, in order (STOP targets the agent's own cell).
+    pub waypoints: Vec<(f64, f64)>,
+    /// Centres of the map's obstacle cells.
+    pub obstacles: Vec<(f64, f64)>,
+    /// Centres of its explored cells that are not obstacles.
+    pub explored: Vec<(f64, f64)>,
+    /// The map's cell side.
+    pub cell_m: f64,
+    /// The episode's metrics.
+    pub metrics: EpisodeMetrics,
+    /// Its waypoint counts.
+    pub stats: WaypointStats,
+}
+
+/// Runs `episode` in `env` with `agent` and records it.
+///
+/// # Errors
+/// Environment errors; observations that do not fit the agent.
+pub fn trace_waypoint_episode(
+    env: &mut WaypointEnv,
+    agent: &mut PolicyAgent<AvWan>,
+    episode: &EpisodeSpec,
+) -> Result<WaypointTrace> {
+    let mut obs = env.reset(episode)?;
+    agent.start_episode();
+    let scene = env.inner().scene().clone();
+    let g = scene.graph();
+    let grid = g.grid_m();
+    let mut waypoints = Vec::new();
+    let metrics = loop {
+        let a = agent.act_index(&obs)?;
+        let (dx, dy) = env.action_map().world_offset_m(a, obs.heading, grid)?;
+        let here = g.node(obs.node).position;
+        waypoints.push((here.x + dx, here.y + dy));
+        let step = env.step(&a)?;
+        if let Some(m) = step.metrics {
+            break m;
+        }
+        obs = step.observation;
+    };
+    let mut path: Vec<(f64, f64)> = env
+        .inner()
+        .task()
+        .map(|t| {
+            t.trajectory()
+                .iter()
+                .map(|(n, _)| (g.node(*n).position.x, g.node(*n).position.y))
+                .collect()
+        })
+        .unwrap_or_default();
+    path.dedup();
+    // The map's frame is north-up with the episode's start at the origin cell.
+    let maps = env.config().maps;
+    let (r0, c0) = maps.origin();
+    let start = g.node(episode.start).position;
+    let map = env.geometric_map();
+    let (mut obstacles, mut explored) = (Vec::new(), Vec::new());
+    for r in 0..map.size() as i32 {
+        for c in 0..map.size() as i32 {
+            let at = || {
+                (
+                    start.x + f64::from(c - c0) * maps.cell_m,
+                    start.y - f64::from(r - r0) * maps.cell_m,
+                )
+            };
+            if map.is_obstacle(r, c) {
+                obstacles.push(at());
+            } else if map.is_explored(r, c) {
+                explored.push(at());
+            }
+        }
+    }
+    Ok(WaypointTrace {
+        path,
+        waypoints,
+        obstacles,
+        explored,
+        cell_m: maps.cell_m,
+        metrics,
+        stats: env.stats(),
+    })
+}
