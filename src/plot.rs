@@ -159,9 +159,19 @@ pub struct TopDown<'a> {
     pub source: Option<(f64, f64)>,
     /// Waypoints an AV-WaN agent chose, in order (purple crosses).
     pub waypoints: &'a [(f64, f64)],
-    /// The agent's own map: centres of obstacle cells (dark) and of explored free cells (light),
-    /// and the cell side.
-    pub occupancy: Option<(&'a [(f64, f64)], &'a [(f64, f64)], f64)>,
+    /// The agent's own map (drawn under the graph).
+    pub occupancy: Option<Occupancy<'a>>,
+}
+
+/// An agent's occupancy map for [`TopDown`], in metres.
+#[derive(Clone, Copy, Debug)]
+pub struct Occupancy<'a> {
+    /// Centres of obstacle cells (dark).
+    pub obstacles: &'a [(f64, f64)],
+    /// Centres of explored free cells (light).
+    pub explored: &'a [(f64, f64)],
+    /// The cell side.
+    pub cell_m: f64,
 }
 
 /// [`scene_top_down`] with an agent's map and waypoints drawn under and over the path.
@@ -279,8 +289,13 @@ pub fn scene_top_down_with(
             }
         }
     }
-    if let Some((obstacles, explored, cell)) = over.occupancy {
-        let h = cell / 2.0;
+    if let Some(Occupancy {
+        obstacles,
+        explored,
+        cell_m,
+    }) = over.occupancy
+    {
+        let h = cell_m / 2.0;
         let square = |&(x, y): &(f64, f64), colour: RGBColor| {
             Rectangle::new([(x - h, y - h), (x + h, y + h)], colour.filled())
         };

@@ -52,15 +52,12 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
+    use avn::train::load_checkpoint_model as load;
     let trained = match &args.checkpoint {
         Some(ckpt) => Some(
             match AgentKind::of(&avn::train::checkpoint_config(ckpt)?)? {
-                AgentKind::AvNav => Trained::AvNav(avn::train::load_checkpoint_model::<
-                    avn_models::AvNav,
-                >(ckpt)?),
-                AgentKind::AvWan => Trained::AvWan(avn::train::load_checkpoint_model::<
-                    avn_models::AvWan,
-                >(ckpt)?),
+                AgentKind::AvNav => Trained::AvNav(Box::new(load::<avn_models::AvNav>(ckpt)?)),
+                AgentKind::AvWan => Trained::AvWan(Box::new(load::<avn_models::AvWan>(ckpt)?)),
             },
         ),
         None => None,
@@ -87,8 +84,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         _ => {
             let preset: Preset = match &trained {
-                Some(Trained::AvNav((_, world, _))) => world.preset,
-                Some(Trained::AvWan((_, world, _))) => world.preset,
+                Some(Trained::AvNav(t)) => t.1.preset,
+                Some(Trained::AvWan(t)) => t.1.preset,
                 None => args.preset.parse()?,
             };
             let scene = Arc::new(Scene::generate(args.scene, preset)?);
@@ -101,11 +98,12 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
     };
     let trained = match trained {
-        Some(Trained::AvWan((run_cfg, run_world, model))) => {
+        Some(Trained::AvWan(t)) => {
+            let (run_cfg, run_world, model) = *t;
             let world = data.unwrap_or(run_world);
             return draw_waypoint_episode(args, &run_cfg, &world, model, scene, &ep, sounds);
         }
-        Some(Trained::AvNav(t)) => Some(t),
+        Some(Trained::AvNav(t)) => Some(*t),
         None => None,
     };
     let cfg = AudioGoalConfig::default();
@@ -210,8 +208,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
 
 /// A run's agent, loaded from its checkpoint.
 enum Trained {
-    AvNav((avn::train::RunConfig, avn::train::World, avn_models::AvNav)),
-    AvWan((avn::train::RunConfig, avn::train::World, avn_models::AvWan)),
+    AvNav(Box<(avn::train::RunConfig, avn::train::World, avn_models::AvNav)>),
+    AvWan(Box<(avn::train::RunConfig, avn::train::World, avn_models::AvWan)>),
 }
 
 /// Runs `ep` with a trained AV-WaN agent and draws the path, the waypoints it chose and the
@@ -225,36 +223,17 @@ fn draw_waypoint_episode(
     ep: &avn_env::EpisodeSpec,
     sounds: avn_acoustics::SoundSet,
 ) -> anyhow::Result<()> {
-    use avn::train::RunAgent;
-    let mut env = avn::train::agent_scene_env::<avn_models::AvWan>(
+    let t = avn::train::draw_waypoint_episode(
         cfg,
         world,
-        scene.clone(),
-        sounds,
-        None,
-        args.seed,
-    )?;
-    let layout = avn_models::AvWan::layout(cfg, world, false)?;
-    let sample = cfg.eval.sample.unwrap_or(false);
-    let mut agent = avn_rl::PolicyAgent::new(
         model,
-        layout,
-        sample,
+        scene.clone(),
+        ep,
+        sounds,
         args.seed,
-        burn::prelude::Device::flex(),
-    );
-    let t = avn::train::trace_waypoint_episode(&mut env, &mut agent, ep)?;
-    let goal = scene.graph().node(ep.goal).position;
-    avn::plot::scene_top_down_with(
         &args.output,
-        &scene,
-        &avn::plot::TopDown {
-            trajectory: &t.path,
-            source: Some((goal.x, goal.y)),
-            waypoints: &t.waypoints,
-            occupancy: Some((&t.obstacles, &t.explored, t.cell_m)),
-        },
     )?;
+    let goal = scene.graph().node(ep.goal).position;
     eprintln!(
         "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} unreachable), \
          {} actions, success {}, SPL {:.3}",

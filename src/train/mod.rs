@@ -31,4 +31,4 @@ pub use run::{
     checkpoint_config, checkpoints, evaluate_checkpoint, evaluate_model, load_checkpoint_model,
     tested_checkpoint, train,
 };
-pub use trace::{WaypointTrace, trace_waypoint_episode};
+pub use trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};

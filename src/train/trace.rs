@@ -1,11 +1,19 @@
 //! One AV-WaN episode recorded for drawing: the primitive path, the chosen waypoints and the
 //! occupancy map the agent built.
 
+use std::path::Path;
+use std::sync::Arc;
+
+use avn_acoustics::SoundSet;
 use avn_env::waypoint::{WaypointEnv, WaypointStats};
-use avn_env::{Environment, EpisodeMetrics, EpisodeSpec};
+use avn_env::{Environment, EpisodeMetrics, EpisodeSpec, Scene};
 use avn_models::AvWan;
 use avn_rl::PolicyAgent;
+use burn::prelude::*;
 
+use super::agent::{RunAgent, agent_scene_env};
+use super::build::World;
+use super::config::RunConfig;
 use super::error::Result;
 
 /// What [`trace_waypoint_episode`] recorded, in plan coordinates (metres).
@@ -94,4 +102,44 @@ pub fn trace_waypoint_episode(
         metrics,
         stats: env.stats(),
     })
+}
+
+/// Runs `episode` on `scene` with a trained AV-WaN `model` (actions as `eval.sample` says,
+/// unset: the argmax) and draws the path, the waypoints it chose, the occupancy map it built
+/// and the source into `png`.
+///
+/// # Errors
+/// Environment errors; [`crate::plot::PlotError`] when the picture cannot be written.
+#[allow(clippy::too_many_arguments)]
+pub fn draw_waypoint_episode(
+    cfg: &RunConfig,
+    world: &World,
+    model: AvWan,
+    scene: Arc<Scene>,
+    episode: &EpisodeSpec,
+    sounds: SoundSet,
+    seed: u64,
+    png: &Path,
+) -> Result<WaypointTrace> {
+    let mut env = agent_scene_env::<AvWan>(cfg, world, scene.clone(), sounds, None, seed)?;
+    let layout = AvWan::layout(cfg, world, false)?;
+    let sample = cfg.eval.sample.unwrap_or(false);
+    let mut agent = PolicyAgent::new(model, layout, sample, seed, Device::flex());
+    let t = trace_waypoint_episode(&mut env, &mut agent, episode)?;
+    let goal = scene.graph().node(episode.goal).position;
+    crate::plot::scene_top_down_with(
+        png,
+        &scene,
+        &crate::plot::TopDown {
+            trajectory: &t.path,
+            source: Some((goal.x, goal.y)),
+            waypoints: &t.waypoints,
+            occupancy: Some(crate::plot::Occupancy {
+                obstacles: &t.obstacles,
+                explored: &t.explored,
+                cell_m: t.cell_m,
+            }),
+        },
+    )?;
+    Ok(t)
 }

@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod afso;
+mod av_wan;
 mod cli;
 mod soundspaces;
 mod tidy;
