@@ -186,3 +186,23 @@ fn a_blind_agent_trains_and_tests_on_soundspaces_data() {
         "{err}"
     );
 }
+
+#[test]
+fn a_blind_av_wan_trains_on_soundspaces_data_with_an_acoustic_map_only() {
+    let Some(root) = root() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("wan.toml");
+    let text = data_config(&root, "blind").replace("[model]\n", "[model]\nagent = \"av-wan\"\n");
+    std::fs::write(&cfg, text).unwrap();
+    let run = tmp.path().join("run");
+    ok(&avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let test: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("test.json")).unwrap()).unwrap();
+    assert_eq!(test["results"]["episodes"], 3);
+}

@@ -4,7 +4,6 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 use super::dataset::Layout;
-use super::rirs::SoundSpacesRirs;
 use super::scene::{EdgeSource, load_scene};
 use super::{LoadOptions, SoundSpacesData};
 use crate::scene::{Heading, NodeHandle, Scene};
@@ -144,7 +143,7 @@ fn split_summary(layout: &Layout, split: &str) -> SplitSummary {
     out.scenes = data.scenes.len();
     out.sounds = data.sounds.len();
     out.computed_num_action = data.computed_num_action;
-    let rirs = SoundSpacesRirs::new(layout.clone());
+    let rirs = &data.rirs;
     for (scene, episodes) in data.episodes_by_scene() {
         let g = scene.graph();
         for e in &episodes {

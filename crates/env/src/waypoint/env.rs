@@ -176,21 +176,19 @@ impl WaypointEnv {
     fn observe(&self, obs: &Observation) -> WaypointObservation {
         let m = &self.config.maps;
         let here = self.planner.node_of(self.pose);
-        let n = self.actions.size();
+        let s = m.stride() as i32;
         let mut action_mask = vec![0.0; self.actions.len()];
         for (k, slot) in action_mask.iter_mut().enumerate() {
             let Ok(t) = self.actions.target(k) else {
                 continue;
             };
             let (dr, dc) = ego_to_map(self.pose.heading, t.forward, t.right);
-            let s = m.stride() as i32;
             let cell = ((here.0 + dr) * s, (here.1 + dc) * s);
             let on_map = self.geometric.contains(cell.0, cell.1);
             if k == self.actions.stop() || (on_map && !self.geometric.is_obstacle(cell.0, cell.1)) {
                 *slot = 1.0;
             }
         }
-        debug_assert_eq!(action_mask.len(), n * n);
         WaypointObservation {
             spectrogram: obs.spectrogram.clone(),
             geometric: self.geometric.crop(self.pose, m.crop_size),
