@@ -96,10 +96,17 @@ impl WaypointEnv {
     /// without one the geometric map stays unexplored, as on data without meshes).
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] for map settings that do not fit together or a map grid other
-    /// than the scene's.
+    /// [`Error::InvalidConfig`] for map settings that do not fit together, a map grid other
+    /// than the scene's, or no primitive steps per waypoint.
     pub fn new(inner: AudioGoalEnv, config: WaypointConfig) -> Result<Self> {
         config.maps.validate()?;
+        if config.max_primitive_steps == 0 {
+            return Err(Error::InvalidConfig {
+                name: "max_primitive_steps",
+                value: "0".into(),
+                reason: "a waypoint needs at least one primitive step",
+            });
+        }
         let grid = inner.scene().graph().grid_m();
         if (grid - config.maps.grid_m).abs() > 1e-9 {
             return Err(Error::InvalidConfig {
