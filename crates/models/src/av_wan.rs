@@ -86,17 +86,8 @@ impl AvWanConfig {
             device,
         );
         let critic = Dense::from_torch(&orthogonal(1, h, 1.0, &mut rng(6)), vec![0.0], h, device);
-        let projection = match self.projection {
-            None => None,
-            Some(0) => {
-                return Err(Error::InvalidConfig {
-                    name: "projection",
-                    value: "0".into(),
-                    reason: "a projection head needs a positive width",
-                });
-            }
-            Some(w) => Some(ProjectionHead::new(audio.d_out(), w, &mut rng(7), device)),
-        };
+        let projection =
+            ProjectionHead::optional(self.projection, audio.d_out(), &mut rng(7), device)?;
         Ok(AvWan {
             audio,
             geometric,

@@ -125,6 +125,28 @@ impl ProjectionHead {
         }
     }
 
+    /// The head a network's `projection` setting asks for: none for `None`, one of width `w` on
+    /// `d_in` features for `Some(w)`.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidConfig`] for `Some(0)`.
+    pub fn optional(
+        width: Option<usize>,
+        d_in: usize,
+        rng: &mut avn_core::seed::SplitMixRng,
+        device: &Device,
+    ) -> crate::Result<Option<Self>> {
+        match width {
+            None => Ok(None),
+            Some(0) => Err(crate::Error::InvalidConfig {
+                name: "projection",
+                value: "0".into(),
+                reason: "a projection head needs a positive width",
+            }),
+            Some(w) => Ok(Some(Self::new(d_in, w, rng, device))),
+        }
+    }
+
     /// Applies the head.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         self.out
