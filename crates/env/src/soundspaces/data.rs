@@ -8,7 +8,7 @@ use avn_acoustics::SoundSet;
 use avn_acoustics::sources::SoundBank;
 
 use super::dataset::Layout;
-use super::episodes::{RawEpisode, read_split_episodes, yaw_heading};
+use super::episodes::{RawEpisode, read_split_episodes};
 use super::rirs::SoundSpacesRirs;
 use super::scene::{DataScene, EdgeSource, load_scene};
 use crate::scene::Scene;
@@ -120,56 +120,24 @@ impl SoundSpacesData {
     }
 }
 
-/// One stored episode as an [`EpisodeSpec`] on its scene; also whether `num_action` was null.
+/// One stored episode as an [`EpisodeSpec`] on its scene, its positions matched by
+/// SoundSpaces' key; also whether `num_action` was null.
 fn episode_spec(file: &Path, e: &RawEpisode, scene: &DataScene) -> Result<(EpisodeSpec, bool)> {
-    let what = |field: &str| format!("episode {:?}'s {field}", e.episode_id);
     let bad = |reason: String| Error::DataFile {
         path: file.into(),
         reason,
     };
-    let start = scene.node_at_habitat(e.start_position, file, &what("start_position"))?;
-    let goal_pos = e
-        .goals
-        .first()
-        .ok_or_else(|| bad(format!("episode {:?} has no goal", e.episode_id)))?
-        .position;
-    let goal = scene.node_at_habitat(goal_pos, file, &what("goal"))?;
-    let heading = yaw_heading(e.start_rotation)
-        .map_err(|r| bad(format!("{}: {r}", what("start_rotation"))))?;
-    let sound = e.info.sound.clone().ok_or_else(|| {
-        bad(format!(
-            "{} is missing (AV-NAV needs info.sound)",
-            what("info.sound")
-        ))
-    })?;
+    let node = |p: [f64; 3], field: &str| {
+        scene.node_at_habitat(p, file, &format!("episode {:?}'s {field}", e.episode_id))
+    };
+    let (spec, was_null) = e.to_spec(&scene.scene, node, bad)?;
     let g = scene.scene.graph();
-    let hops = g.hops_from(start)[goal.index()];
-    if hops == u32::MAX {
+    if g.hops_from(spec.start)[spec.goal.index()] == u32::MAX {
         return Err(bad(format!(
             "episode {:?}: its goal cannot be reached from its start on scene {:?}'s graph",
             e.episode_id,
             scene.scene.id()
         )));
     }
-    let geodesic_m = e
-        .info
-        .geodesic_distance
-        .unwrap_or(f64::from(hops) * g.grid_m());
-    let (num_action, was_null) = match e.info.num_action {
-        Some(n) => (n, false),
-        None => (g.num_actions(start, heading, goal), true),
-    };
-    Ok((
-        EpisodeSpec {
-            episode_id: e.episode_id.clone(),
-            scene_id: scene.scene.id().to_owned(),
-            start,
-            heading,
-            goal,
-            sound,
-            geodesic_m,
-            num_action,
-        },
-        was_null,
-    ))
+    Ok((spec, was_null))
 }

@@ -4,7 +4,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::dataset::{Layout, list_dir};
-use crate::scene::Heading;
+use crate::scene::{Heading, NodeHandle, Scene};
+use crate::task::EpisodeSpec;
 use crate::{Error, Result};
 
 /// One episode as stored (`reference/soundspaces.md` §1.4), the schema avn also writes its own
@@ -69,6 +70,62 @@ impl RawEpisode {
     }
 }
 
+impl RawEpisode {
+    /// This episode as an [`EpisodeSpec`] on `scene`, with `node(position, field)` finding the
+    /// node of its start and goal (each reader matches positions its own way), and whether
+    /// `num_action` was null (then computed by breadth-first search over (node, heading)). A
+    /// missing `geodesic_distance` is the graph's.
+    ///
+    /// # Errors
+    /// `bad(reason)` for no goal, a rotation off the four headings or no `info.sound`; the
+    /// errors of `node`.
+    pub(crate) fn to_spec(
+        &self,
+        scene: &Scene,
+        mut node: impl FnMut([f64; 3], &str) -> Result<NodeHandle>,
+        bad: impl Fn(String) -> Error,
+    ) -> Result<(EpisodeSpec, bool)> {
+        let what = |field: &str| format!("episode {:?}'s {field}", self.episode_id);
+        let start = node(self.start_position, "start_position")?;
+        let goal_pos = self
+            .goals
+            .first()
+            .ok_or_else(|| bad(format!("episode {:?} has no goal", self.episode_id)))?
+            .position;
+        let goal = node(goal_pos, "goal")?;
+        let heading = yaw_heading(self.start_rotation)
+            .map_err(|r| bad(format!("{}: {r}", what("start_rotation"))))?;
+        let sound = self.info.sound.clone().ok_or_else(|| {
+            bad(format!(
+                "{} is missing (AV-NAV needs info.sound)",
+                what("info.sound")
+            ))
+        })?;
+        let g = scene.graph();
+        let geodesic_m = match self.info.geodesic_distance {
+            Some(d) => d,
+            None => g.geodesic_m(start, goal),
+        };
+        let (num_action, was_null) = match self.info.num_action {
+            Some(n) => (n, false),
+            None => (g.num_actions(start, heading, goal), true),
+        };
+        Ok((
+            EpisodeSpec {
+                episode_id: self.episode_id.clone(),
+                scene_id: scene.id().to_owned(),
+                start,
+                heading,
+                goal,
+                sound,
+                geodesic_m,
+                num_action,
+            },
+            was_null,
+        ))
+    }
+}
+
 fn id_string<'de, D: serde::Deserializer<'de>>(d: D) -> Result<String, D::Error> {
     let v = <serde_json::Value as serde::Deserialize>::deserialize(d)?;
     Ok(match v {
@@ -89,7 +146,7 @@ pub(crate) struct EpisodeFile {
 ///
 /// # Errors
 /// A message when the rotation is not a yaw near a multiple of 90° (within 1°).
-pub(crate) fn yaw_heading(q: [f64; 4]) -> std::result::Result<Heading, String> {
+fn yaw_heading(q: [f64; 4]) -> std::result::Result<Heading, String> {
     let [x, y, z, w] = q;
     let norm = (x * x + y * y + z * z + w * w).sqrt();
     if !(norm > 0.5 && norm < 1.5) || x.abs() > 1e-3 * norm || z.abs() > 1e-3 * norm {

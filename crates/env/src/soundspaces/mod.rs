@@ -31,7 +31,7 @@ mod rirs;
 mod scene;
 mod summary;
 
-pub(crate) use episodes::{EpisodeFile, yaw_heading, yaw_quaternion};
+pub(crate) use episodes::{EpisodeFile, yaw_quaternion};
 
 pub use data::{LoadOptions, SoundSpacesData};
 pub use dataset::{Dataset, Layout};

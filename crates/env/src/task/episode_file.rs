@@ -8,7 +8,7 @@ use avn_core::Vec3;
 use super::EpisodeSpec;
 use crate::scene::{NodeHandle, Scene};
 use crate::soundspaces::{
-    EpisodeFile, RawEpisode, RawGoal, RawInfo, plan_to_habitat, yaw_heading, yaw_quaternion,
+    EpisodeFile, RawEpisode, RawGoal, RawInfo, plan_to_habitat, yaw_quaternion,
 };
 use crate::{Error, Result};
 
@@ -121,37 +121,7 @@ pub fn read_episodes(path: impl AsRef<Path>, scenes: &[Scene]) -> Result<Vec<Epi
                     ))
                 })
             };
-            let start = node(e.start_position, "start position")?;
-            let goal_pos = e
-                .goals
-                .first()
-                .ok_or_else(|| bad(format!("episode {}: no goal", e.episode_id)))?
-                .position;
-            let goal = node(goal_pos, "goal position")?;
-            let heading = yaw_heading(e.start_rotation)
-                .map_err(|r| bad(format!("episode {}: start rotation {r}", e.episode_id)))?;
-            let sound = e
-                .info
-                .sound
-                .ok_or_else(|| bad(format!("episode {}: no info.sound", e.episode_id)))?;
-            let geodesic_m = match e.info.geodesic_distance {
-                Some(d) => d,
-                None => g.geodesic_m(start, goal),
-            };
-            let num_action = e
-                .info
-                .num_action
-                .unwrap_or_else(|| g.num_actions(start, heading, goal));
-            Ok(EpisodeSpec {
-                episode_id: e.episode_id,
-                scene_id: e.scene_id,
-                start,
-                heading,
-                goal,
-                sound,
-                geodesic_m,
-                num_action,
-            })
+            Ok(e.to_spec(scene, node, bad)?.0)
         })
         .collect()
 }
