@@ -7,7 +7,7 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, audio_cnn, visual_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
-use crate::layers::{Dense, ProjectionHead};
+use crate::layers::{ConvKernel, Dense, ProjectionHead};
 use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
 use crate::{Error, Result};
 
@@ -55,6 +55,8 @@ pub struct AvNavConfig {
     /// `hidden → w`, ReLU, Dense `w → w`, the head AFSO's released code comments out with
     /// `w = 256`), or `None`: AFSO compares the audio features themselves, as released.
     pub projection: Option<usize>,
+    /// Which implementation runs the convolutions ([`ConvKernel::Im2col`]: avn's, on flex).
+    pub conv: ConvKernel,
 }
 
 impl AvNavConfig {
@@ -69,6 +71,7 @@ impl AvNavConfig {
             pointgoal: false,
             n_actions: 4,
             projection: None,
+            conv: ConvKernel::Im2col,
         }
     }
 
@@ -95,16 +98,20 @@ impl AvNavConfig {
         }
         // Separate streams per part, so that changing one part leaves the others' weights.
         let rng = |k| SplitMixRng::new(derive(seed, k));
-        let audio = audio_cnn(self.spectrogram, self.hidden, &mut rng(1), device)?;
+        let audio =
+            audio_cnn(self.spectrogram, self.hidden, &mut rng(1), device)?.with_kernel(self.conv);
         let visual = match self.visual {
             Visual::Blind => None,
-            v => Some(visual_cnn(
-                v.channels(),
-                self.image_size,
-                self.hidden,
-                &mut rng(2),
-                device,
-            )?),
+            v => Some(
+                visual_cnn(
+                    v.channels(),
+                    self.image_size,
+                    self.hidden,
+                    &mut rng(2),
+                    device,
+                )?
+                .with_kernel(self.conv),
+            ),
         };
         let d_in = usize::from(self.pointgoal) * 2
             + audio.d_out()

@@ -9,7 +9,7 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, map_cnn, wan_audio_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
-use crate::layers::{Dense, ProjectionHead};
+use crate::layers::{ConvKernel, Dense, ProjectionHead};
 use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
 use crate::{Error, Result};
 
@@ -32,6 +32,8 @@ pub struct AvWanConfig {
     pub n_actions: usize,
     /// An AFSO projection head's width, as [`crate::AvNavConfig::projection`].
     pub projection: Option<usize>,
+    /// Which implementation runs the convolutions ([`ConvKernel::Im2col`]: avn's, on flex).
+    pub conv: ConvKernel,
 }
 
 impl AvWanConfig {
@@ -46,6 +48,7 @@ impl AvWanConfig {
             hidden: 512,
             n_actions: 81,
             projection: None,
+            conv: ConvKernel::Im2col,
         }
     }
 
@@ -74,9 +77,10 @@ impl AvWanConfig {
         }
         let rng = |k| SplitMixRng::new(derive(seed, k));
         let h = self.hidden;
-        let audio = wan_audio_cnn(self.spectrogram, h, &mut rng(1), device)?;
-        let geometric = map_cnn(2, self.geometric, h, &mut rng(2), device)?;
-        let acoustic = map_cnn(1, self.acoustic, h, &mut rng(3), device)?;
+        let k = self.conv;
+        let audio = wan_audio_cnn(self.spectrogram, h, &mut rng(1), device)?.with_kernel(k);
+        let geometric = map_cnn(2, self.geometric, h, &mut rng(2), device)?.with_kernel(k);
+        let acoustic = map_cnn(1, self.acoustic, h, &mut rng(3), device)?.with_kernel(k);
         let d_in = audio.d_out() + geometric.d_out() + acoustic.d_out();
         let gru = MaskedGru::new(d_in, h, &mut rng(4), device);
         let actor = Dense::from_torch(

@@ -6,7 +6,7 @@ use burn::prelude::*;
 use burn::tensor::activation::relu;
 
 use crate::init::{kaiming_normal_a_sqrt2, kaiming_normal_relu};
-use crate::layers::{Conv, Dense};
+use crate::layers::{Conv, ConvKernel, Dense};
 use crate::{Error, Result};
 
 /// Three convolutions (ReLU after the first two only, as SoundSpaces), flatten (channel-major),
@@ -73,6 +73,15 @@ impl ConvEncoder {
         self.fc.d_out()
     }
 
+    /// The encoder with its convolutions run by `kernel` (built with [`ConvKernel::Im2col`]).
+    pub fn with_kernel(mut self, kernel: ConvKernel) -> Self {
+        let fast = kernel == ConvKernel::Im2col;
+        for c in [&mut self.c1, &mut self.c2, &mut self.c3] {
+            c.fast = fast;
+        }
+        self
+    }
+
     /// Encodes a batch.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
         let x = relu(self.c1.forward(x));
@@ -82,7 +91,10 @@ impl ConvEncoder {
     }
 }
 
-/// The visual SimpleCNN: 32 × 8×8/4, 64 × 4×4/2, 64 × 3×3/2, then a linear layer to `out`.
+/// The visual SimpleCNN's convolutions: 32 × 8×8/4, 64 × 4×4/2, 64 × 3×3/2.
+pub const VISUAL_STACK: Stack = [(8, 4, 32), (4, 2, 64), (3, 2, 64)];
+
+/// The visual SimpleCNN: [`VISUAL_STACK`], then a linear layer to `out`.
 /// `channels` is 1 for depth, 3 for RGB, 4 for both (RGB first).
 ///
 /// # Errors
@@ -98,7 +110,7 @@ pub fn visual_cnn(
         "image size",
         channels,
         [size, size],
-        [(8, 4, 32), (4, 2, 64), (3, 2, 64)],
+        VISUAL_STACK,
         out,
         kaiming_normal_a_sqrt2,
         rng,

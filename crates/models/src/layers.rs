@@ -3,8 +3,19 @@
 
 use burn::module::Param;
 use burn::prelude::*;
-use burn::tensor::module::conv2d;
-use burn::tensor::ops::ConvOptions;
+
+use crate::fast_conv;
+
+/// Which implementation runs the networks' convolutions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ConvKernel {
+    /// avn's im2col + GEMM forward and backward on burn-flex ([`crate::fast_conv`]); burn's
+    /// own convolution on other backends.
+    #[default]
+    Im2col,
+    /// burn's `conv2d` and its default backward, everywhere (for comparison).
+    Burn,
+}
 
 /// A 2-D convolution without padding (all SoundSpaces convolutions are "valid").
 ///
@@ -18,6 +29,9 @@ pub struct Conv {
     pub bias: Param<Tensor<1>>,
     /// The stride, both axes.
     pub stride: usize,
+    /// Whether [`crate::fast_conv::conv2d`] (im2col + GEMM on flex) runs the layer, else
+    /// burn's `conv2d`. Not stored in records: a loaded model keeps the flag it was built with.
+    pub fast: bool,
 }
 
 impl Conv {
@@ -33,6 +47,7 @@ impl Conv {
             weight: Param::from_data(TensorData::new(weight, shape), device),
             bias: Param::from_data(TensorData::new(bias, [shape[0]]), device),
             stride,
+            fast: true,
         }
     }
 
@@ -43,13 +58,12 @@ impl Conv {
 
     /// Applies the convolution.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        let s = self.stride;
-        conv2d(
-            x,
-            self.weight.val(),
-            Some(self.bias.val()),
-            ConvOptions::new([s, s], [0, 0], [1, 1], 1),
-        )
+        let run = if self.fast {
+            fast_conv::conv2d
+        } else {
+            fast_conv::burn_conv
+        };
+        run(x, self.weight.val(), self.bias.val(), self.stride)
     }
 }
 

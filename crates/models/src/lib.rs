@@ -4,6 +4,7 @@ mod av_nav;
 mod av_wan;
 mod cnn;
 mod error;
+pub mod fast_conv;
 mod gru;
 pub mod init;
 mod layers;
@@ -13,12 +14,12 @@ mod policy;
 pub use av_nav::{AvNav, AvNavConfig, Visual};
 pub use av_wan::{AvWan, AvWanConfig, MASKED_LOGIT};
 pub use cnn::{
-    ConvEncoder, Stack, audio_cnn, audio_kernel_rule, map_cnn, map_kernel_rule, visual_cnn,
-    wan_audio_cnn,
+    ConvEncoder, Stack, VISUAL_STACK, audio_cnn, audio_kernel_rule, map_cnn, map_kernel_rule,
+    visual_cnn, wan_audio_cnn,
 };
 pub use error::{Error, Result};
 pub use gru::MaskedGru;
-pub use layers::{Conv, Dense, ProjectionHead};
+pub use layers::{Conv, ConvKernel, Dense, ProjectionHead};
 pub use params::parameter_bits;
 pub use policy::{
     ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, MapBatch, ObsBatch,

@@ -1,0 +1,154 @@
+//! avn's im2col + GEMM convolution against burn's `conv2d`: forward and the gradients of the
+//! input, weight and bias, on every layer shape the AV-NAV and AV-WaN encoders use.
+
+use avn_models::fast_conv::{burn_conv, try_im2col};
+use avn_models::{Stack, VISUAL_STACK, audio_kernel_rule, map_kernel_rule};
+use burn::prelude::*;
+use burn::tensor::Distribution;
+
+/// `(in channels, h, w, kernel, stride, out channels)` of each layer of an encoder on a
+/// `c × h × w` input.
+fn layers(c: usize, [h, w]: [usize; 2], stack: Stack) -> Vec<[usize; 6]> {
+    let (mut c, mut h, mut w) = (c, h, w);
+    stack
+        .iter()
+        .map(|&(k, s, o)| {
+            let layer = [c, h, w, k, s, o];
+            (c, h, w) = (o, (h - k) / s + 1, (w - k) / s + 1);
+            layer
+        })
+        .collect()
+}
+
+/// Every convolution shape of the networks (batch left out), named.
+fn network_shapes() -> Vec<(String, [usize; 6])> {
+    let mut encoders: Vec<(&str, usize, [usize; 2], Stack)> = vec![
+        ("visual paper depth", 1, [128, 128], VISUAL_STACK),
+        ("visual cpu rgb-depth", 4, [64, 64], VISUAL_STACK),
+        ("audio mp3d", 2, [65, 26], audio_kernel_rule([65, 26])),
+        ("audio replica", 2, [65, 69], audio_kernel_rule([65, 69])),
+    ];
+    let mut wan_audio = audio_kernel_rule([65, 26]);
+    wan_audio[2].2 = 32;
+    encoders.push(("av-wan audio mp3d", 2, [65, 26], wan_audio));
+    for side in [400, 200, 100] {
+        encoders.push(("geometric map", 2, [side, side], map_kernel_rule(side)));
+    }
+    encoders.push(("acoustic map", 1, [20, 20], map_kernel_rule(20)));
+    encoders
+        .into_iter()
+        .flat_map(|(name, c, hw, stack)| {
+            layers(c, hw, stack)
+                .into_iter()
+                .enumerate()
+                .map(move |(i, l)| (format!("{name} conv{}", i + 1), l))
+        })
+        .collect()
+}
+
+/// `max|a − b| / max|b|`.
+fn rel<const D: usize>(a: Tensor<D>, b: Tensor<D>) -> f32 {
+    let d: f32 = (a - b.clone()).abs().max().into_scalar();
+    let m: f32 = b.abs().max().into_scalar();
+    d / m.max(f32::MIN_POSITIVE)
+}
+
+/// avn's kernels, failing the test where they would fall back to burn's.
+fn ours(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<4> {
+    try_im2col(&x, &w, &b, stride).expect("avn's kernels take flex f32 tensors")
+}
+
+/// Forward and gradients of `run` for one shape: `(y, dx, dw, db)`, the loss `Σ y ⊙ r`.
+fn grads(
+    run: fn(Tensor<4>, Tensor<4>, Tensor<1>, usize) -> Tensor<4>,
+    [x, w, r]: [&Tensor<4>; 3],
+    bias: &Tensor<1>,
+    stride: usize,
+) -> (Tensor<4>, Tensor<4>, Tensor<4>, Tensor<1>) {
+    let x = x.clone().require_grad();
+    let w = w.clone().require_grad();
+    let bias = bias.clone().require_grad();
+    let y = run(x.clone(), w.clone(), bias.clone(), stride);
+    let g = (y.clone() * r.clone()).sum().backward();
+    (
+        y.inner(),
+        x.grad(&g).expect("input gradient"),
+        w.grad(&g).expect("weight gradient"),
+        bias.grad(&g).expect("bias gradient"),
+    )
+}
+
+#[test]
+fn gradients_equal_burn_conv2d_on_every_network_shape() {
+    let dev = Device::flex().autodiff();
+    dev.seed(11);
+    let shapes = network_shapes();
+    assert!(shapes.len() >= 27, "{} shapes", shapes.len());
+    for (name, [c, h, w, k, s, o]) in shapes {
+        // Large inputs with 2 images, small ones with 11 (several uneven runs of images).
+        let batch = if h * w > 10_000 { 2 } else { 11 };
+        let normal = Distribution::Normal(0.0, 1.0);
+        let x = Tensor::<4>::random([batch, c, h, w], normal, &dev);
+        let wt = Tensor::<4>::random([o, c, k, k], normal, &dev);
+        let bias = Tensor::<1>::random([o], normal, &dev);
+        let y_dims = [batch, o, (h - k) / s + 1, (w - k) / s + 1];
+        let r = Tensor::<4>::random(y_dims, normal, &dev);
+        let fast = grads(ours, [&x, &wt, &r], &bias, s);
+        let theirs = grads(burn_conv, [&x, &wt, &r], &bias, s);
+        assert_eq!(fast.0.dims(), y_dims, "{name}");
+        let errs = [
+            ("forward", rel(fast.0, theirs.0)),
+            ("input gradient", rel(fast.1, theirs.1)),
+            ("weight gradient", rel(fast.2, theirs.2)),
+            (
+                "bias gradient",
+                rel(fast.3.unsqueeze::<4>(), theirs.3.unsqueeze::<4>()),
+            ),
+        ];
+        for (what, e) in errs {
+            assert!(
+                e < 1e-4,
+                "{name} {c}×{h}×{w} k{k} s{s} → {o}: {what} differs by {e:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn inference_device_matches_burn_and_leaves_untracked_inputs_alone() {
+    let dev = Device::flex();
+    dev.seed(5);
+    let normal = Distribution::Normal(0.0, 1.0);
+    let x = Tensor::<4>::random([5, 2, 65, 26], normal, &dev);
+    let w = Tensor::<4>::random([32, 2, 5, 5], normal, &dev);
+    let b = Tensor::<1>::random([32], normal, &dev);
+    let e = rel(
+        ours(x.clone(), w.clone(), b.clone(), 2),
+        burn_conv(x, w, b, 2),
+    );
+    assert!(e < 1e-5, "{e:e}");
+    // On the autodiff device an observation input (not tracked) gets no gradient, the weight
+    // does.
+    let ad = Device::flex().autodiff();
+    let x = Tensor::<4>::random([3, 1, 16, 16], normal, &ad);
+    let w = Tensor::<4>::random([4, 1, 8, 8], normal, &ad).require_grad();
+    let b = Tensor::<1>::zeros([4], &ad);
+    let g = ours(x.clone(), w.clone(), b, 4).sum().backward();
+    assert!(x.grad(&g).is_none());
+    assert_eq!(w.grad(&g).expect("weight gradient").dims(), [4, 1, 8, 8]);
+}
+
+#[test]
+fn same_inputs_give_the_same_bits() {
+    let dev = Device::flex().autodiff();
+    dev.seed(9);
+    let normal = Distribution::Normal(0.0, 1.0);
+    let x = Tensor::<4>::random([13, 32, 15, 15], normal, &dev);
+    let w = Tensor::<4>::random([64, 32, 4, 4], normal, &dev);
+    let b = Tensor::<1>::random([64], normal, &dev);
+    let r = Tensor::<4>::random([13, 64, 6, 6], normal, &dev);
+    let once = || grads(ours, [&x, &w, &r], &b, 2);
+    let (a, b2) = (once(), once());
+    assert_eq!(a.1.into_data(), b2.1.into_data());
+    assert_eq!(a.2.into_data(), b2.2.into_data());
+}
