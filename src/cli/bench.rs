@@ -33,12 +33,20 @@ pub(crate) struct TrainArgs {
     /// Print one JSON object (with `--afso`: `{"off": …, "on": …}`).
     #[arg(long)]
     json: bool,
+    /// The kernels, `avn` or `burn` (overrides `model.kernels`; compare the two with one run
+    /// each).
+    #[arg(long)]
+    kernels: Option<String>,
 }
 
 pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
     match cmd {
         Command::Train(a) => {
-            let cfg = RunConfig::from_file(&a.config)?;
+            let mut cfg = RunConfig::from_file(&a.config)?;
+            if let Some(k) = &a.kernels {
+                cfg.model.kernels.clone_from(k);
+            }
+            let conv = format!(", {} kernels", cfg.model.kernels);
             let mut out = std::io::stdout().lock();
             if !a.afso {
                 let b = bench_train(&a.preset, cfg, a.repeats)?;
@@ -46,7 +54,7 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
                     serde_json::to_writer(&mut out, &b)?;
                     writeln!(out)?;
                 } else {
-                    print_bench(&mut out, a, "", &b)?;
+                    print_bench(&mut out, a, &conv, &b)?;
                 }
                 return Ok(());
             }
@@ -66,8 +74,13 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
                 writeln!(out)?;
                 return Ok(());
             }
-            print_bench(&mut out, a, ", AFSO off", &b_off)?;
-            print_bench(&mut out, a, &format!(", AFSO on (N = {samples})"), &b_on)?;
+            print_bench(&mut out, a, &format!("{conv}, AFSO off"), &b_off)?;
+            print_bench(
+                &mut out,
+                a,
+                &format!("{conv}, AFSO on (N = {samples})"),
+                &b_on,
+            )?;
             writeln!(
                 out,
                 "AFSO overhead: PPO step {:+.1} %, whole loop wall time {:+.1} %",

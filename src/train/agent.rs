@@ -124,6 +124,7 @@ pub fn wan_config(cfg: &RunConfig, preset: Preset) -> Result<AvWanConfig> {
     };
     m.geometric = maps.crop_size;
     m.acoustic = maps.acoustic_crop;
+    m.kernels = cfg.model.kernels()?;
     if cfg.afso.projection > 0 {
         m.projection = Some(cfg.afso.projection);
     }

@@ -212,6 +212,7 @@ pub fn model_config(cfg: &RunConfig, preset: Preset) -> Result<AvNavConfig> {
     if cfg.afso.projection > 0 {
         m.projection = Some(cfg.afso.projection);
     }
+    m.kernels = cfg.model.kernels()?;
     Ok(m)
 }
 

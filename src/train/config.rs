@@ -143,6 +143,11 @@ pub struct ModelConfig {
     /// AV-NAV's image input: `depth`, `rgb`, `rgb-depth` or `blind`. AV-WaN encodes no image
     /// (as released): `blind` there means no depth camera, so no geometric map.
     pub visual: String,
+    /// Which implementation runs the convolutions and the GRU: `avn` (avn's kernels on
+    /// burn-flex: im2col + GEMM convolutions, a fused GRU, forward and backward; the fast one)
+    /// or `burn` (burn's `conv2d` and tensor operations, for comparison). Both compute the same
+    /// function and gradients (to 1e-4 relative).
+    pub kernels: String,
 }
 
 impl Default for ModelConfig {
@@ -151,6 +156,25 @@ impl Default for ModelConfig {
             agent: "av-nav".into(),
             preset: "cpu".into(),
             visual: "depth".into(),
+            kernels: "avn".into(),
+        }
+    }
+}
+
+impl ModelConfig {
+    /// The implementation `kernels` names.
+    ///
+    /// # Errors
+    /// A name other than `avn` or `burn`.
+    pub fn kernels(&self) -> super::error::Result<avn_models::Kernels> {
+        match self.kernels.as_str() {
+            "avn" => Ok(avn_models::Kernels::Avn),
+            "burn" => Ok(avn_models::Kernels::Burn),
+            other => Err(super::error::invalid(
+                "model.kernels",
+                other,
+                "use avn or burn",
+            )),
         }
     }
 }

@@ -7,7 +7,7 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, audio_cnn, visual_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
-use crate::layers::{ConvKernel, Dense, ProjectionHead};
+use crate::layers::{Dense, Kernels, ProjectionHead};
 use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
 use crate::{Error, Result};
 
@@ -55,8 +55,9 @@ pub struct AvNavConfig {
     /// `hidden → w`, ReLU, Dense `w → w`, the head AFSO's released code comments out with
     /// `w = 256`), or `None`: AFSO compares the audio features themselves, as released.
     pub projection: Option<usize>,
-    /// Which implementation runs the convolutions ([`ConvKernel::Im2col`]: avn's, on flex).
-    pub conv: ConvKernel,
+    /// Which implementation runs the convolutions and the GRU ([`Kernels::Avn`]: avn's, on
+    /// flex).
+    pub kernels: Kernels,
 }
 
 impl AvNavConfig {
@@ -71,7 +72,7 @@ impl AvNavConfig {
             pointgoal: false,
             n_actions: 4,
             projection: None,
-            conv: ConvKernel::Im2col,
+            kernels: Kernels::Avn,
         }
     }
 
@@ -98,8 +99,8 @@ impl AvNavConfig {
         }
         // Separate streams per part, so that changing one part leaves the others' weights.
         let rng = |k| SplitMixRng::new(derive(seed, k));
-        let audio =
-            audio_cnn(self.spectrogram, self.hidden, &mut rng(1), device)?.with_kernel(self.conv);
+        let audio = audio_cnn(self.spectrogram, self.hidden, &mut rng(1), device)?
+            .with_kernels(self.kernels);
         let visual = match self.visual {
             Visual::Blind => None,
             v => Some(
@@ -110,13 +111,13 @@ impl AvNavConfig {
                     &mut rng(2),
                     device,
                 )?
-                .with_kernel(self.conv),
+                .with_kernels(self.kernels),
             ),
         };
         let d_in = usize::from(self.pointgoal) * 2
             + audio.d_out()
             + visual.as_ref().map_or(0, ConvEncoder::d_out);
-        let gru = MaskedGru::new(d_in, self.hidden, &mut rng(3), device);
+        let gru = MaskedGru::new(d_in, self.hidden, &mut rng(3), device).with_kernels(self.kernels);
         let h = self.hidden;
         let actor = Dense::from_torch(
             &orthogonal(self.n_actions, h, 0.01, &mut rng(4)),

@@ -9,7 +9,7 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, map_cnn, wan_audio_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
-use crate::layers::{ConvKernel, Dense, ProjectionHead};
+use crate::layers::{Dense, Kernels, ProjectionHead};
 use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
 use crate::{Error, Result};
 
@@ -32,8 +32,9 @@ pub struct AvWanConfig {
     pub n_actions: usize,
     /// An AFSO projection head's width, as [`crate::AvNavConfig::projection`].
     pub projection: Option<usize>,
-    /// Which implementation runs the convolutions ([`ConvKernel::Im2col`]: avn's, on flex).
-    pub conv: ConvKernel,
+    /// Which implementation runs the convolutions and the GRU ([`Kernels::Avn`]: avn's, on
+    /// flex).
+    pub kernels: Kernels,
 }
 
 impl AvWanConfig {
@@ -48,7 +49,7 @@ impl AvWanConfig {
             hidden: 512,
             n_actions: 81,
             projection: None,
-            conv: ConvKernel::Im2col,
+            kernels: Kernels::Avn,
         }
     }
 
@@ -77,12 +78,12 @@ impl AvWanConfig {
         }
         let rng = |k| SplitMixRng::new(derive(seed, k));
         let h = self.hidden;
-        let k = self.conv;
-        let audio = wan_audio_cnn(self.spectrogram, h, &mut rng(1), device)?.with_kernel(k);
-        let geometric = map_cnn(2, self.geometric, h, &mut rng(2), device)?.with_kernel(k);
-        let acoustic = map_cnn(1, self.acoustic, h, &mut rng(3), device)?.with_kernel(k);
+        let k = self.kernels;
+        let audio = wan_audio_cnn(self.spectrogram, h, &mut rng(1), device)?.with_kernels(k);
+        let geometric = map_cnn(2, self.geometric, h, &mut rng(2), device)?.with_kernels(k);
+        let acoustic = map_cnn(1, self.acoustic, h, &mut rng(3), device)?.with_kernels(k);
         let d_in = audio.d_out() + geometric.d_out() + acoustic.d_out();
-        let gru = MaskedGru::new(d_in, h, &mut rng(4), device);
+        let gru = MaskedGru::new(d_in, h, &mut rng(4), device).with_kernels(k);
         let actor = Dense::from_torch(
             &orthogonal(self.n_actions, h, 0.01, &mut rng(5)),
             vec![0.0; self.n_actions],

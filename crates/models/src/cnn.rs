@@ -6,7 +6,7 @@ use burn::prelude::*;
 use burn::tensor::activation::relu;
 
 use crate::init::{kaiming_normal_a_sqrt2, kaiming_normal_relu};
-use crate::layers::{Conv, ConvKernel, Dense};
+use crate::layers::{Conv, Dense, Kernels};
 use crate::{Error, Result};
 
 /// Three convolutions (ReLU after the first two only, as SoundSpaces), flatten (channel-major),
@@ -73,9 +73,9 @@ impl ConvEncoder {
         self.fc.d_out()
     }
 
-    /// The encoder with its convolutions run by `kernel` (built with [`ConvKernel::Im2col`]).
-    pub fn with_kernel(mut self, kernel: ConvKernel) -> Self {
-        let fast = kernel == ConvKernel::Im2col;
+    /// The encoder with its convolutions run by `kernel` (built with [`Kernels::Avn`]).
+    pub fn with_kernels(mut self, kernel: Kernels) -> Self {
+        let fast = kernel == Kernels::Avn;
         for c in [&mut self.c1, &mut self.c2, &mut self.c3] {
             c.fast = fast;
         }

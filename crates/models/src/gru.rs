@@ -6,7 +6,7 @@ use burn::prelude::*;
 use burn::tensor::activation::sigmoid;
 
 use crate::init::orthogonal;
-use crate::layers::Dense;
+use crate::layers::{Dense, Kernels};
 
 /// The GRU of PyTorch's semantics (gates r, z, n in that order; the reset gate multiplies
 /// `W_hn·h + b_hn`), with both bias vectors as PyTorch has them. Before every step the hidden
@@ -19,6 +19,9 @@ pub struct MaskedGru {
     ih: Dense,
     hh: Dense,
     hidden: usize,
+    /// Whether avn's fused recurrence ([`crate::fast::try_gru`]) runs where it can, else
+    /// burn's tensor operations step by step. Not stored in records.
+    fast: bool,
 }
 
 impl MaskedGru {
@@ -30,7 +33,14 @@ impl MaskedGru {
             ih: Dense::from_torch(&ih, vec![0.0; 3 * hidden], d_in, device),
             hh: Dense::from_torch(&hh, vec![0.0; 3 * hidden], hidden, device),
             hidden,
+            fast: true,
         }
+    }
+
+    /// The GRU with its recurrence run by `kernels` (built with [`Kernels::Avn`]).
+    pub fn with_kernels(mut self, kernels: Kernels) -> Self {
+        self.fast = kernels == Kernels::Avn;
+        self
     }
 
     /// The hidden size.
@@ -41,7 +51,7 @@ impl MaskedGru {
     /// Runs `steps` steps of `n` sequences.
     ///
     /// One input projection serves all steps; each step masks the state, adds the recurrent
-    /// projection and applies the gates.
+    /// projection and applies the gates (in one fused pass on flex with [`Kernels::Avn`]).
     ///
     /// # Shapes
     /// - `x`: `[steps · n, d_in]`, time-major (row `t·n + i` is sequence `i` at step `t`);
@@ -68,6 +78,13 @@ impl MaskedGru {
         assert_eq!(masks.dims(), [rows, 1], "masks must be [steps · n, 1]");
         let steps = rows / n;
         let gi = self.ih.forward(x);
+        if self.fast
+            && let Some(out) =
+                crate::fast::try_gru(&gi, &h0, &masks, &self.hh.weight.val(), &self.hh.bias.val())
+        {
+            let last = out.clone().narrow(0, rows - n, n);
+            return (out, last);
+        }
         let mut state = h0;
         let mut outs = Vec::with_capacity(steps);
         for t in 0..steps {

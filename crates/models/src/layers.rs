@@ -4,16 +4,17 @@
 use burn::module::Param;
 use burn::prelude::*;
 
-use crate::fast_conv;
+use crate::fast;
 
-/// Which implementation runs the networks' convolutions.
+/// Which implementation runs the networks' convolutions and GRU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum ConvKernel {
-    /// avn's im2col + GEMM forward and backward on burn-flex ([`crate::fast_conv`]); burn's
-    /// own convolution on other backends.
+pub enum Kernels {
+    /// avn's forward and backward kernels on burn-flex ([`crate::fast`]: im2col + GEMM
+    /// convolutions, a fused GRU); burn's operations on other backends.
     #[default]
-    Im2col,
-    /// burn's `conv2d` and its default backward, everywhere (for comparison).
+    Avn,
+    /// burn's `conv2d` and tensor operations with their default backward, everywhere (for
+    /// comparison).
     Burn,
 }
 
@@ -29,7 +30,7 @@ pub struct Conv {
     pub bias: Param<Tensor<1>>,
     /// The stride, both axes.
     pub stride: usize,
-    /// Whether [`crate::fast_conv::conv2d`] (im2col + GEMM on flex) runs the layer, else
+    /// Whether [`crate::fast::conv2d`] (im2col + GEMM on flex) runs the layer, else
     /// burn's `conv2d`. Not stored in records: a loaded model keeps the flag it was built with.
     pub fast: bool,
 }
@@ -59,9 +60,9 @@ impl Conv {
     /// Applies the convolution.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         let run = if self.fast {
-            fast_conv::conv2d
+            fast::conv2d
         } else {
-            fast_conv::burn_conv
+            fast::burn_conv
         };
         run(x, self.weight.val(), self.bias.val(), self.stride)
     }

@@ -4,7 +4,7 @@ mod av_nav;
 mod av_wan;
 mod cnn;
 mod error;
-pub mod fast_conv;
+pub mod fast;
 mod gru;
 pub mod init;
 mod layers;
@@ -19,7 +19,7 @@ pub use cnn::{
 };
 pub use error::{Error, Result};
 pub use gru::MaskedGru;
-pub use layers::{Conv, ConvKernel, Dense, ProjectionHead};
+pub use layers::{Conv, Dense, Kernels, ProjectionHead};
 pub use params::parameter_bits;
 pub use policy::{
     ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, MapBatch, ObsBatch,

@@ -3,5 +3,5 @@
 
 mod av_nav;
 mod av_wan;
-mod fast_conv;
+mod fast_kernels;
 mod gru;

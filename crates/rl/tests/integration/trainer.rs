@@ -33,7 +33,7 @@ fn model_config() -> AvNavConfig {
         pointgoal: false,
         n_actions: 4,
         projection: None,
-        conv: avn_models::ConvKernel::Im2col,
+        kernels: avn_models::Kernels::Avn,
     }
 }
 

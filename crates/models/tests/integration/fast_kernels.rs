@@ -1,7 +1,7 @@
 //! avn's im2col + GEMM convolution against burn's `conv2d`: forward and the gradients of the
 //! input, weight and bias, on every layer shape the AV-NAV and AV-WaN encoders use.
 
-use avn_models::fast_conv::{burn_conv, try_im2col};
+use avn_models::fast::{burn_conv, try_im2col};
 use avn_models::{Stack, VISUAL_STACK, audio_kernel_rule, map_kernel_rule};
 use burn::prelude::*;
 use burn::tensor::Distribution;
@@ -151,4 +151,102 @@ fn same_inputs_give_the_same_bits() {
     let (a, b2) = (once(), once());
     assert_eq!(a.1.into_data(), b2.1.into_data());
     assert_eq!(a.2.into_data(), b2.2.into_data());
+}
+
+/// Every float parameter's gradient of `m`, by parameter path.
+fn param_grads<M: burn::module::Module>(
+    m: &M,
+    grads: &burn::tensor::Gradients,
+) -> Vec<(String, Tensor<2>)> {
+    struct Collect<'a> {
+        grads: &'a burn::tensor::Gradients,
+        path: Vec<String>,
+        out: Vec<(String, Tensor<2>)>,
+    }
+    impl burn::module::ModuleVisitor for Collect<'_> {
+        fn enter_module(&mut self, name: &str, _: &str) {
+            self.path.push(name.to_owned());
+        }
+        fn exit_module(&mut self, _: &str, _: &str) {
+            self.path.pop();
+        }
+        fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+            let g = p
+                .val()
+                .grad(self.grads)
+                .expect("every parameter has a gradient");
+            let n = g.shape().num_elements();
+            self.out.push((self.path.join("."), g.reshape([1, n])));
+        }
+    }
+    let mut c = Collect {
+        grads,
+        path: Vec::new(),
+        out: Vec::new(),
+    };
+    m.visit(&mut c);
+    c.out
+}
+
+#[test]
+fn fused_gru_equals_burns_step_by_step_gru() {
+    use avn_core::seed::SplitMixRng;
+    use avn_models::{Kernels, MaskedGru};
+    let dev = Device::flex().autodiff();
+    dev.seed(21);
+    let normal = Distribution::Normal(0.0, 1.0);
+    // (d_in, hidden, steps, n): the cpu AV-NAV, the paper AV-NAV (fewer steps), AV-WaN cpu.
+    for (d, h, steps, n) in [(256, 128, 150, 5), (1024, 512, 12, 5), (384, 128, 32, 8)] {
+        let rows = steps * n;
+        let x = Tensor::<2>::random([rows, d], normal, &dev);
+        let h0 = Tensor::<2>::random([n, h], normal, &dev);
+        // Episode starts at step 0 for all, and mid-way for every other sequence.
+        let m: Vec<f32> = (0..rows)
+            .map(|r| {
+                let (t, i) = (r / n, r % n);
+                if t == 0 || (t == steps / 2 && i % 2 == 0) {
+                    0.0
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let masks = Tensor::<2>::from_data(TensorData::new(m, [rows, 1]), &dev);
+        let r_out = Tensor::<2>::random([rows, h], normal, &dev);
+        let r_last = Tensor::<2>::random([n, h], normal, &dev);
+        let run = |kernels: Kernels| {
+            let gru = MaskedGru::new(d, h, &mut SplitMixRng::new(4), &dev).with_kernels(kernels);
+            let (x, h0) = (x.clone().require_grad(), h0.clone().require_grad());
+            let (out, last) = gru.forward(x.clone(), h0.clone(), masks.clone(), n);
+            let loss = (out.clone() * r_out.clone()).sum() + (last.clone() * r_last.clone()).sum();
+            let g = loss.backward();
+            let mut all = vec![
+                ("output".to_owned(), out.inner()),
+                ("last state".to_owned(), last.inner()),
+                (
+                    "input gradient".to_owned(),
+                    x.grad(&g).expect("input gradient"),
+                ),
+                ("h0 gradient".to_owned(), h0.grad(&g).expect("h0 gradient")),
+            ];
+            all.extend(param_grads(&gru, &g));
+            all
+        };
+        // The fused kernel takes these shapes (rather than falling back to burn's steps).
+        let gi = Tensor::<2>::zeros([rows, 3 * h], &dev);
+        let (w, b) = (
+            Tensor::<2>::zeros([h, 3 * h], &dev),
+            Tensor::<1>::zeros([3 * h], &dev),
+        );
+        assert!(avn_models::fast::try_gru(&gi, &h0, &masks, &w, &b).is_some());
+        let (fast, theirs) = (run(Kernels::Avn), run(Kernels::Burn));
+        assert_eq!(fast.len(), 8, "4 tensors and 4 parameters");
+        for ((what, a), (_, b)) in fast.into_iter().zip(theirs) {
+            let e = rel(a, b);
+            assert!(
+                e < 1e-4,
+                "d {d} h {h} steps {steps} n {n}: {what} differs by {e:e}"
+            );
+        }
+    }
 }

@@ -1,5 +1,5 @@
 //! The convolution as one node of burn's autodiff graph on flex: the forward of
-//! [`super::kernels::forward`], whose backward is [`super::kernels::backward`].
+//! [`super::conv_kernels::forward`], whose backward is [`super::conv_kernels::backward`].
 
 use burn::backend::Flex;
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
@@ -9,8 +9,8 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 
-use super::geometry::ConvGeometry;
-use super::kernels;
+use super::conv_geometry::ConvGeometry;
+use super::conv_kernels;
 
 /// The backward step; its state is the forward's input and weight (shared, not copied).
 #[derive(Debug)]
@@ -31,7 +31,7 @@ impl Backward<Flex, 3> for ConvBackward {
         let [node_x, node_w, node_b] = ops.parents;
         let dy = grads.consume::<Flex>(&ops.node);
         let s = ops.state;
-        let g = kernels::backward(&s.x, &s.weight, &dy, s.geometry, node_x.is_some());
+        let g = conv_kernels::backward(&s.x, &s.weight, &dy, s.geometry, node_x.is_some());
         if let (Some(node), Some(dx)) = (node_x, g.x) {
             grads.register::<Flex>(node.id, dx);
         }
@@ -51,7 +51,7 @@ pub(super) fn conv2d(
     bias: FloatTensor<burn::backend::Autodiff<Flex>>,
     geometry: ConvGeometry,
 ) -> FloatTensor<burn::backend::Autodiff<Flex>> {
-    let y = kernels::forward(
+    let y = conv_kernels::forward(
         x.primitive(),
         weight.primitive(),
         bias.primitive(),

@@ -63,30 +63,28 @@ impl ConvGeometry {
         self.c * self.h * self.w
     }
 
-    /// Gathers images `images` of `x` (`[batch, c, h, w]`) into `cols` (`[K, n]`, see the
-    /// module's layouts), overwriting it.
+    /// Gathers images `images` of `x` (`[batch, c, h, w]`) into `cols` as the `[K, n]` patch
+    /// matrix (see the module's layouts), replacing its contents.
     ///
     /// # Panics
-    /// If `x` lacks the images or `cols` has the wrong length.
-    pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>, cols: &mut [f32]) {
-        let (p, wo, s) = (self.positions(), self.wo, self.s);
-        let n = images.len() * p;
-        assert_eq!(cols.len(), self.patch_len() * n, "patch matrix size");
-        let mut rows = cols.chunks_exact_mut(n);
+    /// If `x` lacks the images.
+    pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>, cols: &mut Vec<f32>) {
+        let (wo, s) = (self.wo, self.s);
+        cols.clear();
+        cols.reserve(self.patch_len() * images.len() * self.positions());
+        let plane_len = self.h * self.w;
         for ci in 0..self.c {
             for ki in 0..self.k {
                 for kj in 0..self.k {
-                    let row = rows.next().expect("one row per (c, ki, kj)");
-                    for (dst_img, b) in row.chunks_exact_mut(p).zip(images.clone()) {
-                        let plane = &x[(b * self.c + ci) * self.h * self.w..][..self.h * self.w];
-                        for (oh, dst) in dst_img.chunks_exact_mut(wo).enumerate() {
+                    for b in images.clone() {
+                        let plane = &x[(b * self.c + ci) * plane_len..][..plane_len];
+                        for oh in 0..self.ho {
                             let src = &plane[(oh * s + ki) * self.w + kj..];
-                            if s == 1 {
-                                dst.copy_from_slice(&src[..wo]);
-                            } else {
-                                for (d, v) in dst.iter_mut().zip(src.iter().step_by(s)) {
-                                    *d = *v;
-                                }
+                            match s {
+                                1 => cols.extend_from_slice(&src[..wo]),
+                                2 => gather::<2>(cols, src, wo),
+                                4 => gather::<4>(cols, src, wo),
+                                _ => cols.extend(src.iter().step_by(s).take(wo)),
                             }
                         }
                     }
@@ -116,14 +114,43 @@ impl ConvGeometry {
                             &mut dx[(b * self.c + ci) * self.h * self.w..][..self.h * self.w];
                         for (oh, src) in src_img.chunks_exact(wo).enumerate() {
                             let dst = &mut plane[(oh * s + ki) * self.w + kj..];
-                            for (d, v) in dst.iter_mut().step_by(s).zip(src) {
-                                *d += *v;
+                            match s {
+                                1 => {
+                                    for (d, v) in dst.iter_mut().zip(src) {
+                                        *d += *v;
+                                    }
+                                }
+                                2 => scatter_add::<2>(dst, src),
+                                4 => scatter_add::<4>(dst, src),
+                                _ => {
+                                    for (d, v) in dst.iter_mut().step_by(s).zip(src) {
+                                        *d += *v;
+                                    }
+                                }
                             }
                         }
                     }
                 }
             }
         }
+    }
+}
+
+/// Appends `src[0], src[S], …, src[(n − 1)·S]` to `dst`; `S` a constant so that the compiler
+/// turns the strided loads into wide loads and shuffles.
+fn gather<const S: usize>(dst: &mut Vec<f32>, src: &[f32], n: usize) {
+    let src = &src[..(n - 1) * S + 1];
+    dst.extend((0..n).map(|i| src[i * S]));
+}
+
+/// `dst[i·S] += src[i]` for every `i` of `src`, `S` a constant (see [`gather`]).
+fn scatter_add<const S: usize>(dst: &mut [f32], src: &[f32]) {
+    let Some(last) = src.len().checked_sub(1) else {
+        return;
+    };
+    let dst = &mut dst[..last * S + 1];
+    for (i, v) in src.iter().enumerate() {
+        dst[i * S] += *v;
     }
 }
 
@@ -147,8 +174,9 @@ mod tests {
     fn im2col_picks_the_strided_patch_values() {
         let g = ConvGeometry::new(2, 9, 7, 3, 2).expect("fits");
         let x = ramp(3 * g.image_len());
-        let mut cols = vec![0.0; g.patch_len() * 2 * g.positions()];
+        let mut cols = Vec::new();
         g.im2col(&x, 1..3, &mut cols);
+        assert_eq!(cols.len(), g.patch_len() * 2 * g.positions());
         let n = 2 * g.positions();
         for bi in 0..2 {
             for ci in 0..2 {
@@ -167,11 +195,16 @@ mod tests {
     /// `col2im_add` is the adjoint of `im2col`: ⟨im2col(x), y⟩ = ⟨x, col2im(y)⟩.
     #[test]
     fn col2im_is_the_adjoint_of_im2col() {
-        for (c, h, w, k, s) in [(1, 12, 12, 8, 4), (3, 11, 9, 3, 1), (2, 13, 10, 5, 2)] {
+        for (c, h, w, k, s) in [
+            (1, 12, 12, 8, 4),
+            (3, 11, 9, 3, 1),
+            (2, 13, 10, 5, 2),
+            (2, 17, 16, 8, 5),
+        ] {
             let g = ConvGeometry::new(c, h, w, k, s).expect("fits");
             let x = ramp(2 * g.image_len());
             let y: Vec<f32> = ramp(g.patch_len() * 2 * g.positions() + 5)[5..].to_vec();
-            let mut cols = vec![0.0; y.len()];
+            let mut cols = Vec::new();
             g.im2col(&x, 0..2, &mut cols);
             let lhs: f64 = cols.iter().zip(&y).map(|(a, b)| f64::from(a * b)).sum();
             let mut dx = vec![0.0; x.len()];

@@ -1,0 +1,131 @@
+//! Where the learner's time goes (issue 10): forward + backward of the AV-NAV network and of
+//! its parts on one PPO minibatch of 750 rows (5 environments × 150 steps), for both presets
+//! and both convolution implementations, and rollout inference at batch 5.
+//!
+//! - `{preset}/network/{conv}`: `evaluate_actions` on 750 rows (GRU unrolled over 150 steps
+//!   with masks), a loss summing log-probabilities, entropies and values, backward (what a PPO
+//!   step costs less the optimiser's ~2 %);
+//! - `{preset}/visual/{conv}`, `{preset}/audio/{conv}`: one encoder, forward + backward (the
+//!   input not tracked, as observations);
+//! - `{preset}/gru`: the masked GRU alone, 150 steps × 5, input tracked;
+//! - `{preset}/infer_b5/{conv}`: the plain-device forward for 5 environments.
+//!
+//! `cargo bench --bench learner`; `cargo bench --bench learner -- paper` for one preset.
+
+use std::hint::black_box;
+
+use avn_core::seed::SplitMixRng;
+use avn_models::{AvNavConfig, Kernels, MaskedGru, ObsBatch, Policy, audio_cnn, visual_cnn};
+use burn::prelude::*;
+use criterion::{Criterion, criterion_group, criterion_main};
+
+const STEPS: usize = 150;
+const ENVS: usize = 5;
+const ROWS: usize = STEPS * ENVS;
+const SPEC: [usize; 2] = [65, 26];
+
+fn random<const D: usize>(shape: [usize; D], seed: u64, dev: &Device) -> Tensor<D> {
+    let mut rng = SplitMixRng::new(seed);
+    let n = shape.iter().product();
+    let v: Vec<f32> = (0..n).map(|_| rng.uniform_f32()).collect();
+    Tensor::from_data(TensorData::new(v, shape), dev)
+}
+
+/// Masks of five sequences with an episode start at step 0 and one in the middle.
+fn masks(dev: &Device) -> Tensor<2> {
+    let m: Vec<f32> = (0..ROWS)
+        .map(|r| {
+            if r / ENVS == 0 || r / ENVS == STEPS / 2 {
+                0.0
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    Tensor::from_data(TensorData::new(m, [ROWS, 1]), dev)
+}
+
+fn obs(cfg: &AvNavConfig, rows: usize, dev: &Device) -> ObsBatch {
+    let s = cfg.image_size;
+    ObsBatch {
+        visual: Some(random([rows, 1, s, s], 1, dev)),
+        spectrogram: random([rows, 2, SPEC[0], SPEC[1]], 2, dev),
+        pointgoal: None,
+        maps: None,
+    }
+}
+
+fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
+    let ad = Device::flex().autodiff();
+    let plain = Device::flex();
+    let h = base.hidden;
+    let mut g = c.benchmark_group(preset);
+    g.sample_size(10);
+    for (kernel, name) in [(Kernels::Avn, "im2col"), (Kernels::Burn, "burn")] {
+        let cfg = AvNavConfig {
+            kernels: kernel,
+            ..base
+        };
+        let net = cfg.init(0, &ad).expect("preset network");
+        let batch = obs(&cfg, ROWS, &ad);
+        let actions = Tensor::<2, Int>::zeros([ROWS, 1], &ad);
+        let (h0, m) = (Tensor::<2>::zeros([ENVS, h], &ad), masks(&ad));
+        g.bench_function(format!("network/{name}"), |b| {
+            b.iter(|| {
+                let e = net.evaluate_actions(
+                    batch.clone(),
+                    h0.clone(),
+                    m.clone(),
+                    ENVS,
+                    actions.clone(),
+                );
+                let loss = e.log_probs.sum() + e.entropy.sum() + e.values.sum();
+                black_box(loss.backward())
+            })
+        });
+        let mut rng = SplitMixRng::new(3);
+        let vis = visual_cnn(1, cfg.image_size, h, &mut rng, &ad)
+            .expect("visual encoder")
+            .with_kernels(kernel);
+        let images = batch.visual.clone().expect("images");
+        g.bench_function(format!("visual/{name}"), |b| {
+            b.iter(|| black_box(vis.forward(images.clone()).sum().backward()))
+        });
+        let aud = audio_cnn(SPEC, h, &mut rng, &ad)
+            .expect("audio encoder")
+            .with_kernels(kernel);
+        g.bench_function(format!("audio/{name}"), |b| {
+            b.iter(|| black_box(aud.forward(batch.spectrogram.clone()).sum().backward()))
+        });
+        let inf = cfg.init(0, &plain).expect("preset network");
+        let small = obs(&cfg, ENVS, &plain);
+        let (h5, m5) = (
+            Tensor::<2>::zeros([ENVS, h], &plain),
+            Tensor::<2>::ones([ENVS, 1], &plain),
+        );
+        g.bench_function(format!("infer_b5/{name}"), |b| {
+            b.iter(|| {
+                let out = inf.forward(small.clone(), h5.clone(), m5.clone(), ENVS);
+                black_box(out.logits.into_data())
+            })
+        });
+    }
+    let gru = MaskedGru::new(2 * h, h, &mut SplitMixRng::new(4), &ad);
+    let x = random([ROWS, 2 * h], 5, &ad).require_grad();
+    let (h0, m) = (Tensor::<2>::zeros([ENVS, h], &ad), masks(&ad));
+    g.bench_function("gru", |b| {
+        b.iter(|| {
+            let (out, _) = gru.forward(x.clone(), h0.clone(), m.clone(), ENVS);
+            black_box(out.sum().backward())
+        })
+    });
+    g.finish();
+}
+
+fn learner(c: &mut Criterion) {
+    bench_preset(c, "cpu", AvNavConfig::cpu(SPEC));
+    bench_preset(c, "paper", AvNavConfig::paper(SPEC));
+}
+
+criterion_group!(benches, learner);
+criterion_main!(benches);

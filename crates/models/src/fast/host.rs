@@ -1,0 +1,44 @@
+//! Host-side helpers of the flex kernels: contiguous `f32` views of flex tensors and matrix
+//! views of slices for matrixmultiply's GEMM.
+
+use burn::backend::flex::FlexTensor;
+use burn::tensor::TensorData;
+use ndarray::{ArrayView2, ArrayViewMut2};
+
+/// A contiguous copy of `t` when it is a strided view, else `t` itself (shared, no copy).
+pub(super) fn contiguous(t: &FlexTensor) -> FlexTensor {
+    if t.as_slice::<f32>().is_some() {
+        t.clone()
+    } else {
+        t.to_contiguous()
+    }
+}
+
+/// The `f32` values of a contiguous tensor.
+pub(super) fn values(t: &FlexTensor) -> &[f32] {
+    t.as_slice::<f32>().expect("a contiguous f32 tensor")
+}
+
+/// `v` as a row-major `[rows, cols]` matrix.
+pub(super) fn mat(v: &[f32], rows: usize, cols: usize) -> ArrayView2<'_, f32> {
+    ArrayView2::from_shape((rows, cols), v).expect("matrix size")
+}
+
+/// `v` as a mutable row-major `[rows, cols]` matrix.
+pub(super) fn mat_mut(v: &mut [f32], rows: usize, cols: usize) -> ArrayViewMut2<'_, f32> {
+    ArrayViewMut2::from_shape((rows, cols), v).expect("matrix size")
+}
+
+/// `n` zeros, written rather than `calloc`ed: `col2im` reads before it writes, and a read of a
+/// fresh `calloc` page maps the shared zero page, whose first write then costs a copy-on-write
+/// fault with a TLB shootdown on every core (18 % of a first profile of the paper network).
+pub(super) fn zeroed(n: usize) -> Vec<f32> {
+    let mut v = Vec::with_capacity(n);
+    v.resize(n, 0.0);
+    v
+}
+
+/// A flex tensor of `shape` owning `v`.
+pub(super) fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTensor {
+    FlexTensor::from_data(TensorData::new(v, shape))
+}

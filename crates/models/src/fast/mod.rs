@@ -1,0 +1,137 @@
+//! avn's kernels for the SoundSpaces networks on burn-flex, forward and backward, each a
+//! custom autodiff operation (issue 10): the encoders' convolutions (im2col + GEMM) and the
+//! masked GRU's recurrence (fused, one backward pass through time).
+//!
+//! [`conv2d`] and [`try_gru`] run them when their tensors live on burn-flex (`f32`), plain or
+//! with autodiff (no gradient checkpointing); elsewhere [`conv2d`] runs burn's `conv2d` and
+//! [`try_gru`] returns `None` for the caller's burn version, so the models work on every
+//! backend. [`crate::Kernels`] chooses between avn's and burn's; the tests hold the two equal
+//! (forward and every gradient) on every shape the networks use.
+
+mod conv_autodiff;
+mod conv_geometry;
+mod conv_kernels;
+mod gru_autodiff;
+mod gru_kernels;
+mod host;
+
+use burn::backend::{Autodiff, Flex};
+use burn::prelude::*;
+use burn::tensor::DType;
+use burn::tensor::module::conv2d as burn_conv2d;
+use burn::tensor::ops::ConvOptions;
+
+use conv_geometry::ConvGeometry;
+
+/// A "valid" convolution (no padding, dilation 1, one group) with a square kernel and the
+/// same `stride` on both axes, through avn's kernels where the backend allows.
+///
+/// # Shapes
+/// `x`: `[batch, c, h, w]`, `weight`: `[o, c, k, k]`, `bias`: `[o]` →
+/// `[batch, o, (h − k)/stride + 1, (w − k)/stride + 1]`.
+///
+/// # Panics
+/// As burn's `conv2d`, if the shapes disagree or the kernel does not fit.
+pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -> Tensor<4> {
+    match try_im2col(&x, &weight, &bias, stride) {
+        Some(y) => y,
+        None => burn_conv(x, weight, bias, stride),
+    }
+}
+
+/// burn's own convolution with the same semantics as [`conv2d`].
+pub fn burn_conv(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -> Tensor<4> {
+    burn_conv2d(
+        x,
+        weight,
+        Some(bias),
+        ConvOptions::new([stride, stride], [0, 0], [1, 1], 1),
+    )
+}
+
+/// The convolution of [`conv2d`] by avn's kernels, or `None` where they do not apply (another
+/// backend, another dtype, a non-square kernel, shapes that disagree; [`conv2d`] then leaves
+/// it to burn, which also reports bad shapes).
+pub fn try_im2col(
+    x: &Tensor<4>,
+    weight: &Tensor<4>,
+    bias: &Tensor<1>,
+    stride: usize,
+) -> Option<Tensor<4>> {
+    let [_, c, h, w] = x.dims();
+    let [o, wc, k, k2] = weight.dims();
+    if wc != c || k != k2 || bias.dims() != [o] || x.dtype() != DType::F32 {
+        return None;
+    }
+    let geometry = ConvGeometry::new(c, h, w, k, stride)?;
+    if let Ok(xp) = x.clone().try_into_primitive::<Flex>() {
+        let wp = weight.clone().try_into_primitive::<Flex>().ok()?;
+        let bp = bias.clone().try_into_primitive::<Flex>().ok()?;
+        let y = conv_kernels::forward(&xp, &wp, &bp, geometry);
+        return Some(Tensor::from_primitive::<Flex>(y));
+    }
+    let xa = x.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let wa = weight.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let ba = bias.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let y = conv_autodiff::conv2d(xa, wa, ba, geometry);
+    Some(Tensor::from_primitive::<Autodiff<Flex>>(y))
+}
+
+/// The masked GRU recurrence of [`crate::MaskedGru`] by avn's fused kernel, or `None` where it
+/// does not apply (not flex `f32`, shapes that disagree).
+///
+/// # Shapes
+/// `gi` (the input projection, bias included) `[steps · n, 3H]` time-major, `h0` `[n, H]`,
+/// `masks` `[steps · n, 1]`, `w_hh` `[H, 3H]` (`[in, out]`), `b_hh` `[3H]` → all states
+/// `[steps · n, H]` (the last `n` rows are the final state).
+pub fn try_gru(
+    gi: &Tensor<2>,
+    h0: &Tensor<2>,
+    masks: &Tensor<2>,
+    w_hh: &Tensor<2>,
+    b_hh: &Tensor<1>,
+) -> Option<Tensor<2>> {
+    let [rows, g3] = gi.dims();
+    let [n, h] = h0.dims();
+    if n == 0
+        || !rows.is_multiple_of(n)
+        || g3 != 3 * h
+        || masks.dims() != [rows, 1]
+        || w_hh.dims() != [h, 3 * h]
+        || b_hh.dims() != [3 * h]
+        || gi.dtype() != DType::F32
+    {
+        return None;
+    }
+    if let Ok(gp) = gi.clone().try_into_primitive::<Flex>() {
+        let prims = [h0, masks, w_hh].map(|t| {
+            t.clone()
+                .try_into_primitive::<Flex>()
+                .ok()
+                .map(|p| host::contiguous(&p))
+        });
+        let [Some(hp), Some(mp), Some(wp)] = prims else {
+            return None;
+        };
+        let bp = host::contiguous(&b_hh.clone().try_into_primitive::<Flex>().ok()?);
+        let gp = host::contiguous(&gp);
+        let (out, _) = gru_kernels::forward(
+            host::values(&gp),
+            host::values(&hp),
+            host::values(&mp),
+            host::values(&wp),
+            host::values(&bp),
+            h,
+            false,
+        );
+        return Some(Tensor::from_primitive::<Flex>(host::tensor(out, [rows, h])));
+    }
+    let ga = gi.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let ha = h0.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let ma = masks.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let wa = w_hh.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let ba = b_hh.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let masks = host::values(&host::contiguous(ma.primitive())).to_vec();
+    let out = gru_autodiff::gru(ga, ha, masks, wa, ba);
+    Some(Tensor::from_primitive::<Autodiff<Flex>>(out))
+}
