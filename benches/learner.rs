@@ -61,7 +61,7 @@ fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
     let h = base.hidden;
     let mut g = c.benchmark_group(preset);
     g.sample_size(10);
-    for (kernel, name) in [(Kernels::Avn, "im2col"), (Kernels::Burn, "burn")] {
+    for (kernel, name) in [(Kernels::Avn, "avn"), (Kernels::Burn, "burn")] {
         let cfg = AvNavConfig {
             kernels: kernel,
             ..base

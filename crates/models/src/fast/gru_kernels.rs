@@ -12,13 +12,30 @@
 //! The backward runs the steps in reverse with the saved `hp, r, z, c, gh_n`; the weight
 //! gradient `dW_hh = Σ_t hpᵀ·dgh` is one GEMM over all steps at the end.
 //!
+//! The per-step products have only `n` (5–16) rows, where a packing GEMM would copy the whole
+//! weight (3 MB for H = 512) every step; [`small_gemm_acc`] uses one that reads it in place.
+//!
 //! # Layouts
 //! Row-major `f32`: `gi` `[T·n, 3H]` time-major, `h0` `[n, H]`, `masks` `[T·n]`, `w_hh`
 //! `[H, 3H]` (burn's `[in, out]`), `b_hh` `[3H]`, output `[T·n, H]`.
 
+use burn::backend::flex::FlexTensor;
+use burn::backend::flex::ops::matmul::matmul;
+use ndarray::Axis;
 use ndarray::linalg::general_mat_mul;
 
-use super::host::{mat, mat_mut};
+use super::host::{mat, mat_mut, tensor, values};
+
+/// `out += a · m` for `a` `[rows, kk]` and `m` a flex matrix `[kk, cols]` (a transposed view is
+/// fine): through flex's `matmul` (the `gemm` crate), whose small-`rows` path reads `m` in place
+/// where matrixmultiply would pack (copy) all of it on every call.
+fn small_gemm_acc(a: &[f32], rows: usize, m: &FlexTensor, out: &mut [f32]) {
+    let kk = a.len() / rows.max(1);
+    let y = matmul(tensor(a.to_vec(), [rows, kk]), m.clone());
+    for (o, v) in out.iter_mut().zip(values(&y)) {
+        *o += v;
+    }
+}
 
 /// The values a backward pass needs, each `[T·n, H]`.
 #[derive(Clone, Debug, Default)]
@@ -44,14 +61,13 @@ pub(crate) fn forward(
     gi: &[f32],
     h0: &[f32],
     masks: &[f32],
-    w_hh: &[f32],
+    w_hh: &FlexTensor,
     b_hh: &[f32],
     hidden: usize,
     save: bool,
 ) -> (Vec<f32>, Option<GruSaved>) {
     let (h, n) = (hidden, h0.len() / hidden);
     let rows = masks.len();
-    let w = mat(w_hh, h, 3 * h);
     let mut out = vec![0.0_f32; rows * h];
     let mut saved = save.then(|| GruSaved {
         hp: vec![0.0; rows * h],
@@ -80,13 +96,7 @@ pub(crate) fn forward(
         for row in gh.chunks_exact_mut(3 * h) {
             row.copy_from_slice(b_hh);
         }
-        general_mat_mul(
-            1.0,
-            &mat(&hp, n, h),
-            &w,
-            1.0,
-            &mut mat_mut(&mut gh, n, 3 * h),
-        );
+        small_gemm_acc(&hp, n, w_hh, &mut gh);
         let base = t * n * h;
         for i in 0..n {
             let gi_row = &gi[(t * n + i) * 3 * h..][..3 * h];
@@ -132,13 +142,13 @@ pub(crate) fn backward(
     d_out: &[f32],
     saved: &GruSaved,
     masks: &[f32],
-    w_hh: &[f32],
+    w_hh: &FlexTensor,
     hidden: usize,
     n: usize,
 ) -> GruGrads {
     let h = hidden;
     let rows = masks.len();
-    let wt = mat(w_hh, h, 3 * h).reversed_axes();
+    let wt = w_hh.clone().transpose(0, 1);
     let mut d_gi = vec![0.0_f32; rows * 3 * h];
     let mut d_gh = vec![0.0_f32; rows * 3 * h];
     // The gradient reaching h_{t−1} (after its mask) from the later steps.
@@ -175,8 +185,7 @@ pub(crate) fn backward(
                 d_hp[i * h + j] = dh * z;
             }
         }
-        let d_gh_t = mat(&d_gh[t * n * 3 * h..][..n * 3 * h], n, 3 * h);
-        general_mat_mul(1.0, &d_gh_t, &wt, 1.0, &mut mat_mut(&mut d_hp, n, h));
+        small_gemm_acc(&d_gh[t * n * 3 * h..][..n * 3 * h], n, &wt, &mut d_hp);
         for ((dst, src), m) in carry
             .chunks_exact_mut(h)
             .zip(d_hp.chunks_exact(h))
@@ -187,13 +196,19 @@ pub(crate) fn backward(
             }
         }
     }
+    // dW_hh = hpᵀ·dgh over all steps, its columns split across two tasks.
     let mut d_w = vec![0.0_f32; h * 3 * h];
-    general_mat_mul(
-        1.0,
-        &mat(&saved.hp, rows, h).reversed_axes(),
-        &mat(&d_gh, rows, 3 * h),
-        0.0,
-        &mut mat_mut(&mut d_w, h, 3 * h),
+    let (hp_t, dgh) = (
+        mat(&saved.hp, rows, h).reversed_axes(),
+        mat(&d_gh, rows, 3 * h),
+    );
+    let mut dw_view = mat_mut(&mut d_w, h, 3 * h);
+    let half = 3 * h / 2;
+    let (mut left, mut right) = dw_view.view_mut().split_at(Axis(1), half);
+    let (dgh_l, dgh_r) = dgh.split_at(Axis(1), half);
+    rayon::join(
+        || general_mat_mul(1.0, &hp_t, &dgh_l, 0.0, &mut left),
+        || general_mat_mul(1.0, &hp_t, &dgh_r, 0.0, &mut right),
     );
     let mut d_b = vec![0.0_f32; 3 * h];
     for row in d_gh.chunks_exact(3 * h) {

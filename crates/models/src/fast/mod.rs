@@ -119,7 +119,7 @@ pub fn try_gru(
             host::values(&gp),
             host::values(&hp),
             host::values(&mp),
-            host::values(&wp),
+            &wp,
             host::values(&bp),
             h,
             false,
