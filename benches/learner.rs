@@ -17,7 +17,7 @@ use std::hint::black_box;
 use avn_core::seed::SplitMixRng;
 use avn_models::{AvNavConfig, Kernels, MaskedGru, ObsBatch, Policy, audio_cnn, visual_cnn};
 use burn::prelude::*;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 
 const STEPS: usize = 150;
 const ENVS: usize = 5;
@@ -128,4 +128,10 @@ fn learner(c: &mut Criterion) {
 }
 
 criterion_group!(benches, learner);
-criterion_main!(benches);
+
+fn main() {
+    // The same allocator settings as the `avn` binary (see `avn::malloc`).
+    avn::malloc::reexec_with_tunables();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -39,6 +39,7 @@ pub use avn_models as models;
 pub use avn_rl as rl;
 
 pub mod experiment;
+pub mod malloc;
 pub mod plot;
 pub mod train;
 

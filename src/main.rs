@@ -9,6 +9,7 @@ mod cli;
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
+    avn::malloc::reexec_with_tunables();
     let args = cli::Cli::parse();
     match cli::run(args) {
         Ok(()) => std::process::ExitCode::SUCCESS,

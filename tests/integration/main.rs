@@ -6,6 +6,7 @@
 mod afso;
 mod av_wan;
 mod cli;
+mod kernels;
 mod soundspaces;
 mod tidy;
 mod train;

@@ -98,9 +98,14 @@ impl Dense {
         self.bias.dims()[0]
     }
 
-    /// Applies the layer.
+    /// Applies the layer (for a few rows on the inference device through
+    /// [`crate::fast::try_linear`]).
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
-        x.matmul(self.weight.val()) + self.bias.val().unsqueeze::<2>()
+        let (w, b) = (self.weight.val(), self.bias.val());
+        if let Some(y) = fast::try_linear(&x, &w, &b) {
+            return y;
+        }
+        x.matmul(w) + b.unsqueeze::<2>()
     }
 }
 

@@ -63,30 +63,41 @@ impl ConvGeometry {
         self.c * self.h * self.w
     }
 
+    /// Offsets into an input plane of each output position's top-left tap, `(oh·s)·w + ow·s`,
+    /// in position order. Tap `(ki, kj)` of channel `ci` adds [`Self::row_offset`].
+    fn position_offsets(&self) -> Vec<usize> {
+        let (s, w) = (self.s, self.w);
+        (0..self.ho)
+            .flat_map(|oh| (0..self.wo).map(move |ow| oh * s * w + ow * s))
+            .collect()
+    }
+
+    /// The offset in an input image of patch row `(ci, ki, kj)`'s tap at the origin.
+    fn row_offset(&self, ci: usize, ki: usize, kj: usize) -> usize {
+        (ci * self.h + ki) * self.w + kj
+    }
+
     /// Gathers images `images` of `x` (`[batch, c, h, w]`) into `cols` as the `[K, n]` patch
     /// matrix (see the module's layouts), replacing its contents.
+    ///
+    /// One gather per (row, image) through a table of position offsets: no loop per output
+    /// row, which costs more than the copy itself for the spectrogram's few columns.
     ///
     /// # Panics
     /// If `x` lacks the images.
     pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>, cols: &mut Vec<f32>) {
-        let (wo, s) = (self.wo, self.s);
+        let offsets = self.position_offsets();
+        let reach = offsets.last().map_or(0, |o| o + 1);
+        let il = self.image_len();
         cols.clear();
         cols.reserve(self.patch_len() * images.len() * self.positions());
-        let plane_len = self.h * self.w;
         for ci in 0..self.c {
             for ki in 0..self.k {
                 for kj in 0..self.k {
+                    let row = self.row_offset(ci, ki, kj);
                     for b in images.clone() {
-                        let plane = &x[(b * self.c + ci) * plane_len..][..plane_len];
-                        for oh in 0..self.ho {
-                            let src = &plane[(oh * s + ki) * self.w + kj..];
-                            match s {
-                                1 => cols.extend_from_slice(&src[..wo]),
-                                2 => gather::<2>(cols, src, wo),
-                                4 => gather::<4>(cols, src, wo),
-                                _ => cols.extend(src.iter().step_by(s).take(wo)),
-                            }
-                        }
+                        let src = &x[b * il + row..][..reach];
+                        cols.extend(offsets.iter().map(|&o| src[o]));
                     }
                 }
             }
@@ -99,58 +110,28 @@ impl ConvGeometry {
     /// # Panics
     /// If the lengths disagree.
     pub(crate) fn col2im_add(&self, cols: &[f32], dx: &mut [f32]) {
-        let (p, wo, s) = (self.positions(), self.wo, self.s);
-        let images = dx.len() / self.image_len();
-        assert_eq!(dx.len(), images * self.image_len(), "input gradient size");
+        let offsets = self.position_offsets();
+        let reach = offsets.last().map_or(0, |o| o + 1);
+        let (p, il) = (self.positions(), self.image_len());
+        let images = dx.len() / il;
+        assert_eq!(dx.len(), images * il, "input gradient size");
         let n = images * p;
         assert_eq!(cols.len(), self.patch_len() * n, "patch matrix size");
         let mut rows = cols.chunks_exact(n);
         for ci in 0..self.c {
             for ki in 0..self.k {
                 for kj in 0..self.k {
-                    let row = rows.next().expect("one row per (c, ki, kj)");
-                    for (b, src_img) in row.chunks_exact(p).enumerate() {
-                        let plane =
-                            &mut dx[(b * self.c + ci) * self.h * self.w..][..self.h * self.w];
-                        for (oh, src) in src_img.chunks_exact(wo).enumerate() {
-                            let dst = &mut plane[(oh * s + ki) * self.w + kj..];
-                            match s {
-                                1 => {
-                                    for (d, v) in dst.iter_mut().zip(src) {
-                                        *d += *v;
-                                    }
-                                }
-                                2 => scatter_add::<2>(dst, src),
-                                4 => scatter_add::<4>(dst, src),
-                                _ => {
-                                    for (d, v) in dst.iter_mut().step_by(s).zip(src) {
-                                        *d += *v;
-                                    }
-                                }
-                            }
+                    let row = self.row_offset(ci, ki, kj);
+                    let src_row = rows.next().expect("one row per (c, ki, kj)");
+                    for (b, src) in src_row.chunks_exact(p).enumerate() {
+                        let dst = &mut dx[b * il + row..][..reach];
+                        for (&o, v) in offsets.iter().zip(src) {
+                            dst[o] += *v;
                         }
                     }
                 }
             }
         }
-    }
-}
-
-/// Appends `src[0], src[S], …, src[(n − 1)·S]` to `dst`; `S` a constant so that the compiler
-/// turns the strided loads into wide loads and shuffles.
-fn gather<const S: usize>(dst: &mut Vec<f32>, src: &[f32], n: usize) {
-    let src = &src[..(n - 1) * S + 1];
-    dst.extend((0..n).map(|i| src[i * S]));
-}
-
-/// `dst[i·S] += src[i]` for every `i` of `src`, `S` a constant (see [`gather`]).
-fn scatter_add<const S: usize>(dst: &mut [f32], src: &[f32]) {
-    let Some(last) = src.len().checked_sub(1) else {
-        return;
-    };
-    let dst = &mut dst[..last * S + 1];
-    for (i, v) in src.iter().enumerate() {
-        dst[i * S] += *v;
     }
 }
 

@@ -26,7 +26,7 @@ use super::conv_geometry::ConvGeometry;
 use super::host::{contiguous, mat, mat_mut, tensor, values, zeroed};
 
 /// Columns of patch matrix a run aims at: enough for GEMMs that amortise their packing.
-const TARGET_COLUMNS: usize = 512;
+const TARGET_COLUMNS: usize = 1024;
 
 /// Runs a batch is cut into at least, when it has that many images: enough to keep a few
 /// threads busy. A constant, not the thread count, so that the runs (and with them the order of

@@ -20,19 +20,18 @@
 //! `[H, 3H]` (burn's `[in, out]`), `b_hh` `[3H]`, output `[T·n, H]`.
 
 use burn::backend::flex::FlexTensor;
-use burn::backend::flex::ops::matmul::matmul;
 use ndarray::Axis;
 use ndarray::linalg::general_mat_mul;
 
-use super::host::{mat, mat_mut, tensor, values};
+use super::host::{mat, mat_mut, split_matmul, tensor};
 
 /// `out += a · m` for `a` `[rows, kk]` and `m` a flex matrix `[kk, cols]` (a transposed view is
 /// fine): through flex's `matmul` (the `gemm` crate), whose small-`rows` path reads `m` in place
-/// where matrixmultiply would pack (copy) all of it on every call.
+/// where matrixmultiply would pack (copy) all of it on every call, split across two cores.
 fn small_gemm_acc(a: &[f32], rows: usize, m: &FlexTensor, out: &mut [f32]) {
     let kk = a.len() / rows.max(1);
-    let y = matmul(tensor(a.to_vec(), [rows, kk]), m.clone());
-    for (o, v) in out.iter_mut().zip(values(&y)) {
+    let y = split_matmul(tensor(a.to_vec(), [rows, kk]), m);
+    for (o, v) in out.iter_mut().zip(&y) {
         *o += v;
     }
 }

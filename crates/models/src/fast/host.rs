@@ -42,3 +42,36 @@ pub(super) fn zeroed(n: usize) -> Vec<f32> {
 pub(super) fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTensor {
     FlexTensor::from_data(TensorData::new(v, shape))
 }
+
+/// Columns below which [`split_matmul`] does not split.
+const SPLIT_MIN_COLS: usize = 1024;
+
+/// `a · m` (`[rows, kk]` · `[kk, cols]`, `m` may be a strided view) as a row-major vector, the
+/// columns of `m` in two halves on two tasks. For few rows, where flex's `matmul` runs on one
+/// thread and is bound by reading `m`: each core then reads half of it (and keeps that half in
+/// its own cache when `m` is reused, as the GRU's recurrent weight is from step to step). Two
+/// halves always, whatever the thread count, so the bits do not depend on it.
+pub(super) fn split_matmul(a: FlexTensor, m: &FlexTensor) -> Vec<f32> {
+    let rows = a.layout().shape()[0];
+    let cols = m.layout().shape()[1];
+    if cols < SPLIT_MIN_COLS {
+        return values(&contiguous(&burn::backend::flex::ops::matmul::matmul(
+            a,
+            m.clone(),
+        )))
+        .to_vec();
+    }
+    let half = cols / 2;
+    let (left, right) = rayon::join(
+        || burn::backend::flex::ops::matmul::matmul(a.clone(), m.narrow(1, 0, half)),
+        || burn::backend::flex::ops::matmul::matmul(a.clone(), m.narrow(1, half, cols - half)),
+    );
+    let (left, right) = (contiguous(&left), contiguous(&right));
+    let (l, r) = (values(&left), values(&right));
+    let mut out = Vec::with_capacity(rows * cols);
+    for (lr, rr) in l.chunks_exact(half).zip(r.chunks_exact(cols - half)) {
+        out.extend_from_slice(lr);
+        out.extend_from_slice(rr);
+    }
+    out
+}

@@ -135,3 +135,35 @@ pub fn try_gru(
     let out = gru_autodiff::gru(ga, ha, masks, wa, ba);
     Some(Tensor::from_primitive::<Autodiff<Flex>>(out))
 }
+
+/// Rows up to which [`try_linear`] takes a product: rollout inference's batches (one row per
+/// environment).
+pub const LINEAR_MAX_ROWS: usize = 32;
+
+/// `x · w + b` on the plain (inference) flex device for at most [`LINEAR_MAX_ROWS`] rows, the
+/// weight's columns split across two cores ([`host::split_matmul`]); `None` elsewhere (burn's
+/// `matmul` then runs it). At batch 5, flex's own `matmul` reads the paper network's 19 MB of
+/// linear weights on one core.
+///
+/// # Shapes
+/// `x` `[rows, d_in]`, `w` `[d_in, d_out]`, `b` `[d_out]` → `[rows, d_out]`.
+pub fn try_linear(x: &Tensor<2>, w: &Tensor<2>, b: &Tensor<1>) -> Option<Tensor<2>> {
+    let [rows, d_in] = x.dims();
+    let [wi, d_out] = w.dims();
+    if rows > LINEAR_MAX_ROWS || wi != d_in || b.dims() != [d_out] || x.dtype() != DType::F32 {
+        return None;
+    }
+    let xp = host::contiguous(&x.clone().try_into_primitive::<Flex>().ok()?);
+    let wp = w.clone().try_into_primitive::<Flex>().ok()?;
+    let bp = host::contiguous(&b.clone().try_into_primitive::<Flex>().ok()?);
+    let mut y = host::split_matmul(xp, &wp);
+    for row in y.chunks_exact_mut(d_out) {
+        for (v, bias) in row.iter_mut().zip(host::values(&bp)) {
+            *v += bias;
+        }
+    }
+    Some(Tensor::from_primitive::<Flex>(host::tensor(
+        y,
+        [rows, d_out],
+    )))
+}
