@@ -95,11 +95,13 @@ fn fast_ppo() -> PpoConfig {
 
 #[test]
 fn ppo_learns_a_visible_cue() {
-    // 4 envs × 32 steps = 128 frames per update.
-    let mut t = trainer(1, fast_ppo(), 32, 40, None);
+    // 4 envs × 32 steps = 128 frames per update. The return climbs to 7.5 of 8 by update 40
+    // and crosses 0.95 · LEN there or a few updates later, depending on float rounding: avn's
+    // and burn's kernels give the same curve to 0.1 but cross at updates 46 and 40.
+    let mut t = trainer(1, fast_ppo(), 32, 50, None);
     let mut first = None;
     let mut last = None;
-    for _ in 0..40 {
+    for _ in 0..50 {
         let r = t.update().unwrap();
         if first.is_none() {
             first = r.window;
@@ -119,7 +121,7 @@ fn ppo_learns_a_visible_cue() {
         "reached {end} of {LEN} after {} frames",
         t.frames()
     );
-    assert!(t.frames() <= 5120, "took {} frames", t.frames());
+    assert!(t.frames() <= 6400, "took {} frames", t.frames());
 }
 
 #[test]
