@@ -34,7 +34,14 @@ impl Backward<Flex, 4> for GruBackward {
         let d_out = contiguous(&grads.consume::<Flex>(&ops.node));
         let s = ops.state;
         let w = contiguous(&s.w_hh);
-        let g = gru_kernels::backward(values(&d_out), &s.saved, &s.masks, &w, s.hidden, s.n);
+        let g = gru_kernels::backward(
+            values(&d_out),
+            &s.saved,
+            &s.masks,
+            values(&w),
+            s.hidden,
+            s.n,
+        );
         let (h, rows) = (s.hidden, s.masks.len());
         if let Some(node) = node_gi {
             grads.register::<Flex>(node.id, tensor(g.gi, [rows, 3 * h]));
@@ -72,7 +79,7 @@ pub(super) fn gru(
             values(&gi_c),
             values(&h0_c),
             &masks,
-            &w_c,
+            values(&w_c),
             values(&b_c),
             hidden,
             save,

@@ -13,28 +13,16 @@
 //! gradient `dW_hh = Σ_t hpᵀ·dgh` is one GEMM over all steps at the end.
 //!
 //! The per-step products have only `n` (5–16) rows, where a packing GEMM would copy the whole
-//! weight (3 MB for H = 512) every step; [`small_gemm_acc`] uses one that reads it in place.
+//! weight (3 MB for H = 512) every step: [`rows_times_matrix`] streams it instead.
 //!
 //! # Layouts
 //! Row-major `f32`: `gi` `[T·n, 3H]` time-major, `h0` `[n, H]`, `masks` `[T·n]`, `w_hh`
 //! `[H, 3H]` (burn's `[in, out]`), `b_hh` `[3H]`, output `[T·n, H]`.
 
-use burn::backend::flex::FlexTensor;
 use ndarray::Axis;
 use ndarray::linalg::general_mat_mul;
 
-use super::host::{mat, mat_mut, split_matmul, tensor};
-
-/// `out += a · m` for `a` `[rows, kk]` and `m` a flex matrix `[kk, cols]` (a transposed view is
-/// fine): through flex's `matmul` (the `gemm` crate), whose small-`rows` path reads `m` in place
-/// where matrixmultiply would pack (copy) all of it on every call, split across two cores.
-fn small_gemm_acc(a: &[f32], rows: usize, m: &FlexTensor, out: &mut [f32]) {
-    let kk = a.len() / rows.max(1);
-    let y = split_matmul(tensor(a.to_vec(), [rows, kk]), m);
-    for (o, v) in out.iter_mut().zip(&y) {
-        *o += v;
-    }
-}
+use super::host::{mat, mat_mut, rows_times_matrix};
 
 /// The values a backward pass needs, each `[T·n, H]`.
 #[derive(Clone, Debug, Default)]
@@ -60,7 +48,7 @@ pub(crate) fn forward(
     gi: &[f32],
     h0: &[f32],
     masks: &[f32],
-    w_hh: &FlexTensor,
+    w_hh: &[f32],
     b_hh: &[f32],
     hidden: usize,
     save: bool,
@@ -95,7 +83,7 @@ pub(crate) fn forward(
         for row in gh.chunks_exact_mut(3 * h) {
             row.copy_from_slice(b_hh);
         }
-        small_gemm_acc(&hp, n, w_hh, &mut gh);
+        rows_times_matrix(&hp, h, w_hh, 3 * h, &mut gh);
         let base = t * n * h;
         for i in 0..n {
             let gi_row = &gi[(t * n + i) * 3 * h..][..3 * h];
@@ -141,13 +129,14 @@ pub(crate) fn backward(
     d_out: &[f32],
     saved: &GruSaved,
     masks: &[f32],
-    w_hh: &FlexTensor,
+    w_hh: &[f32],
     hidden: usize,
     n: usize,
 ) -> GruGrads {
     let h = hidden;
     let rows = masks.len();
-    let wt = w_hh.clone().transpose(0, 1);
+    // W_hhᵀ `[3H, H]`, row-major, for the per-step products.
+    let wt: Vec<f32> = mat(w_hh, h, 3 * h).t().iter().copied().collect();
     let mut d_gi = vec![0.0_f32; rows * 3 * h];
     let mut d_gh = vec![0.0_f32; rows * 3 * h];
     // The gradient reaching h_{t−1} (after its mask) from the later steps.
@@ -184,7 +173,13 @@ pub(crate) fn backward(
                 d_hp[i * h + j] = dh * z;
             }
         }
-        small_gemm_acc(&d_gh[t * n * 3 * h..][..n * 3 * h], n, &wt, &mut d_hp);
+        rows_times_matrix(
+            &d_gh[t * n * 3 * h..][..n * 3 * h],
+            3 * h,
+            &wt,
+            h,
+            &mut d_hp,
+        );
         for ((dst, src), m) in carry
             .chunks_exact_mut(h)
             .zip(d_hp.chunks_exact(h))

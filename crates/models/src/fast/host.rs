@@ -43,35 +43,63 @@ pub(super) fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTens
     FlexTensor::from_data(TensorData::new(v, shape))
 }
 
-/// Columns below which [`split_matmul`] does not split.
-const SPLIT_MIN_COLS: usize = 1024;
-
-/// `a · m` (`[rows, kk]` · `[kk, cols]`, `m` may be a strided view) as a row-major vector, the
-/// columns of `m` in two halves on two tasks. For few rows, where flex's `matmul` runs on one
-/// thread and is bound by reading `m`: each core then reads half of it (and keeps that half in
-/// its own cache when `m` is reused, as the GRU's recurrent weight is from step to step). Two
-/// halves always, whatever the thread count, so the bits do not depend on it.
-pub(super) fn split_matmul(a: FlexTensor, m: &FlexTensor) -> Vec<f32> {
-    let rows = a.layout().shape()[0];
-    let cols = m.layout().shape()[1];
-    if cols < SPLIT_MIN_COLS {
-        return values(&contiguous(&burn::backend::flex::ops::matmul::matmul(
-            a,
-            m.clone(),
-        )))
-        .to_vec();
+/// `out[i, :] += Σ_k a[i, k] · m[k, :]` for `a` `[rows, kk]`, `m` `[kk, cols]` and `out`
+/// `[rows, cols]`, all row-major: the product of a few rows (rollout inference's batch, the
+/// GRU's sequences) with a large matrix, streamed once (a packing GEMM would copy all of `m` on
+/// every call), the columns in two halves on two tasks, the loop compiled for the CPU's widest
+/// SIMD at run time (pulp). Each output is the same sum in the same order whatever the split
+/// and the SIMD width (no fused multiply-add), so the bits do not depend on the machine.
+pub(super) fn rows_times_matrix(a: &[f32], kk: usize, m: &[f32], cols: usize, out: &mut [f32]) {
+    let rows = out.len() / cols.max(1);
+    assert_eq!(a.len(), rows * kk, "a is [rows, kk]");
+    assert_eq!(m.len(), kk * cols, "m is [kk, cols]");
+    let half = if cols >= SPLIT_MIN_COLS {
+        cols / 2
+    } else {
+        cols
+    };
+    let (mut left, mut right): (Vec<&mut [f32]>, Vec<&mut [f32]>) = (Vec::new(), Vec::new());
+    for row in out.chunks_exact_mut(cols) {
+        let (l, r) = row.split_at_mut(half);
+        left.push(l);
+        right.push(r);
     }
-    let half = cols / 2;
-    let (left, right) = rayon::join(
-        || burn::backend::flex::ops::matmul::matmul(a.clone(), m.narrow(1, 0, half)),
-        || burn::backend::flex::ops::matmul::matmul(a.clone(), m.narrow(1, half, cols - half)),
-    );
-    let (left, right) = (contiguous(&left), contiguous(&right));
-    let (l, r) = (values(&left), values(&right));
-    let mut out = Vec::with_capacity(rows * cols);
-    for (lr, rr) in l.chunks_exact(half).zip(r.chunks_exact(cols - half)) {
-        out.extend_from_slice(lr);
-        out.extend_from_slice(rr);
+    let arch = pulp::Arch::new();
+    let run =
+        |parts: Vec<&mut [f32]>, c0: usize| arch.dispatch(|| axpy_block(a, kk, m, cols, c0, parts));
+    if half == cols {
+        run(left, 0);
+    } else {
+        rayon::join(|| run(left, 0), || run(right, half));
     }
-    out
 }
+
+/// [`rows_times_matrix`] on the columns `c0..c0 + parts[i].len()` of every row `i`.
+#[inline(always)]
+fn axpy_block(a: &[f32], kk: usize, m: &[f32], cols: usize, c0: usize, mut parts: Vec<&mut [f32]>) {
+    let len = parts.first().map_or(0, |p| p.len());
+    let m_row = |k: usize| &m[k * cols + c0..][..len];
+    // Four rows of `m` per pass over the outputs: a quarter of the output traffic.
+    let quads = kk / 4 * 4;
+    for k in (0..quads).step_by(4) {
+        let (m0, m1, m2, m3) = (m_row(k), m_row(k + 1), m_row(k + 2), m_row(k + 3));
+        for (i, o) in parts.iter_mut().enumerate() {
+            let s = &a[i * kk + k..][..4];
+            for ((((d, v0), v1), v2), v3) in o.iter_mut().zip(m0).zip(m1).zip(m2).zip(m3) {
+                *d += s[0] * v0 + s[1] * v1 + s[2] * v2 + s[3] * v3;
+            }
+        }
+    }
+    for k in quads..kk {
+        let mk = m_row(k);
+        for (i, o) in parts.iter_mut().enumerate() {
+            let s = a[i * kk + k];
+            for (d, v) in o.iter_mut().zip(mk) {
+                *d += s * v;
+            }
+        }
+    }
+}
+
+/// Columns below which [`rows_times_matrix`] runs on one task.
+const SPLIT_MIN_COLS: usize = 256;

@@ -119,7 +119,7 @@ pub fn try_gru(
             host::values(&gp),
             host::values(&hp),
             host::values(&mp),
-            &wp,
+            host::values(&wp),
             host::values(&bp),
             h,
             false,
@@ -140,10 +140,10 @@ pub fn try_gru(
 /// environment).
 pub const LINEAR_MAX_ROWS: usize = 32;
 
-/// `x · w + b` on the plain (inference) flex device for at most [`LINEAR_MAX_ROWS`] rows, the
-/// weight's columns split across two cores ([`host::split_matmul`]); `None` elsewhere (burn's
-/// `matmul` then runs it). At batch 5, flex's own `matmul` reads the paper network's 19 MB of
-/// linear weights on one core.
+/// `x · w + b` on the plain (inference) flex device for at most [`LINEAR_MAX_ROWS`] rows,
+/// streaming the weight once on two cores; `None` elsewhere (burn's `matmul` then runs it). At
+/// batch 5, flex's own `matmul` packs (copies) the paper network's 19 MB of linear weights on
+/// every step.
 ///
 /// # Shapes
 /// `x` `[rows, d_in]`, `w` `[d_in, d_out]`, `b` `[d_out]` → `[rows, d_out]`.
@@ -154,14 +154,10 @@ pub fn try_linear(x: &Tensor<2>, w: &Tensor<2>, b: &Tensor<1>) -> Option<Tensor<
         return None;
     }
     let xp = host::contiguous(&x.clone().try_into_primitive::<Flex>().ok()?);
-    let wp = w.clone().try_into_primitive::<Flex>().ok()?;
+    let wp = host::contiguous(&w.clone().try_into_primitive::<Flex>().ok()?);
     let bp = host::contiguous(&b.clone().try_into_primitive::<Flex>().ok()?);
-    let mut y = host::split_matmul(xp, &wp);
-    for row in y.chunks_exact_mut(d_out) {
-        for (v, bias) in row.iter_mut().zip(host::values(&bp)) {
-            *v += bias;
-        }
-    }
+    let mut y: Vec<f32> = host::values(&bp).repeat(rows);
+    host::rows_times_matrix(host::values(&xp), d_in, host::values(&wp), d_out, &mut y);
     Some(Tensor::from_primitive::<Flex>(host::tensor(
         y,
         [rows, d_out],

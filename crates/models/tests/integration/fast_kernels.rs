@@ -250,3 +250,26 @@ fn fused_gru_equals_burns_step_by_step_gru() {
         }
     }
 }
+
+#[test]
+fn small_batch_linear_layers_equal_burns_matmul() {
+    let dev = Device::flex();
+    dev.seed(17);
+    let normal = Distribution::Normal(0.0, 1.0);
+    // Rollout batches through the paper network's linear layers, and a layer too narrow to split.
+    for (rows, d_in, d_out) in [(5, 2304, 512), (16, 1024, 1536), (1, 512, 4), (3, 7, 5)] {
+        let x = Tensor::<2>::random([rows, d_in], normal, &dev);
+        let w = Tensor::<2>::random([d_in, d_out], normal, &dev);
+        let b = Tensor::<1>::random([d_out], normal, &dev);
+        let ours = avn_models::fast::try_linear(&x, &w, &b).expect("rows within the limit");
+        let e = rel(ours, x.matmul(w) + b.unsqueeze::<2>());
+        assert!(e < 1e-5, "{rows}×{d_in}→{d_out}: {e:e}");
+    }
+    // More rows than a rollout batch: left to burn.
+    let x = Tensor::<2>::zeros([avn_models::fast::LINEAR_MAX_ROWS + 1, 4], &dev);
+    let (w, b) = (
+        Tensor::<2>::zeros([4, 4], &dev),
+        Tensor::<1>::zeros([4], &dev),
+    );
+    assert!(avn_models::fast::try_linear(&x, &w, &b).is_none());
+}
