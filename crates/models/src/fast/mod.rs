@@ -1,12 +1,14 @@
-//! avn's kernels for the SoundSpaces networks on burn-flex, forward and backward, each a
-//! custom autodiff operation (issue 10): the encoders' convolutions (im2col + GEMM) and the
-//! masked GRU's recurrence (fused, one backward pass through time).
+//! avn's kernels for the SoundSpaces networks on burn-flex (issue 10): the encoders'
+//! convolutions (im2col + GEMM) and the masked GRU's recurrence (fused, one backward pass
+//! through time), forward and backward, each a custom autodiff operation; and linear layers
+//! on a few rows for rollout inference ([`try_linear`]).
 //!
-//! [`conv2d`] and [`try_gru`] run them when their tensors live on burn-flex (`f32`), plain or
-//! with autodiff (no gradient checkpointing); elsewhere [`conv2d`] runs burn's `conv2d` and
-//! [`try_gru`] returns `None` for the caller's burn version, so the models work on every
-//! backend. [`crate::Kernels`] chooses between avn's and burn's; the tests hold the two equal
-//! (forward and every gradient) on every shape the networks use.
+//! [`conv2d`], [`try_gru`] and [`try_linear`] run them when their tensors live on burn-flex
+//! (`f32`; plain, or with autodiff without gradient checkpointing, [`try_linear`] plain only);
+//! elsewhere [`conv2d`] runs burn's `conv2d` and the others return `None` for the caller's burn
+//! version, so the models work on every backend. [`crate::Kernels`] chooses between avn's
+//! convolutions and GRU and burn's; the tests hold the two equal (forward and every gradient)
+//! on every shape the networks use.
 
 mod conv_autodiff;
 mod conv_geometry;
