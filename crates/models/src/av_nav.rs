@@ -169,10 +169,7 @@ impl AudioEmbedder for AvNav {
     }
 
     fn project_audio(&self, features: Tensor<2>) -> Tensor<2> {
-        match &self.projection {
-            Some(head) => head.forward(features),
-            None => features,
-        }
+        ProjectionHead::apply_optional(self.projection.as_ref(), features)
     }
 }
 

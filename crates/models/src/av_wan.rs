@@ -143,10 +143,7 @@ impl AudioEmbedder for AvWan {
     }
 
     fn project_audio(&self, features: Tensor<2>) -> Tensor<2> {
-        match &self.projection {
-            Some(head) => head.forward(features),
-            None => features,
-        }
+        ProjectionHead::apply_optional(self.projection.as_ref(), features)
     }
 }
 

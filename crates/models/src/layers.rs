@@ -167,6 +167,15 @@ impl ProjectionHead {
         }
     }
 
+    /// `x` through `head` where the network has one (the counterpart of [`Self::optional`]),
+    /// else `x` itself.
+    pub fn apply_optional(head: Option<&Self>, x: Tensor<2>) -> Tensor<2> {
+        match head {
+            Some(head) => head.forward(x),
+            None => x,
+        }
+    }
+
     /// Applies the head.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         self.out
