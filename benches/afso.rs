@@ -12,6 +12,8 @@
 //!
 //! `cargo bench --bench afso`; `taskset -c 0` for one core.
 
+mod common;
+
 use std::hint::black_box;
 use std::sync::Arc;
 
@@ -25,17 +27,11 @@ use avn_env::sensors::{AudioSensor, RenderedRirs, RirSource};
 use avn_env::{Preset, Scene};
 use avn_models::{AudioEmbedder, AvNavConfig};
 use burn::prelude::*;
+use common::random;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 const N: usize = 256;
 const SPEC: [usize; 2] = [65, 26];
-
-fn random<const D: usize>(shape: [usize; D], seed: u64, dev: &Device) -> Tensor<D> {
-    let mut rng = SplitMixRng::new(seed);
-    let n = shape.iter().product();
-    let v: Vec<f32> = (0..n).map(|_| rng.uniform_f32()).collect();
-    Tensor::from_data(TensorData::new(v, shape), dev)
-}
 
 fn learner(c: &mut Criterion) {
     let dev = Device::flex().autodiff();

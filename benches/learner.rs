@@ -12,24 +12,20 @@
 //!
 //! `cargo bench --bench learner`; `cargo bench --bench learner -- paper` for one preset.
 
+mod common;
+
 use std::hint::black_box;
 
 use avn_core::seed::SplitMixRng;
 use avn_models::{AvNavConfig, Kernels, MaskedGru, ObsBatch, Policy, audio_cnn, visual_cnn};
 use burn::prelude::*;
+use common::random;
 use criterion::{Criterion, criterion_group};
 
 const STEPS: usize = 150;
 const ENVS: usize = 5;
 const ROWS: usize = STEPS * ENVS;
 const SPEC: [usize; 2] = [65, 26];
-
-fn random<const D: usize>(shape: [usize; D], seed: u64, dev: &Device) -> Tensor<D> {
-    let mut rng = SplitMixRng::new(seed);
-    let n = shape.iter().product();
-    let v: Vec<f32> = (0..n).map(|_| rng.uniform_f32()).collect();
-    Tensor::from_data(TensorData::new(v, shape), dev)
-}
 
 /// Masks of five sequences with an episode start at step 0 and one in the middle.
 fn masks(dev: &Device) -> Tensor<2> {
