@@ -46,7 +46,7 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
             if let Some(k) = &a.kernels {
                 cfg.model.kernels.clone_from(k);
             }
-            let conv = format!(", {} kernels", cfg.model.kernels);
+            let kernels = format!(", {} kernels", cfg.model.kernels);
             let mut out = std::io::stdout().lock();
             if !a.afso {
                 let b = bench_train(&a.preset, cfg, a.repeats)?;
@@ -54,7 +54,7 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
                     serde_json::to_writer(&mut out, &b)?;
                     writeln!(out)?;
                 } else {
-                    print_bench(&mut out, a, &conv, &b)?;
+                    print_bench(&mut out, a, &kernels, &b)?;
                 }
                 return Ok(());
             }
@@ -74,11 +74,11 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
                 writeln!(out)?;
                 return Ok(());
             }
-            print_bench(&mut out, a, &format!("{conv}, AFSO off"), &b_off)?;
+            print_bench(&mut out, a, &format!("{kernels}, AFSO off"), &b_off)?;
             print_bench(
                 &mut out,
                 a,
-                &format!("{conv}, AFSO on (N = {samples})"),
+                &format!("{kernels}, AFSO on (N = {samples})"),
                 &b_on,
             )?;
             writeln!(

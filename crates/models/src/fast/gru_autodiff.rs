@@ -21,6 +21,7 @@ struct GruBackward;
 struct GruState {
     saved: GruSaved,
     masks: Vec<f32>,
+    /// Contiguous (made so in the forward).
     w_hh: FlexTensor,
     hidden: usize,
     n: usize,
@@ -33,12 +34,11 @@ impl Backward<Flex, 4> for GruBackward {
         let [node_gi, node_h0, node_w, node_b] = ops.parents;
         let d_out = contiguous(&grads.consume::<Flex>(&ops.node));
         let s = ops.state;
-        let w = contiguous(&s.w_hh);
         let g = gru_kernels::backward(
             values(&d_out),
             &s.saved,
             &s.masks,
-            values(&w),
+            values(&s.w_hh),
             s.hidden,
             s.n,
         );
@@ -94,7 +94,7 @@ pub(super) fn gru(
         OpsKind::Tracked(prep) => {
             let (out, saved) = run(true);
             let state = GruState {
-                saved: saved.unwrap_or_default(),
+                saved: saved.expect("the forward saves when asked to"),
                 masks,
                 w_hh: w_c,
                 hidden,

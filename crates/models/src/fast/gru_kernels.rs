@@ -25,7 +25,7 @@ use ndarray::linalg::general_mat_mul;
 use super::host::{mat, mat_mut, rows_times_matrix};
 
 /// The values a backward pass needs, each `[T·n, H]`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub(crate) struct GruSaved {
     /// The masked previous state `hp`.
     hp: Vec<f32>,
