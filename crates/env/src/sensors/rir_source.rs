@@ -35,9 +35,15 @@ pub trait RirSource: Send + Sync {
 
 /// Renders responses with [`RirRenderer`]: the source 1.0 m above its node (a phone on a
 /// table), the ears 1.5 m above the agent's (SoundSpaces' points sit 1.5 m above the floor).
+///
+/// Renderers are pooled, one per thread that renders at the same time: environments stepped in
+/// parallel share one source without waiting for each other's renders. A renderer holds only
+/// tables that are functions of its settings, so which one renders does not change the bits.
 #[derive(Debug)]
 pub struct RenderedRirs {
-    renderer: Mutex<RirRenderer>,
+    config: RirConfig,
+    /// Idle renderers; a call takes one (or builds one) and puts it back.
+    idle: Mutex<Vec<RirRenderer>>,
     sample_rate: SampleRate,
 }
 
@@ -53,7 +59,8 @@ impl RenderedRirs {
     /// Invalid renderer settings.
     pub fn new(config: RirConfig) -> Result<Self> {
         Ok(Self {
-            renderer: Mutex::new(config.build()?),
+            idle: Mutex::new(vec![config.build()?]),
+            config,
             sample_rate: config.sample_rate,
         })
     }
@@ -73,18 +80,22 @@ impl RirSource for RenderedRirs {
             lift(g.node(source).position, SOURCE_HEIGHT_M),
             lift(g.node(receiver).position, EAR_HEIGHT_M),
         );
-        // A poisoned lock only means another thread panicked mid-render; the renderer holds no
-        // state that a panic could leave half-written (its tables are rebuilt on mismatch).
-        let mut renderer = self
-            .renderer
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        Ok(renderer.render(
-            scene.require_plan("rendered impulse responses")?,
-            s,
-            r,
-            heading.degrees(),
-        )?)
+        let plan = scene.require_plan("rendered impulse responses")?;
+        // A poisoned lock only means another thread panicked while it held the list, which
+        // holds whole renderers only.
+        let idle = || {
+            self.idle
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        };
+        let taken = idle().pop();
+        let mut renderer = match taken {
+            Some(r) => r,
+            None => self.config.build()?,
+        };
+        let out = renderer.render(plan, s, r, heading.degrees());
+        idle().push(renderer);
+        Ok(out?)
     }
 
     fn sample_rate(&self) -> SampleRate {

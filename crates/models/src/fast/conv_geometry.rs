@@ -77,20 +77,19 @@ impl ConvGeometry {
         (ci * self.h + ki) * self.w + kj
     }
 
-    /// Gathers images `images` of `x` (`[batch, c, h, w]`) into `cols` as the `[K, n]` patch
-    /// matrix (see the module's layouts), replacing its contents.
+    /// Gathers images `images` of `x` (`[batch, c, h, w]`) into the `[K, n]` patch matrix (see
+    /// the module's layouts).
     ///
     /// One gather per (row, image) through a table of position offsets: no loop per output
     /// row, which costs more than the copy itself for the spectrogram's few columns.
     ///
     /// # Panics
     /// If `x` lacks the images.
-    pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>, cols: &mut Vec<f32>) {
+    pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>) -> Vec<f32> {
         let offsets = self.position_offsets();
         let reach = offsets.last().map_or(0, |o| o + 1);
         let il = self.image_len();
-        cols.clear();
-        cols.reserve(self.patch_len() * images.len() * self.positions());
+        let mut cols = Vec::with_capacity(self.patch_len() * images.len() * self.positions());
         for ci in 0..self.c {
             for ki in 0..self.k {
                 for kj in 0..self.k {
@@ -102,6 +101,7 @@ impl ConvGeometry {
                 }
             }
         }
+        cols
     }
 
     /// Adds the patch-matrix gradient `cols` (`[K, n]` for `dx.len() / image_len` images) onto
@@ -155,8 +155,7 @@ mod tests {
     fn im2col_picks_the_strided_patch_values() {
         let g = ConvGeometry::new(2, 9, 7, 3, 2).expect("fits");
         let x = ramp(3 * g.image_len());
-        let mut cols = Vec::new();
-        g.im2col(&x, 1..3, &mut cols);
+        let cols = g.im2col(&x, 1..3);
         assert_eq!(cols.len(), g.patch_len() * 2 * g.positions());
         let n = 2 * g.positions();
         for bi in 0..2 {
@@ -185,8 +184,7 @@ mod tests {
             let g = ConvGeometry::new(c, h, w, k, s).expect("fits");
             let x = ramp(2 * g.image_len());
             let y: Vec<f32> = ramp(g.patch_len() * 2 * g.positions() + 5)[5..].to_vec();
-            let mut cols = Vec::new();
-            g.im2col(&x, 0..2, &mut cols);
+            let cols = g.im2col(&x, 0..2);
             let lhs: f64 = cols.iter().zip(&y).map(|(a, b)| f64::from(a * b)).sum();
             let mut dx = vec![0.0; x.len()];
             g.col2im_add(&y, &mut dx);

@@ -2,16 +2,15 @@
 //! square kernels, no padding; layouts in [`super::conv_geometry`]).
 //!
 //! The batch is cut into runs of whole images; each run is one task on rayon's pool with its
-//! own patch matrix and single-threaded GEMMs (matrixmultiply through `ndarray`, which
-//! accumulates in place and needs no `unsafe`), so the work is parallel across images and the
-//! buffers are reused from run to run. Per run of `nb` images (`n = nb·P`):
+//! own patch matrix and GEMMs ([`super::host::matmul`]: the `gemm` crate, AVX-512 where the CPU
+//! has it), so the work is parallel across images. Per run of `nb` images (`n = nb·P`):
 //! - forward: `Y[o, n] = W[o, K] · cols[K, n]`, written to `[b, o, P]` with the bias added;
 //! - weight gradient: `dW[o, K] = dY[o, n] · cols[K, n]ᵀ` (`cols` rebuilt from `x`, not kept);
 //! - input gradient: `dcols[K, n] = W[o, K]ᵀ · dY[o, n]`, then `col2im` onto `dx`;
 //! - bias gradient: `db[o] = Σ_n dY[o, n]`;
 //!
 //! the runs' weight and bias gradients are summed in run order. A run is one image where an
-//! image has enough positions for a good GEMM (then `Y` and `dY` are the tensors' own rows, no
+//! image has enough positions for a good GEMM (then `dY` is a view of the tensor's own rows, no
 //! copy), several where it has few.
 //!
 //! This replaces burn's default backward (the weight gradient as a convolution with batch and
@@ -19,11 +18,11 @@
 //! specialise (`reference/burn_0_22.md` §3).
 
 use burn::backend::flex::FlexTensor;
-use ndarray::linalg::general_mat_mul;
+use burn::tensor::Shape;
 use rayon::prelude::*;
 
 use super::conv_geometry::ConvGeometry;
-use super::host::{contiguous, mat, mat_mut, tensor, values, zeroed};
+use super::host::{contiguous, matmul, tensor, values, zeroed};
 
 /// Columns of patch matrix a run aims at: enough for GEMMs that amortise their packing.
 const TARGET_COLUMNS: usize = 1024;
@@ -41,9 +40,6 @@ fn images_per_run(batch: usize, positions: usize) -> usize {
     by_size.min(by_runs).max(1)
 }
 
-/// A run's scratch buffers: patch matrix, gathered rows, GEMM output.
-type Scratch = (Vec<f32>, Vec<f32>, Vec<f32>);
-
 /// The convolution of `x` (`[batch, c, h, w]`) with `weight` (`[o, c, k, k]`) and `bias`
 /// (`[o]`): `[batch, o, ho, wo]`.
 pub(crate) fn forward(
@@ -54,29 +50,20 @@ pub(crate) fn forward(
 ) -> FlexTensor {
     let batch = x.layout().shape()[0];
     let o = weight.layout().shape()[0];
-    let (x, weight, bias) = (contiguous(x), contiguous(weight), contiguous(bias));
+    let (x, bias) = (contiguous(x), contiguous(bias));
     let (xs, bias) = (values(&x), values(&bias));
     let (p, kl) = (g.positions(), g.patch_len());
-    let w = mat(values(&weight), o, kl);
+    let w = contiguous(weight).reshape(Shape::from([o, kl]));
     let mut out = zeroed(batch * o * p);
     let per_run = images_per_run(batch, p);
     out.par_chunks_mut(per_run * o * p)
         .enumerate()
-        .for_each_init(Scratch::default, |(cols, _, y), (run, out_run)| {
+        .for_each(|(run, out_run)| {
             let b0 = run * per_run;
             let nb = out_run.len() / (o * p);
             let n = nb * p;
-            g.im2col(xs, b0..b0 + nb, cols);
-            let cols = mat(cols, kl, n);
-            if nb == 1 {
-                general_mat_mul(1.0, &w, &cols, 0.0, &mut mat_mut(out_run, o, p));
-                for (row, b) in out_run.chunks_exact_mut(p).zip(bias) {
-                    row.iter_mut().for_each(|v| *v += b);
-                }
-                return;
-            }
-            y.resize(o * n, 0.0);
-            general_mat_mul(1.0, &w, &cols, 0.0, &mut mat_mut(y, o, n));
+            let y = matmul(&w, &tensor(g.im2col(xs, b0..b0 + nb), [kl, n]));
+            let y = values(&y);
             for (bi, out_img) in out_run.chunks_exact_mut(o * p).enumerate() {
                 for ((dst, b), src) in out_img.chunks_exact_mut(p).zip(bias).zip(y.chunks_exact(n))
                 {
@@ -100,9 +87,9 @@ pub(crate) struct ConvGrads {
     pub(crate) bias: FlexTensor,
 }
 
-/// One run's partial weight and bias gradients.
+/// One run's partial weight (`[o, K]`) and bias gradients.
 struct Partial {
-    weight: Vec<f32>,
+    weight: FlexTensor,
     bias: Vec<f32>,
 }
 
@@ -117,42 +104,46 @@ pub(crate) fn backward(
 ) -> ConvGrads {
     let batch = x.layout().shape()[0];
     let o = weight.layout().shape()[0];
-    let (x, weight, dy) = (contiguous(x), contiguous(weight), contiguous(dy));
-    let (xs, dys) = (values(&x), values(&dy));
+    let (x, dy) = (contiguous(x), contiguous(dy));
+    let xs = values(&x);
     let (p, kl) = (g.positions(), g.patch_len());
-    let w = mat(values(&weight), o, kl);
+    // Wᵀ `[K, o]`, a strided view.
+    let w_t = contiguous(weight)
+        .reshape(Shape::from([o, kl]))
+        .transpose(0, 1);
+    // dY as `[batch·o, P]`: image b's `[o, P]` are rows `b·o..(b+1)·o`.
+    let dy_rows = dy.reshape(Shape::from([batch * o, p]));
+    let dys = values(&dy);
     let per_run = images_per_run(batch, p);
-    let run = |(cols, rows, dcols): &mut Scratch, r: usize, dx: Option<&mut [f32]>| -> Partial {
+    let run = |r: usize, dx: Option<&mut [f32]>| -> Partial {
         let b0 = r * per_run;
         let nb = per_run.min(batch - b0);
         let n = nb * p;
-        // dY of the run as [o, n]: the tensor's own rows for one image, else gathered.
-        let dyr: &[f32] = if nb == 1 {
-            &dys[b0 * o * p..][..o * p]
+        // dY of the run as [o, n]: a view of the tensor's own rows for one image, else gathered.
+        let dyr = if nb == 1 {
+            dy_rows.narrow(0, b0 * o, o)
         } else {
-            rows.clear();
+            let mut rows = Vec::with_capacity(o * n);
             for oc in 0..o {
                 for b in b0..b0 + nb {
                     rows.extend_from_slice(&dys[(b * o + oc) * p..][..p]);
                 }
             }
-            rows
+            tensor(rows, [o, n])
         };
-        let bias = dyr.chunks_exact(n).map(|row| row.iter().sum()).collect();
-        let dyr = mat(dyr, o, n);
-        g.im2col(xs, b0..b0 + nb, cols);
-        let mut weight = vec![0.0_f32; o * kl];
-        general_mat_mul(
-            1.0,
-            &dyr,
-            &mat(cols, kl, n).t(),
-            0.0,
-            &mut mat_mut(&mut weight, o, kl),
-        );
+        let mut bias = vec![0.0_f32; o];
+        for b in b0..b0 + nb {
+            for (acc, row) in bias
+                .iter_mut()
+                .zip(dys[b * o * p..][..o * p].chunks_exact(p))
+            {
+                *acc += row.iter().sum::<f32>();
+            }
+        }
+        let cols = tensor(g.im2col(xs, b0..b0 + nb), [kl, n]);
+        let weight = matmul(&dyr, &cols.transpose(0, 1));
         if let Some(dx) = dx {
-            dcols.resize(kl * n, 0.0);
-            general_mat_mul(1.0, &w.t(), &dyr, 0.0, &mut mat_mut(dcols, kl, n));
-            g.col2im_add(dcols, dx);
+            g.col2im_add(values(&matmul(&w_t, &dyr)), dx);
         }
         Partial { weight, bias }
     };
@@ -162,20 +153,17 @@ pub(crate) fn backward(
         let partials = dx
             .par_chunks_mut(per_run * g.image_len())
             .enumerate()
-            .map_init(Scratch::default, |s, (r, d)| run(s, r, Some(d)))
+            .map(|(r, d)| run(r, Some(d)))
             .collect();
         (Some(dx), partials)
     } else {
-        let partials = (0..runs)
-            .into_par_iter()
-            .map_init(Scratch::default, |s, r| run(s, r, None))
-            .collect();
+        let partials = (0..runs).into_par_iter().map(|r| run(r, None)).collect();
         (None, partials)
     };
     let mut dw = vec![0.0_f32; o * kl];
     let mut db = vec![0.0_f32; o];
     for part in partials {
-        for (a, b) in dw.iter_mut().zip(&part.weight) {
+        for (a, b) in dw.iter_mut().zip(values(&part.weight)) {
             *a += b;
         }
         for (a, b) in db.iter_mut().zip(&part.bias) {

@@ -50,7 +50,7 @@ impl Backward<Flex, 4> for GruBackward {
             grads.register::<Flex>(node.id, tensor(g.h0, [s.n, h]));
         }
         if let Some(node) = node_w {
-            grads.register::<Flex>(node.id, tensor(g.w_hh, [h, 3 * h]));
+            grads.register::<Flex>(node.id, g.w_hh);
         }
         if let Some(node) = node_b {
             grads.register::<Flex>(node.id, tensor(g.b_hh, [3 * h]));

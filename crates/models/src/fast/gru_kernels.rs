@@ -19,10 +19,9 @@
 //! Row-major `f32`: `gi` `[T·n, 3H]` time-major, `h0` `[n, H]`, `masks` `[T·n]`, `w_hh`
 //! `[H, 3H]` (burn's `[in, out]`), `b_hh` `[3H]`, output `[T·n, H]`.
 
-use ndarray::Axis;
-use ndarray::linalg::general_mat_mul;
+use burn::backend::flex::FlexTensor;
 
-use super::host::{mat, mat_mut, rows_times_matrix};
+use super::host::{matmul, rows_times_matrix, tensor};
 
 /// The values a backward pass needs, each `[T·n, H]`.
 #[derive(Clone, Debug)]
@@ -119,7 +118,7 @@ pub(crate) struct GruGrads {
     /// `[n, H]`.
     pub(crate) h0: Vec<f32>,
     /// `[H, 3H]`.
-    pub(crate) w_hh: Vec<f32>,
+    pub(crate) w_hh: FlexTensor,
     /// `[3H]`.
     pub(crate) b_hh: Vec<f32>,
 }
@@ -136,7 +135,12 @@ pub(crate) fn backward(
     let h = hidden;
     let rows = masks.len();
     // W_hhᵀ `[3H, H]`, row-major, for the per-step products.
-    let wt: Vec<f32> = mat(w_hh, h, 3 * h).t().iter().copied().collect();
+    let mut wt = vec![0.0_f32; 3 * h * h];
+    for (i, row) in w_hh.chunks_exact(3 * h).enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            wt[j * h + i] = v;
+        }
+    }
     let mut d_gi = vec![0.0_f32; rows * 3 * h];
     let mut d_gh = vec![0.0_f32; rows * 3 * h];
     // The gradient reaching h_{t−1} (after its mask) from the later steps.
@@ -190,26 +194,15 @@ pub(crate) fn backward(
             }
         }
     }
-    // dW_hh = hpᵀ·dgh over all steps, its columns split across two tasks.
-    let mut d_w = vec![0.0_f32; h * 3 * h];
-    let (hp_t, dgh) = (
-        mat(&saved.hp, rows, h).reversed_axes(),
-        mat(&d_gh, rows, 3 * h),
-    );
-    let mut dw_view = mat_mut(&mut d_w, h, 3 * h);
-    let half = 3 * h / 2;
-    let (mut left, mut right) = dw_view.view_mut().split_at(Axis(1), half);
-    let (dgh_l, dgh_r) = dgh.split_at(Axis(1), half);
-    rayon::join(
-        || general_mat_mul(1.0, &hp_t, &dgh_l, 0.0, &mut left),
-        || general_mat_mul(1.0, &hp_t, &dgh_r, 0.0, &mut right),
-    );
     let mut d_b = vec![0.0_f32; 3 * h];
     for row in d_gh.chunks_exact(3 * h) {
         for (a, b) in d_b.iter_mut().zip(row) {
             *a += b;
         }
     }
+    // dW_hh = hpᵀ·dgh over all steps.
+    let hp = tensor(saved.hp.clone(), [rows, h]);
+    let d_w = matmul(&hp.transpose(0, 1), &tensor(d_gh, [rows, 3 * h]));
     GruGrads {
         gi: d_gi,
         h0: carry,

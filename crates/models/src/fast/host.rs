@@ -1,9 +1,8 @@
-//! Host-side helpers of the flex kernels: contiguous `f32` views of flex tensors and matrix
-//! views of slices for matrixmultiply's GEMM.
+//! Host-side helpers of the flex kernels: contiguous `f32` views of flex tensors, matrices and
+//! their products.
 
 use burn::backend::flex::FlexTensor;
 use burn::tensor::TensorData;
-use ndarray::{ArrayView2, ArrayViewMut2};
 
 /// A contiguous copy of `t` when it is a strided view, else `t` itself (shared, no copy).
 pub(super) fn contiguous(t: &FlexTensor) -> FlexTensor {
@@ -19,14 +18,14 @@ pub(super) fn values(t: &FlexTensor) -> &[f32] {
     t.as_slice::<f32>().expect("a contiguous f32 tensor")
 }
 
-/// `v` as a row-major `[rows, cols]` matrix.
-pub(super) fn mat(v: &[f32], rows: usize, cols: usize) -> ArrayView2<'_, f32> {
-    ArrayView2::from_shape((rows, cols), v).expect("matrix size")
-}
-
-/// `v` as a mutable row-major `[rows, cols]` matrix.
-pub(super) fn mat_mut(v: &mut [f32], rows: usize, cols: usize) -> ArrayViewMut2<'_, f32> {
-    ArrayViewMut2::from_shape((rows, cols), v).expect("matrix size")
+/// `a · b` for the matrices `a` `[m, k]` and `b` `[k, n]`, either of which may be a strided
+/// view (a [`FlexTensor::transpose`], a [`FlexTensor::narrow`]): burn-flex's GEMM, the `gemm`
+/// crate, whose AVX-512 kernels the workspace turns on (burn's `x86-v4` feature; the crate picks
+/// the kernel for the CPU at run time, AVX2 where there is no AVX-512). It splits only the
+/// output's rows and columns across threads, never the sum, so the bits do not depend on the
+/// thread count.
+pub(super) fn matmul(a: &FlexTensor, b: &FlexTensor) -> FlexTensor {
+    burn::backend::flex::ops::matmul::matmul(a.clone(), b.clone())
 }
 
 /// `n` zeros, written rather than `calloc`ed: `col2im` reads before it writes, and a read of a

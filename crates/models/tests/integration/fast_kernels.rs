@@ -153,6 +153,58 @@ fn same_inputs_give_the_same_bits() {
     assert_eq!(a.2.into_data(), b2.2.into_data());
 }
 
+/// The GEMMs split their work across rayon's threads; the split never cuts a sum, so 1, 2 or 3
+/// threads give the same bits. Shapes large enough that the GEMMs do split (a run of one
+/// 1024-position image, `64 × 576 × 1024`; the GRU's `128 × 750 × 384` weight gradient).
+#[test]
+fn bits_do_not_depend_on_the_thread_count() {
+    use avn_core::seed::SplitMixRng;
+    use avn_models::{Kernels, MaskedGru};
+    let dev = Device::flex().autodiff();
+    dev.seed(10);
+    let normal = Distribution::Normal(0.0, 1.0);
+    let x = Tensor::<4>::random([3, 64, 34, 34], normal, &dev);
+    let w = Tensor::<4>::random([64, 64, 3, 3], normal, &dev);
+    let b = Tensor::<1>::random([64], normal, &dev);
+    let r = Tensor::<4>::random([3, 64, 32, 32], normal, &dev);
+    let (rows, n, d, h) = (750, 5, 256, 128);
+    let xg = Tensor::<2>::random([rows, d], normal, &dev);
+    let h0 = Tensor::<2>::random([n, h], normal, &dev);
+    let masks = Tensor::<2>::ones([rows, 1], &dev);
+    let r_out = Tensor::<2>::random([rows, h], normal, &dev);
+    let all = || {
+        let (y, dx, dw, db) = grads(ours, [&x, &w, &r], &b, 1);
+        let gru = MaskedGru::new(d, h, &mut SplitMixRng::new(4), &dev).with_kernels(Kernels::Avn);
+        let xg = xg.clone().require_grad();
+        let (out, _) = gru.forward(xg.clone(), h0.clone(), masks.clone(), n);
+        let g = (out * r_out.clone()).sum().backward();
+        let mut all = vec![
+            y.into_data(),
+            dx.into_data(),
+            dw.into_data(),
+            db.into_data(),
+        ];
+        all.push(xg.grad(&g).expect("input gradient").into_data());
+        all.extend(
+            param_grads(&gru, &g)
+                .into_iter()
+                .map(|(_, t)| t.into_data()),
+        );
+        all
+    };
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool")
+            .install(all)
+    };
+    let one = on(1);
+    for threads in [2, 3] {
+        assert_eq!(on(threads), one, "{threads} threads");
+    }
+}
+
 /// Every float parameter's gradient of `m`, by parameter path.
 fn param_grads<M: burn::module::Module>(
     m: &M,
