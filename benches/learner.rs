@@ -8,7 +8,9 @@
 //! - `{preset}/visual/{conv}`, `{preset}/audio/{conv}`: one encoder, forward + backward (the
 //!   input not tracked, as observations);
 //! - `{preset}/gru`: the masked GRU alone, 150 steps × 5, input tracked;
-//! - `{preset}/infer_b5/{conv}`: the plain-device forward for 5 environments.
+//! - `{preset}/infer_b5/{conv}`: the plain-device forward for 5 environments;
+//! - `{preset}/linear_b5`: the visual encoder's linear layer for 5 environments (the largest
+//!   small-batch product of inference).
 //!
 //! `cargo bench --bench learner`; `cargo bench --bench learner -- paper` for one preset.
 
@@ -106,6 +108,23 @@ fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
             })
         });
     }
+    // The largest small-batch product of inference: the visual encoder's linear layer (the
+    // paper's 2304 → 512, 4.7 MB of weights), as `try_linear` runs it for 5 environments.
+    let flat = 64 * 6 * 6;
+    let (xl, wl, bl) = (
+        random([ENVS, flat], 6, &plain),
+        random([flat, h], 7, &plain),
+        random([h], 8, &plain),
+    );
+    g.bench_function("linear_b5", |b| {
+        b.iter(|| {
+            black_box(
+                avn_models::fast::try_linear(&xl, &wl, &bl)
+                    .expect("a small-batch product")
+                    .into_data(),
+            )
+        })
+    });
     let gru = MaskedGru::new(2 * h, h, &mut SplitMixRng::new(4), &ad);
     let x = random([ROWS, 2 * h], 5, &ad).require_grad();
     let (h0, m) = (Tensor::<2>::zeros([ENVS, h], &ad), masks(&ad));

@@ -45,60 +45,109 @@ pub(super) fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTens
 /// `out[i, :] += Σ_k a[i, k] · m[k, :]` for `a` `[rows, kk]`, `m` `[kk, cols]` and `out`
 /// `[rows, cols]`, all row-major: the product of a few rows (rollout inference's batch, the
 /// GRU's sequences) with a large matrix, streamed once (a packing GEMM would copy all of `m` on
-/// every call), the columns in two halves on two tasks, the loop compiled for the CPU's widest
-/// SIMD at run time (pulp). Each output is the same sum in the same order whatever the split
-/// and the SIMD width (no fused multiply-add), so the bits do not depend on the machine.
+/// every call), compiled for the CPU's widest SIMD at run time (pulp).
+///
+/// A large `m` is cut into its first and second half of rows, one task each, so that each
+/// core streams one contiguous block; the second half's sums go to a buffer that is then added
+/// to `out`. The cut depends only on the sizes, and each output is the same sums in the same
+/// order whatever the thread count and the SIMD width (no fused multiply-add), so the bits do
+/// not depend on the machine.
 pub(super) fn rows_times_matrix(a: &[f32], kk: usize, m: &[f32], cols: usize, out: &mut [f32]) {
     let rows = out.len() / cols.max(1);
     assert_eq!(a.len(), rows * kk, "a is [rows, kk]");
     assert_eq!(m.len(), kk * cols, "m is [kk, cols]");
-    let half = if cols >= SPLIT_MIN_COLS {
-        cols / 2
-    } else {
-        cols
-    };
-    let (mut left, mut right): (Vec<&mut [f32]>, Vec<&mut [f32]>) = (Vec::new(), Vec::new());
-    for row in out.chunks_exact_mut(cols) {
-        let (l, r) = row.split_at_mut(half);
-        left.push(l);
-        right.push(r);
-    }
     let arch = pulp::Arch::new();
-    let run =
-        |parts: Vec<&mut [f32]>, c0: usize| arch.dispatch(|| axpy_block(a, kk, m, cols, c0, parts));
-    if half == cols {
-        run(left, 0);
-    } else {
-        rayon::join(|| run(left, 0), || run(right, half));
+    let run = |k: std::ops::Range<usize>, out: &mut [f32]| {
+        arch.dispatch(AxpyBlock {
+            a,
+            kk,
+            k,
+            m,
+            cols,
+            out,
+        })
+    };
+    if kk * cols < SPLIT_MIN_WEIGHTS || kk < 2 * PASS {
+        run(0..kk, out);
+        return;
+    }
+    let half = kk / 2;
+    let mut second = vec![0.0_f32; out.len()];
+    rayon::join(|| run(0..half, out), || run(half..kk, &mut second));
+    for (o, s) in out.iter_mut().zip(&second) {
+        *o += s;
     }
 }
 
-/// [`rows_times_matrix`] on the columns `c0..c0 + parts[i].len()` of every row `i`.
-#[inline(always)]
-fn axpy_block(a: &[f32], kk: usize, m: &[f32], cols: usize, c0: usize, mut parts: Vec<&mut [f32]>) {
-    let len = parts.first().map_or(0, |p| p.len());
-    let m_row = |k: usize| &m[k * cols + c0..][..len];
-    // Four rows of `m` per pass over the outputs: a quarter of the output traffic.
-    let quads = kk / 4 * 4;
-    for k in (0..quads).step_by(4) {
-        let (m0, m1, m2, m3) = (m_row(k), m_row(k + 1), m_row(k + 2), m_row(k + 3));
-        for (i, o) in parts.iter_mut().enumerate() {
-            let s = &a[i * kk + k..][..4];
-            for ((((d, v0), v1), v2), v3) in o.iter_mut().zip(m0).zip(m1).zip(m2).zip(m3) {
-                *d += s[0] * v0 + s[1] * v1 + s[2] * v2 + s[3] * v3;
+/// `out[i, :] += Σ_{k ∈ k} a[i, k] · m[k, :]`: [`rows_times_matrix`] on the rows `k` of `m`.
+///
+/// A [`pulp::WithSimd`]: its body is inlined into pulp's function compiled for the detected
+/// instruction set (a closure passed to `dispatch` is not, and its loops stay SSE2).
+struct AxpyBlock<'a, 'b> {
+    a: &'a [f32],
+    kk: usize,
+    k: std::ops::Range<usize>,
+    m: &'a [f32],
+    cols: usize,
+    out: &'b mut [f32],
+}
+
+impl pulp::WithSimd for AxpyBlock<'_, '_> {
+    type Output = ();
+
+    /// [`PASS`] rows of `m` at a time: `out[i, j] += Σ_p a[i, k + p]·m[k + p, j]`, the `PASS`
+    /// products summed in order first.
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Self {
+            a,
+            kk,
+            k,
+            m,
+            cols,
+            out,
+        } = self;
+        let m_row = |k: usize| &m[k * cols..][..cols];
+        let passes = k.start + k.len() / PASS * PASS;
+        for k in (k.start..passes).step_by(PASS) {
+            let rows: [&[f32]; PASS] = std::array::from_fn(|p| m_row(k + p));
+            let vecs: [&[S::f32s]; PASS] = rows.map(|r| S::as_simd_f32s(r).0);
+            let whole = vecs[0].len() * S::F32_LANES;
+            for (i, o) in out.chunks_exact_mut(cols).enumerate() {
+                let s: [f32; PASS] = std::array::from_fn(|p| a[i * kk + k + p]);
+                let sv: [S::f32s; PASS] = s.map(|v| simd.splat_f32s(v));
+                let (head, tail) = S::as_mut_simd_f32s(o);
+                for (j, d) in head.iter_mut().enumerate() {
+                    let mut t = simd.mul_f32s(sv[0], vecs[0][j]);
+                    for p in 1..PASS {
+                        t = simd.add_f32s(t, simd.mul_f32s(sv[p], vecs[p][j]));
+                    }
+                    *d = simd.add_f32s(*d, t);
+                }
+                for (j, d) in tail.iter_mut().enumerate() {
+                    let mut t = s[0] * rows[0][whole + j];
+                    for p in 1..PASS {
+                        t += s[p] * rows[p][whole + j];
+                    }
+                    *d += t;
+                }
             }
         }
-    }
-    for k in quads..kk {
-        let mk = m_row(k);
-        for (i, o) in parts.iter_mut().enumerate() {
-            let s = a[i * kk + k];
-            for (d, v) in o.iter_mut().zip(mk) {
-                *d += s * v;
+        for k in passes..k.end {
+            let mk = m_row(k);
+            for (i, o) in out.chunks_exact_mut(cols).enumerate() {
+                let s = a[i * kk + k];
+                for (d, v) in o.iter_mut().zip(mk) {
+                    *d += s * v;
+                }
             }
         }
     }
 }
 
-/// Columns below which [`rows_times_matrix`] runs on one task.
-const SPLIT_MIN_COLS: usize = 256;
+/// Rows of `m` per pass over the outputs: each output is read and written once per pass.
+const PASS: usize = 8;
+
+/// Weights (`kk·cols`) below which [`rows_times_matrix`] runs on one task: under 256 KB the
+/// second task's start and the extra sum cost more than they save.
+const SPLIT_MIN_WEIGHTS: usize = 1 << 16;

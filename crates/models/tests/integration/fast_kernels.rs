@@ -308,8 +308,17 @@ fn small_batch_linear_layers_equal_burns_matmul() {
     let dev = Device::flex();
     dev.seed(17);
     let normal = Distribution::Normal(0.0, 1.0);
-    // Rollout batches through the paper network's linear layers, and a layer too narrow to split.
-    for (rows, d_in, d_out) in [(5, 2304, 512), (16, 1024, 1536), (1, 512, 4), (3, 7, 5)] {
+    // Rollout batches through the paper network's linear layers, layers too small to split,
+    // and sizes that leave remainders everywhere (inner sizes not a multiple of the 8-row pass,
+    // halves of unequal size, output widths not a multiple of the SIMD width).
+    for (rows, d_in, d_out) in [
+        (5, 2304, 512),
+        (16, 1024, 1536),
+        (1, 512, 4),
+        (3, 7, 5),
+        (2, 300, 37),
+        (7, 1001, 129),
+    ] {
         let x = Tensor::<2>::random([rows, d_in], normal, &dev);
         let w = Tensor::<2>::random([d_in, d_out], normal, &dev);
         let b = Tensor::<1>::random([d_out], normal, &dev);
