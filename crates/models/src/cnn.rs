@@ -84,8 +84,8 @@ impl ConvEncoder {
 
     /// Encodes a batch.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
-        let x = relu(self.c1.forward(x));
-        let x = relu(self.c2.forward(x));
+        let x = self.c1.forward_relu(x);
+        let x = self.c2.forward_relu(x);
         let x = self.c3.forward(x);
         relu(self.fc.forward(x.flatten::<2>(1, 3)))
     }

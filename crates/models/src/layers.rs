@@ -66,6 +66,16 @@ impl Conv {
         };
         run(x, self.weight.val(), self.bias.val(), self.stride)
     }
+
+    /// Applies the convolution and a ReLU (fused in avn's kernels, [`fast::conv2d_relu`]).
+    pub fn forward_relu(&self, x: Tensor<4>) -> Tensor<4> {
+        let (w, b) = (self.weight.val(), self.bias.val());
+        if self.fast {
+            fast::conv2d_relu(x, w, b, self.stride)
+        } else {
+            burn::tensor::activation::relu(fast::burn_conv(x, w, b, self.stride))
+        }
+    }
 }
 
 /// A fully connected layer, `y = x·W + b` with `W` stored `[in, out]` (burn's layout; PyTorch

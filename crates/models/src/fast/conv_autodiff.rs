@@ -21,6 +21,8 @@ struct ConvBackward;
 struct ConvState {
     x: FlexTensor,
     weight: FlexTensor,
+    /// The output, for a convolution with a ReLU fused in (shared, not copied).
+    relu_out: Option<FlexTensor>,
     geometry: ConvGeometry,
 }
 
@@ -31,7 +33,14 @@ impl Backward<Flex, 3> for ConvBackward {
         let [node_x, node_w, node_b] = ops.parents;
         let dy = grads.consume::<Flex>(&ops.node);
         let s = ops.state;
-        let g = conv_kernels::backward(&s.x, &s.weight, &dy, s.geometry, node_x.is_some());
+        let g = conv_kernels::backward(
+            &s.x,
+            &s.weight,
+            &dy,
+            s.relu_out.as_ref(),
+            s.geometry,
+            node_x.is_some(),
+        );
         if let (Some(node), Some(dx)) = (node_x, g.x) {
             grads.register::<Flex>(node.id, dx);
         }
@@ -44,18 +53,21 @@ impl Backward<Flex, 3> for ConvBackward {
     }
 }
 
-/// The convolution on autodiff-flex tensors, recorded for backward when any input is tracked.
+/// The convolution (followed by a ReLU when `relu`) on autodiff-flex tensors, recorded for
+/// backward when any input is tracked.
 pub(super) fn conv2d(
     x: FloatTensor<burn::backend::Autodiff<Flex>>,
     weight: FloatTensor<burn::backend::Autodiff<Flex>>,
     bias: FloatTensor<burn::backend::Autodiff<Flex>>,
     geometry: ConvGeometry,
+    relu: bool,
 ) -> FloatTensor<burn::backend::Autodiff<Flex>> {
     let y = conv_kernels::forward(
         x.primitive(),
         weight.primitive(),
         bias.primitive(),
         geometry,
+        relu,
     );
     match ConvBackward
         .prepare::<NoCheckpointing>([x.node(), weight.node(), bias.node()])
@@ -66,6 +78,7 @@ pub(super) fn conv2d(
             let state = ConvState {
                 x: x.primitive().clone(),
                 weight: weight.primitive().clone(),
+                relu_out: relu.then(|| y.clone()),
                 geometry,
             };
             prep.finish(state, y)

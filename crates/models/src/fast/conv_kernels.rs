@@ -41,12 +41,13 @@ fn images_per_run(batch: usize, positions: usize) -> usize {
 }
 
 /// The convolution of `x` (`[batch, c, h, w]`) with `weight` (`[o, c, k, k]`) and `bias`
-/// (`[o]`): `[batch, o, ho, wo]`.
+/// (`[o]`): `[batch, o, ho, wo]`; with `relu`, `max(0, ·)` of it, applied as the bias is added.
 pub(crate) fn forward(
     x: &FlexTensor,
     weight: &FlexTensor,
     bias: &FlexTensor,
     g: ConvGeometry,
+    relu: bool,
 ) -> FlexTensor {
     let batch = x.layout().shape()[0];
     let o = weight.layout().shape()[0];
@@ -67,8 +68,15 @@ pub(crate) fn forward(
             for (bi, out_img) in out_run.chunks_exact_mut(o * p).enumerate() {
                 for ((dst, b), src) in out_img.chunks_exact_mut(p).zip(bias).zip(y.chunks_exact(n))
                 {
-                    for (d, v) in dst.iter_mut().zip(&src[bi * p..][..p]) {
-                        *d = v + b;
+                    let src = &src[bi * p..][..p];
+                    if relu {
+                        for (d, v) in dst.iter_mut().zip(src) {
+                            *d = (v + b).max(0.0);
+                        }
+                    } else {
+                        for (d, v) in dst.iter_mut().zip(src) {
+                            *d = v + b;
+                        }
                     }
                 }
             }
@@ -94,17 +102,21 @@ struct Partial {
 }
 
 /// The gradients of the convolution at `x`, `weight` for the output gradient `dy`; the input
-/// gradient only when `want_x`.
+/// gradient only when `want_x`. `relu_out` is the output of a forward with `relu` (the
+/// gradient passes where it is positive), `None` for one without.
 pub(crate) fn backward(
     x: &FlexTensor,
     weight: &FlexTensor,
     dy: &FlexTensor,
+    relu_out: Option<&FlexTensor>,
     g: ConvGeometry,
     want_x: bool,
 ) -> ConvGrads {
     let batch = x.layout().shape()[0];
     let o = weight.layout().shape()[0];
     let (x, dy) = (contiguous(x), contiguous(dy));
+    let y = relu_out.map(contiguous);
+    let ys = y.as_ref().map(values);
     let xs = values(&x);
     let (p, kl) = (g.positions(), g.patch_len());
     // Wᵀ `[K, o]`, a strided view.
@@ -119,27 +131,33 @@ pub(crate) fn backward(
         let b0 = r * per_run;
         let nb = per_run.min(batch - b0);
         let n = nb * p;
-        // dY of the run as [o, n]: a view of the tensor's own rows for one image, else gathered.
-        let dyr = if nb == 1 {
+        // dY of the run as [o, n] (through the ReLU's mask): a view of the tensor's own rows
+        // for one image without ReLU, else gathered.
+        let dyr = if nb == 1 && ys.is_none() {
             dy_rows.narrow(0, b0 * o, o)
         } else {
             let mut rows = Vec::with_capacity(o * n);
             for oc in 0..o {
                 for b in b0..b0 + nb {
-                    rows.extend_from_slice(&dys[(b * o + oc) * p..][..p]);
+                    let at = (b * o + oc) * p;
+                    let d = &dys[at..][..p];
+                    match ys {
+                        Some(y) => rows.extend(
+                            d.iter()
+                                .zip(&y[at..][..p])
+                                .map(|(&d, &y)| if y > 0.0 { d } else { 0.0 }),
+                        ),
+                        None => rows.extend_from_slice(d),
+                    }
                 }
             }
             tensor(rows, [o, n])
         };
-        let mut bias = vec![0.0_f32; o];
-        for b in b0..b0 + nb {
-            for (acc, row) in bias
-                .iter_mut()
-                .zip(dys[b * o * p..][..o * p].chunks_exact(p))
-            {
-                *acc += row.iter().sum::<f32>();
-            }
-        }
+        let bias = contiguous(&dyr);
+        let bias = values(&bias)
+            .chunks_exact(n)
+            .map(|row| row.iter().sum())
+            .collect();
         let cols = tensor(g.im2col(xs, b0..b0 + nb), [kl, n]);
         let weight = matmul(&dyr, &cols.transpose(0, 1));
         if let Some(dx) = dx {

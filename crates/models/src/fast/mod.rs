@@ -20,6 +20,7 @@ mod host;
 use burn::backend::{Autodiff, Flex};
 use burn::prelude::*;
 use burn::tensor::DType;
+use burn::tensor::activation::relu;
 use burn::tensor::module::conv2d as burn_conv2d;
 use burn::tensor::ops::ConvOptions;
 
@@ -38,6 +39,22 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -
     match try_im2col(&x, &weight, &bias, stride) {
         Some(y) => y,
         None => burn_conv(x, weight, bias, stride),
+    }
+}
+
+/// `max(0, conv2d(x, weight, bias, stride))`, with the ReLU fused into avn's kernels where
+/// they run (applied as the bias is added; its gradient mask applied as the backward gathers
+/// the output gradient), saving two passes over the activations and burn's ReLU nodes.
+///
+/// # Shapes
+/// As [`conv2d`].
+///
+/// # Panics
+/// As [`conv2d`].
+pub fn conv2d_relu(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -> Tensor<4> {
+    match try_im2col_with(&x, &weight, &bias, stride, true) {
+        Some(y) => y,
+        None => relu(burn_conv(x, weight, bias, stride)),
     }
 }
 
@@ -60,6 +77,26 @@ pub fn try_im2col(
     bias: &Tensor<1>,
     stride: usize,
 ) -> Option<Tensor<4>> {
+    try_im2col_with(x, weight, bias, stride, false)
+}
+
+/// [`try_im2col`], followed by a ReLU when `relu` (the fused form of [`conv2d_relu`]).
+pub fn try_im2col_relu(
+    x: &Tensor<4>,
+    weight: &Tensor<4>,
+    bias: &Tensor<1>,
+    stride: usize,
+) -> Option<Tensor<4>> {
+    try_im2col_with(x, weight, bias, stride, true)
+}
+
+fn try_im2col_with(
+    x: &Tensor<4>,
+    weight: &Tensor<4>,
+    bias: &Tensor<1>,
+    stride: usize,
+    relu: bool,
+) -> Option<Tensor<4>> {
     let [_, c, h, w] = x.dims();
     let [o, wc, k, k2] = weight.dims();
     if wc != c || k != k2 || bias.dims() != [o] || x.dtype() != DType::F32 {
@@ -69,13 +106,13 @@ pub fn try_im2col(
     if let Ok(xp) = x.clone().try_into_primitive::<Flex>() {
         let wp = weight.clone().try_into_primitive::<Flex>().ok()?;
         let bp = bias.clone().try_into_primitive::<Flex>().ok()?;
-        let y = conv_kernels::forward(&xp, &wp, &bp, geometry);
+        let y = conv_kernels::forward(&xp, &wp, &bp, geometry, relu);
         return Some(Tensor::from_primitive::<Flex>(y));
     }
     let xa = x.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
     let wa = weight.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
     let ba = bias.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
-    let y = conv_autodiff::conv2d(xa, wa, ba, geometry);
+    let y = conv_autodiff::conv2d(xa, wa, ba, geometry, relu);
     Some(Tensor::from_primitive::<Autodiff<Flex>>(y))
 }
 

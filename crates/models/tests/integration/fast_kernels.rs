@@ -1,7 +1,7 @@
 //! avn's im2col + GEMM convolution against burn's `conv2d`: forward and the gradients of the
 //! input, weight and bias, on every layer shape the AV-NAV and AV-WaN encoders use.
 
-use avn_models::fast::{burn_conv, try_im2col};
+use avn_models::fast::{burn_conv, try_im2col, try_im2col_relu};
 use avn_models::{Stack, VISUAL_STACK, audio_kernel_rule, map_kernel_rule};
 use burn::prelude::*;
 use burn::tensor::Distribution;
@@ -58,9 +58,22 @@ fn ours(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<4> {
     try_im2col(&x, &w, &b, stride).expect("avn's kernels take flex f32 tensors")
 }
 
+/// avn's kernels with the ReLU fused in.
+fn ours_relu(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<4> {
+    try_im2col_relu(&x, &w, &b, stride).expect("avn's kernels take flex f32 tensors")
+}
+
+/// burn's convolution, then burn's ReLU.
+fn burn_relu(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<4> {
+    burn::tensor::activation::relu(burn_conv(x, w, b, stride))
+}
+
+/// A convolution under test.
+type Run = fn(Tensor<4>, Tensor<4>, Tensor<1>, usize) -> Tensor<4>;
+
 /// Forward and gradients of `run` for one shape: `(y, dx, dw, db)`, the loss `Σ y ⊙ r`.
 fn grads(
-    run: fn(Tensor<4>, Tensor<4>, Tensor<1>, usize) -> Tensor<4>,
+    run: Run,
     [x, w, r]: [&Tensor<4>; 3],
     bias: &Tensor<1>,
     stride: usize,
@@ -93,23 +106,29 @@ fn gradients_equal_burn_conv2d_on_every_network_shape() {
         let bias = Tensor::<1>::random([o], normal, &dev);
         let y_dims = [batch, o, (h - k) / s + 1, (w - k) / s + 1];
         let r = Tensor::<4>::random(y_dims, normal, &dev);
-        let fast = grads(ours, [&x, &wt, &r], &bias, s);
-        let theirs = grads(burn_conv, [&x, &wt, &r], &bias, s);
-        assert_eq!(fast.0.dims(), y_dims, "{name}");
-        let errs = [
-            ("forward", rel(fast.0, theirs.0)),
-            ("input gradient", rel(fast.1, theirs.1)),
-            ("weight gradient", rel(fast.2, theirs.2)),
-            (
-                "bias gradient",
-                rel(fast.3.unsqueeze::<4>(), theirs.3.unsqueeze::<4>()),
-            ),
-        ];
-        for (what, e) in errs {
-            assert!(
-                e < 1e-4,
-                "{name} {c}×{h}×{w} k{k} s{s} → {o}: {what} differs by {e:e}"
-            );
+        // Plain, and with the ReLU that follows the encoders' first two layers fused in.
+        for (relu, ours, theirs) in [
+            ("", ours as Run, burn_conv as Run),
+            (" + relu", ours_relu, burn_relu),
+        ] {
+            let fast = grads(ours, [&x, &wt, &r], &bias, s);
+            let theirs = grads(theirs, [&x, &wt, &r], &bias, s);
+            assert_eq!(fast.0.dims(), y_dims, "{name}");
+            let errs = [
+                ("forward", rel(fast.0, theirs.0)),
+                ("input gradient", rel(fast.1, theirs.1)),
+                ("weight gradient", rel(fast.2, theirs.2)),
+                (
+                    "bias gradient",
+                    rel(fast.3.unsqueeze::<4>(), theirs.3.unsqueeze::<4>()),
+                ),
+            ];
+            for (what, e) in errs {
+                assert!(
+                    e < 1e-4,
+                    "{name}{relu} {c}×{h}×{w} k{k} s{s} → {o}: {what} differs by {e:e}"
+                );
+            }
         }
     }
 }
