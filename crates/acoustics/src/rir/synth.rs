@@ -171,22 +171,20 @@ impl<'t> BandBuffers<'t> {
             let block_decay = decay.powi(BLOCK as i32);
             let fade = (0.001 * fs_b).max(1.0);
             let band_seed = avn_core::seed::derive(seed, b as u64);
+            let arch = pulp::Arch::new();
             let mut i = start;
             while i < n_b {
                 let len = BLOCK.min(n_b - i);
-                let e = env as f32;
-                for (j, &step) in steps.iter().enumerate().take(len) {
-                    let k = i + j;
-                    let u = (avn_core::seed::splitmix64(band_seed.wrapping_add(k as u64)) >> 40)
-                        as f32
-                        / (1_u32 << 24) as f32;
-                    let ramp = if k - start < fade as usize {
-                        (k - start) as f32 / fade as f32
-                    } else {
-                        1.0
-                    };
-                    buf[k] += (2.0 * u - 1.0) * e * step * ramp;
-                }
+                arch.dispatch(TailBlock {
+                    out: &mut buf[i..i + len],
+                    first: i,
+                    start,
+                    fade: fade as usize,
+                    fade_f: fade as f32,
+                    env: env as f32,
+                    steps: &steps,
+                    seed: band_seed,
+                });
                 env *= block_decay;
                 i += len;
             }
@@ -268,4 +266,88 @@ fn crossover_masks(n_bins: usize, fft_len: usize, fs: f64) -> Vec<(usize, f32, f
             }
         })
         .collect()
+}
+
+/// One block of [`BandBuffers::add_tail`]: `out[j] += (2u − 1)·env·steps[j]·ramp` for samples
+/// `k = first + j`, `u` uniform in [0, 1) from a hash of `(seed, k)` and `ramp` the linear
+/// fade-in over `fade` samples from `start`. A [`pulp::WithSimd`]: inlined into pulp's function
+/// for the CPU's instruction set, so that the 64-bit hash runs in vector lanes (AVX-512 has the
+/// 64-bit multiply); the same integer and float operations in the same order on every
+/// instruction set, so the same bits.
+struct TailBlock<'a> {
+    out: &'a mut [f32],
+    first: usize,
+    start: usize,
+    fade: usize,
+    fade_f: f32,
+    env: f32,
+    steps: &'a [f32],
+    seed: u64,
+}
+
+impl pulp::WithSimd for TailBlock<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let Self {
+            out,
+            first,
+            start,
+            fade,
+            fade_f,
+            env,
+            steps,
+            seed,
+        } = self;
+        for (j, (o, &step)) in out.iter_mut().zip(steps).enumerate() {
+            let k = first + j;
+            let u = (avn_core::seed::splitmix64(seed.wrapping_add(k as u64)) >> 40) as f32
+                / (1_u32 << 24) as f32;
+            let ramp = if k - start < fade {
+                (k - start) as f32 / fade_f
+            } else {
+                1.0
+            };
+            *o += (2.0 * u - 1.0) * env * step * ramp;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pulp::Simd;
+
+    /// The tail block gives the same bits on the CPU's widest instruction set as in plain
+    /// scalar code (what a machine without AVX2 runs).
+    #[test]
+    fn tail_block_bits_do_not_depend_on_the_instruction_set() {
+        let steps: Vec<f32> = (0..64).map(|j| 0.999_f32.powi(j)).collect();
+        let run = |simd: Option<pulp::Scalar>| {
+            let mut out: Vec<f32> = (0..64).map(|j| j as f32 * 1e-3).collect();
+            let block = TailBlock {
+                out: &mut out,
+                first: 1000,
+                start: 990,
+                fade: 16,
+                fade_f: 16.0,
+                env: 0.25,
+                steps: &steps,
+                seed: 0xABCD,
+            };
+            match simd {
+                Some(s) => s.vectorize(block),
+                None => pulp::Arch::new().dispatch(block),
+            }
+            out
+        };
+        let (wide, scalar) = (run(None), run(Some(pulp::Scalar)));
+        assert!(
+            wide.iter()
+                .zip(&scalar)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        assert!(wide.iter().any(|&v| v != 0.0));
+    }
 }

@@ -151,3 +151,40 @@ const PASS: usize = 8;
 /// Weights (`kk·cols`) below which [`rows_times_matrix`] runs on one task: under 256 KB the
 /// second task's start and the extra sum cost more than they save.
 const SPLIT_MIN_WEIGHTS: usize = 1 << 16;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pulp::Simd;
+
+    /// The small-batch product gives the same bits on the CPU's widest instruction set as in
+    /// plain scalar code (what a machine without AVX2 runs), remainders included.
+    #[test]
+    fn product_bits_do_not_depend_on_the_instruction_set() {
+        let (rows, kk, cols) = (5, 37, 45);
+        let ramp = |n: usize, f: f32| (0..n).map(|i| (i as f32 * f).sin()).collect::<Vec<_>>();
+        let (a, m) = (ramp(rows * kk, 0.37), ramp(kk * cols, 0.11));
+        let run = |simd: Option<pulp::Scalar>| {
+            let mut out = ramp(rows * cols, 0.05);
+            let block = AxpyBlock {
+                a: &a,
+                kk,
+                k: 0..kk,
+                m: &m,
+                cols,
+                out: &mut out,
+            };
+            match simd {
+                Some(s) => s.vectorize(block),
+                None => pulp::Arch::new().dispatch(block),
+            }
+            out
+        };
+        let (wide, scalar) = (run(None), run(Some(pulp::Scalar)));
+        assert!(
+            wide.iter()
+                .zip(&scalar)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+}
