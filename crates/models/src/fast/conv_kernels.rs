@@ -11,7 +11,8 @@
 //!
 //! the runs' weight and bias gradients are summed in run order. A run is one image where an
 //! image has enough positions for a good GEMM (then `dY` is a view of the tensor's own rows, no
-//! copy), several where it has few.
+//! copy), several where it has few. With a ReLU fused in, the forward applies it as it adds
+//! the bias, and the backward zeroes `dY` where the output is 0 as it gathers the run's rows.
 //!
 //! This replaces burn's default backward (the weight gradient as a convolution with batch and
 //! channels swapped, the input gradient as a transposed convolution), which flex does not
