@@ -30,7 +30,8 @@ const TARGET_COLUMNS: usize = 1024;
 
 /// Runs a batch is cut into at least, when it has that many images: enough to keep a few
 /// threads busy. A constant, not the thread count, so that the runs (and with them the order of
-/// the weight gradient's sums) and thus the bits are the same on every machine.
+/// the weight gradient's sums) and thus the bits are the same whatever the thread count. (A CPU
+/// with another instruction set runs other GEMM kernels, whose sums can differ in the last bits.)
 const MIN_RUNS: usize = 8;
 
 /// Images per run for `batch` images of `positions` outputs each: about [`TARGET_COLUMNS`]
