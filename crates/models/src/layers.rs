@@ -69,12 +69,12 @@ impl Conv {
 
     /// Applies the convolution and a ReLU (fused in avn's kernels, [`fast::conv2d_relu`]).
     pub fn forward_relu(&self, x: Tensor<4>) -> Tensor<4> {
-        let (w, b) = (self.weight.val(), self.bias.val());
-        if self.fast {
-            fast::conv2d_relu(x, w, b, self.stride)
+        let run = if self.fast {
+            fast::conv2d_relu
         } else {
-            burn::tensor::activation::relu(fast::burn_conv(x, w, b, self.stride))
-        }
+            fast::burn_conv_relu
+        };
+        run(x, self.weight.val(), self.bias.val(), self.stride)
     }
 }
 

@@ -44,7 +44,6 @@ pub struct RenderedRirs {
     config: RirConfig,
     /// Idle renderers; a call takes one (or builds one) and puts it back.
     idle: Mutex<Vec<RirRenderer>>,
-    sample_rate: SampleRate,
 }
 
 /// Height of the source above the floor, metres.
@@ -61,7 +60,6 @@ impl RenderedRirs {
         Ok(Self {
             idle: Mutex::new(vec![config.build()?]),
             config,
-            sample_rate: config.sample_rate,
         })
     }
 }
@@ -99,6 +97,6 @@ impl RirSource for RenderedRirs {
     }
 
     fn sample_rate(&self) -> SampleRate {
-        self.sample_rate
+        self.config.sample_rate
     }
 }

@@ -70,15 +70,9 @@ pub(crate) fn forward(
             for (bi, out_img) in out_run.chunks_exact_mut(o * p).enumerate() {
                 for ((dst, b), src) in out_img.chunks_exact_mut(p).zip(bias).zip(y.chunks_exact(n))
                 {
-                    let src = &src[bi * p..][..p];
-                    if relu {
-                        for (d, v) in dst.iter_mut().zip(src) {
-                            *d = (v + b).max(0.0);
-                        }
-                    } else {
-                        for (d, v) in dst.iter_mut().zip(src) {
-                            *d = v + b;
-                        }
+                    for (d, v) in dst.iter_mut().zip(&src[bi * p..][..p]) {
+                        let v = v + b;
+                        *d = if relu { v.max(0.0) } else { v };
                     }
                 }
             }

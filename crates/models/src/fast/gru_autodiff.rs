@@ -36,7 +36,7 @@ impl Backward<Flex, 4> for GruBackward {
         let s = ops.state;
         let g = gru_kernels::backward(
             values(&d_out),
-            &s.saved,
+            s.saved,
             &s.masks,
             values(&s.w_hh),
             s.hidden,

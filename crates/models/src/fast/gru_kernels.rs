@@ -123,10 +123,11 @@ pub(crate) struct GruGrads {
     pub(crate) b_hh: Vec<f32>,
 }
 
-/// Back-propagates `d_out` through the recurrence saved by [`forward`].
+/// Back-propagates `d_out` through the recurrence saved by [`forward`] (consumed: its `hp`
+/// becomes the weight gradient's operand without a copy).
 pub(crate) fn backward(
     d_out: &[f32],
-    saved: &GruSaved,
+    saved: GruSaved,
     masks: &[f32],
     w_hh: &[f32],
     hidden: usize,
@@ -201,7 +202,7 @@ pub(crate) fn backward(
         }
     }
     // dW_hh = hpᵀ·dgh over all steps.
-    let hp = tensor(saved.hp.clone(), [rows, h]);
+    let hp = tensor(saved.hp, [rows, h]);
     let d_w = matmul(&hp.transpose(0, 1), &tensor(d_gh, [rows, 3 * h]));
     GruGrads {
         gi: d_gi,

@@ -54,8 +54,18 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -
 pub fn conv2d_relu(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -> Tensor<4> {
     match try_im2col_with(&x, &weight, &bias, stride, true) {
         Some(y) => y,
-        None => relu(burn_conv(x, weight, bias, stride)),
+        None => burn_conv_relu(x, weight, bias, stride),
     }
+}
+
+/// burn's own convolution and ReLU with the same semantics as [`conv2d_relu`].
+pub fn burn_conv_relu(
+    x: Tensor<4>,
+    weight: Tensor<4>,
+    bias: Tensor<1>,
+    stride: usize,
+) -> Tensor<4> {
+    relu(burn_conv(x, weight, bias, stride))
 }
 
 /// burn's own convolution with the same semantics as [`conv2d`].
@@ -80,7 +90,7 @@ pub fn try_im2col(
     try_im2col_with(x, weight, bias, stride, false)
 }
 
-/// [`try_im2col`], followed by a ReLU when `relu` (the fused form of [`conv2d_relu`]).
+/// [`try_im2col`] followed by a ReLU, fused (the kernels of [`conv2d_relu`]).
 pub fn try_im2col_relu(
     x: &Tensor<4>,
     weight: &Tensor<4>,

@@ -1,7 +1,7 @@
 //! avn's im2col + GEMM convolution against burn's `conv2d`: forward and the gradients of the
 //! input, weight and bias, on every layer shape the AV-NAV and AV-WaN encoders use.
 
-use avn_models::fast::{burn_conv, try_im2col, try_im2col_relu};
+use avn_models::fast::{burn_conv, burn_conv_relu, try_im2col, try_im2col_relu};
 use avn_models::{Stack, VISUAL_STACK, audio_kernel_rule, map_kernel_rule};
 use burn::prelude::*;
 use burn::tensor::Distribution;
@@ -63,11 +63,6 @@ fn ours_relu(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<
     try_im2col_relu(&x, &w, &b, stride).expect("avn's kernels take flex f32 tensors")
 }
 
-/// burn's convolution, then burn's ReLU.
-fn burn_relu(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<4> {
-    burn::tensor::activation::relu(burn_conv(x, w, b, stride))
-}
-
 /// A convolution under test.
 type Run = fn(Tensor<4>, Tensor<4>, Tensor<1>, usize) -> Tensor<4>;
 
@@ -109,7 +104,7 @@ fn gradients_equal_burn_conv2d_on_every_network_shape() {
         // Plain, and with the ReLU that follows the encoders' first two layers fused in.
         for (relu, ours, theirs) in [
             ("", ours as Run, burn_conv as Run),
-            (" + relu", ours_relu, burn_relu),
+            (" + relu", ours_relu, burn_conv_relu),
         ] {
             let fast = grads(ours, [&x, &wt, &r], &bias, s);
             let theirs = grads(theirs, [&x, &wt, &r], &bias, s);
