@@ -83,10 +83,20 @@ impl ConvEncoder {
     }
 
     /// Encodes a batch.
+    ///
+    /// With avn's kernels the convolutions run channels last (their own layout): the input is
+    /// permuted once before the first and the output once after the last, back to the
+    /// channel-major order SoundSpaces flattens in.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
-        let x = self.c1.forward_relu(x);
-        let x = self.c2.forward_relu(x);
-        let x = self.c3.forward(x);
+        let x = if self.c1.fast {
+            let x = self.c1.forward_nhwc(x.permute([0, 2, 3, 1]), true);
+            let x = self.c2.forward_nhwc(x, true);
+            self.c3.forward_nhwc(x, false).permute([0, 3, 1, 2])
+        } else {
+            let x = self.c1.forward_relu(x);
+            let x = self.c2.forward_relu(x);
+            self.c3.forward(x)
+        };
         relu(self.fc.forward(x.flatten::<2>(1, 3)))
     }
 }

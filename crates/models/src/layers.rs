@@ -76,6 +76,23 @@ impl Conv {
         };
         run(x, self.weight.val(), self.bias.val(), self.stride)
     }
+
+    /// Applies the convolution, followed by a ReLU when `relu`, to a channels-last input
+    /// `[batch, h, w, in]` → `[batch, ho, wo, out]`: avn's kernels' own layout
+    /// ([`fast::conv2d_nhwc`]), so a stack of layers runs without permutations between them.
+    /// With `fast` off, burn's `conv2d` between two permutations.
+    pub fn forward_nhwc(&self, x: Tensor<4>, relu: bool) -> Tensor<4> {
+        let (w, b) = (self.weight.val(), self.bias.val());
+        if self.fast {
+            return fast::conv2d_nhwc(x, w, b, self.stride, relu);
+        }
+        let run = if relu {
+            fast::burn_conv_relu
+        } else {
+            fast::burn_conv
+        };
+        run(x.permute([0, 3, 1, 2]), w, b, self.stride).permute([0, 2, 3, 1])
+    }
 }
 
 /// A fully connected layer, `y = x·W + b` with `W` stored `[in, out]` (burn's layout; PyTorch

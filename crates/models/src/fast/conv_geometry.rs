@@ -1,13 +1,21 @@
-//! The shape of one "valid" (unpadded) square-kernel convolution, and the two layout moves of
-//! the im2col formulation: gathering the input patches into a matrix (`im2col`) and scattering
-//! that matrix's gradient back onto the input (`col2im`, the adjoint of `im2col`).
+//! The shape of one "valid" (unpadded) square-kernel convolution, and the layout moves of the
+//! im2col formulation: gathering the input patches into a matrix (`im2col`), scattering that
+//! matrix's gradient back onto the input (`col2im`, the adjoint of `im2col`), and reordering
+//! the weight's taps to match.
 //!
 //! # Layouts (all row-major, `f32`)
-//! - input `x`: `[batch, c, h, w]` (NCHW);
-//! - weight: `[out, c, k, k]`, read as the matrix `[out, K]` with `K = c·k·k`, row `(ci, ki, kj)`;
-//! - patch matrix of a run of images `b0..b1`: `[K, n]` with `n = (b1 − b0)·P`, `P = ho·wo`,
-//!   column `(b − b0)·P + oh·wo + ow` holding `x[b, ci, oh·s + ki, ow·s + kj]` in row
-//!   `(ci·k + ki)·k + kj` (Caffe's column layout, extended across images).
+//! - input `x`: `[batch, h, w, c]` (NHWC, channels last), output `[batch, ho, wo, o]`;
+//! - weight: PyTorch's `[o, c, k, k]`; the kernels use it reordered to `[o, k, k, c]`
+//!   ([`ConvGeometry::taps_last`]), read as the matrix `[o, K]` with `K = k·k·c`, column
+//!   `(ki·k + kj)·c + ci`;
+//! - patch matrix of a run of images `b0..b1`: `[n, K]` with `n = (b1 − b0)·P`, `P = ho·wo`, row
+//!   `(b − b0)·P + oh·wo + ow` holding `x[b, oh·s + ki, ow·s + kj, ci]` in column
+//!   `(ki·k + kj)·c + ci`.
+//!
+//! With channels last, one kernel row of a patch (`kj = 0..k`, all channels) is `k·c`
+//! consecutive input values, so a patch is `k` slice copies: no per-value index table, and
+//! `col2im` is `k` slice additions per patch. The output rows of a run, `[n, o]`, are already
+//! the next layer's channels-last input.
 
 use std::ops::Range;
 
@@ -63,43 +71,31 @@ impl ConvGeometry {
         self.c * self.h * self.w
     }
 
-    /// Offsets into an input plane of each output position's top-left tap, `(oh·s)·w + ow·s`,
-    /// in position order. Tap `(ki, kj)` of channel `ci` adds [`Self::row_offset`].
-    fn position_offsets(&self) -> Vec<usize> {
-        let (s, w) = (self.s, self.w);
-        (0..self.ho)
-            .flat_map(|oh| (0..self.wo).map(move |ow| oh * s * w + ow * s))
-            .collect()
+    /// Values in one kernel row of a patch, `k·c`: consecutive in a channels-last input.
+    fn span(&self) -> usize {
+        self.k * self.c
     }
 
-    /// The offset in an input image of patch row `(ci, ki, kj)`'s tap at the origin.
-    fn row_offset(&self, ci: usize, ki: usize, kj: usize) -> usize {
-        (ci * self.h + ki) * self.w + kj
+    /// The offset in an input image of kernel row `ki` of output position `(oh, ow)`'s patch.
+    fn tap_row(&self, oh: usize, ow: usize, ki: usize) -> usize {
+        ((oh * self.s + ki) * self.w + ow * self.s) * self.c
     }
 
-    /// Gathers images `images` of `x` (`[batch, c, h, w]`) into the `[K, n]` patch matrix (see
-    /// the module's layouts).
-    ///
-    /// One gather per (row, image) through a table of position offsets: no loop per output
-    /// row, which costs more than the copy itself for the spectrogram's few columns.
+    /// Gathers images `images` of `x` (`[batch, h, w, c]`) into the `[n, K]` patch matrix (see
+    /// the module's layouts): `k` slice copies of `k·c` values per output position.
     ///
     /// # Panics
     /// If `x` lacks the images.
     pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>) -> Vec<f32> {
-        let offsets = self.position_offsets();
-        let reach = offsets.last().map_or(0, |o| o + 1);
-        let il = self.image_len();
+        let (il, span) = (self.image_len(), self.span());
         let mut cols = Vec::with_capacity(self.patch_len() * images.len() * self.positions());
-        for ci in 0..self.c {
-            for ki in 0..self.k {
-                for kj in 0..self.k {
-                    let row = self.row_offset(ci, ki, kj);
-                    for b in images.clone() {
-                        let src = &x[b * il + row..][..reach];
-                        // Every offset is below `reach`, so `get` never misses; unlike
-                        // indexing it cannot panic, which lets `extend` keep its length in a
-                        // register (15–35 % faster here).
-                        cols.extend(offsets.iter().map(|&o| src.get(o).copied().unwrap_or(0.0)));
+        for b in images {
+            let img = &x[b * il..][..il];
+            for oh in 0..self.ho {
+                for ow in 0..self.wo {
+                    for ki in 0..self.k {
+                        let at = self.tap_row(oh, ow, ki);
+                        cols.extend_from_slice(&img[at..at + span]);
                     }
                 }
             }
@@ -107,36 +103,71 @@ impl ConvGeometry {
         cols
     }
 
-    /// Adds the patch-matrix gradient `cols` (`[K, n]` for `dx.len() / image_len` images) onto
-    /// those images' input gradient `dx` (`[images, c, h, w]`): the adjoint of [`Self::im2col`].
+    /// Adds the patch-matrix gradient `cols` (`[n, K]` for `dx.len() / image_len` images) onto
+    /// those images' input gradient `dx` (`[images, h, w, c]`): the adjoint of
+    /// [`Self::im2col`], `k` slice additions per output position.
     ///
     /// # Panics
     /// If the lengths disagree.
     pub(crate) fn col2im_add(&self, cols: &[f32], dx: &mut [f32]) {
-        let offsets = self.position_offsets();
-        let reach = offsets.last().map_or(0, |o| o + 1);
-        let (p, il) = (self.positions(), self.image_len());
+        let (p, il, kl, span) = (
+            self.positions(),
+            self.image_len(),
+            self.patch_len(),
+            self.span(),
+        );
         let images = dx.len() / il;
         assert_eq!(dx.len(), images * il, "input gradient size");
-        let n = images * p;
-        assert_eq!(cols.len(), self.patch_len() * n, "patch matrix size");
-        let mut rows = cols.chunks_exact(n);
-        for ci in 0..self.c {
-            for ki in 0..self.k {
-                for kj in 0..self.k {
-                    let row = self.row_offset(ci, ki, kj);
-                    let src_row = rows.next().expect("one row per (c, ki, kj)");
-                    for (b, src) in src_row.chunks_exact(p).enumerate() {
-                        let dst = &mut dx[b * il + row..][..reach];
-                        for (&o, v) in offsets.iter().zip(src) {
-                            if let Some(d) = dst.get_mut(o) {
-                                *d += *v;
-                            }
+        assert_eq!(cols.len(), kl * images * p, "patch matrix size");
+        let mut patches = cols.chunks_exact(kl);
+        for img in dx.chunks_exact_mut(il) {
+            for oh in 0..self.ho {
+                for ow in 0..self.wo {
+                    let patch = patches.next().expect("one patch per position");
+                    for (ki, src) in patch.chunks_exact(span).enumerate() {
+                        let at = self.tap_row(oh, ow, ki);
+                        for (d, v) in img[at..at + span].iter_mut().zip(src) {
+                            *d += *v;
                         }
                     }
                 }
             }
         }
+    }
+
+    /// `weight` (`[o, c, k, k]`, PyTorch's order) reordered to `[o, k, k, c]`, the patch
+    /// matrix's column order.
+    pub(crate) fn taps_last(&self, weight: &[f32]) -> Vec<f32> {
+        let (c, kk) = (self.c, self.k * self.k);
+        let mut out = vec![0.0; weight.len()];
+        for (src, dst) in weight
+            .chunks_exact(self.patch_len())
+            .zip(out.chunks_exact_mut(self.patch_len()))
+        {
+            for ci in 0..c {
+                for t in 0..kk {
+                    dst[t * c + ci] = src[ci * kk + t];
+                }
+            }
+        }
+        out
+    }
+
+    /// The inverse of [`Self::taps_last`]: `[o, k, k, c]` back to `[o, c, k, k]`.
+    pub(crate) fn channels_first(&self, weight: &[f32]) -> Vec<f32> {
+        let (c, kk) = (self.c, self.k * self.k);
+        let mut out = vec![0.0; weight.len()];
+        for (src, dst) in weight
+            .chunks_exact(self.patch_len())
+            .zip(out.chunks_exact_mut(self.patch_len()))
+        {
+            for ci in 0..c {
+                for t in 0..kk {
+                    dst[ci * kk + t] = src[t * c + ci];
+                }
+            }
+        }
+        out
     }
 }
 
@@ -162,19 +193,30 @@ mod tests {
         let x = ramp(3 * g.image_len());
         let cols = g.im2col(&x, 1..3);
         assert_eq!(cols.len(), g.patch_len() * 2 * g.positions());
-        let n = 2 * g.positions();
+        let kl = g.patch_len();
         for bi in 0..2 {
             for ci in 0..2 {
                 for (ki, kj) in [(0, 0), (1, 2), (2, 1)] {
                     for (oh, ow) in [(0, 0), (3, 2), (2, 1)] {
-                        let row = (ci * 3 + ki) * 3 + kj;
-                        let col = bi * g.positions() + oh * g.wo + ow;
-                        let xi = (((bi + 1) * 2 + ci) * 9 + oh * 2 + ki) * 7 + ow * 2 + kj;
-                        assert_eq!(cols[row * n + col], x[xi]);
+                        let col = (ki * 3 + kj) * 2 + ci;
+                        let row = bi * g.positions() + oh * g.wo + ow;
+                        let xi = (((bi + 1) * 9 + oh * 2 + ki) * 7 + ow * 2 + kj) * 2 + ci;
+                        assert_eq!(cols[row * kl + col], x[xi]);
                     }
                 }
             }
         }
+    }
+
+    #[test]
+    fn taps_last_reorders_the_weight_and_channels_first_undoes_it() {
+        let g = ConvGeometry::new(3, 9, 9, 2, 1).expect("fits");
+        let w = ramp(4 * g.patch_len());
+        let t = g.taps_last(&w);
+        // o = 1, ci = 2, ki = 1, kj = 0: PyTorch index ((1·3 + 2)·2 + 1)·2 + 0, taps-last
+        // index 1·12 + (1·2 + 0)·3 + 2.
+        assert_eq!(t[12 + 2 * 3 + 2], w[((3 + 2) * 2 + 1) * 2]);
+        assert_eq!(g.channels_first(&t), w);
     }
 
     /// `col2im_add` is the adjoint of `im2col`: ⟨im2col(x), y⟩ = ⟨x, col2im(y)⟩.

@@ -1,18 +1,19 @@
-//! The im2col + GEMM convolution, forward and backward, on burn-flex tensors (`f32`, NCHW,
-//! square kernels, no padding; layouts in [`super::conv_geometry`]).
+//! The im2col + GEMM convolution, forward and backward, on burn-flex tensors (`f32`,
+//! channels last, square kernels, no padding; layouts in [`super::conv_geometry`]).
 //!
 //! The batch is cut into runs of whole images; each run is one task on rayon's pool with its
 //! own patch matrix and GEMMs ([`super::host::matmul`]: the `gemm` crate, AVX-512 where the CPU
-//! has it), so the work is parallel across images. Per run of `nb` images (`n = nb·P`):
-//! - forward: `Y[o, n] = W[o, K] · cols[K, n]`, written to `[b, o, P]` with the bias added;
-//! - weight gradient: `dW[o, K] = dY[o, n] · cols[K, n]ᵀ` (`cols` rebuilt from `x`, not kept);
-//! - input gradient: `dcols[K, n] = W[o, K]ᵀ · dY[o, n]`, then `col2im` onto `dx`;
-//! - bias gradient: `db[o] = Σ_n dY[o, n]`;
+//! has it), so the work is parallel across images. With the weight `W` as `[o, K]` (taps
+//! last) and per run of `nb` images (`n = nb·P` rows):
+//! - forward: `Y[n, o] = cols[n, K] · Wᵀ`, the bias added: already the output's rows;
+//! - weight gradient: `dW[o, K] = dY[n, o]ᵀ · cols[n, K]` (`cols` rebuilt from `x`, not kept);
+//! - input gradient: `dcols[n, K] = dY[n, o] · W`, then `col2im` onto `dx`;
+//! - bias gradient: `db[o] = Σ_n dY[n, o]`;
 //!
 //! the runs' weight and bias gradients are summed in run order. A run is one image where an
-//! image has enough positions for a good GEMM (then `dY` is a view of the tensor's own rows, no
-//! copy), several where it has few. With a ReLU fused in, the forward applies it as it adds
-//! the bias, and the backward zeroes `dY` where the output is 0 as it gathers the run's rows.
+//! image has enough positions for a good GEMM, several where it has few; its `dY` is a view of
+//! the output gradient's own rows. With a ReLU fused in, the forward applies it as it adds the
+//! bias, and the backward zeroes `dY` where the output is 0.
 //!
 //! This replaces burn's default backward (the weight gradient as a convolution with batch and
 //! channels swapped, the input gradient as a transposed convolution), which flex does not
@@ -42,8 +43,9 @@ fn images_per_run(batch: usize, positions: usize) -> usize {
     by_size.min(by_runs).max(1)
 }
 
-/// The convolution of `x` (`[batch, c, h, w]`) with `weight` (`[o, c, k, k]`) and `bias`
-/// (`[o]`): `[batch, o, ho, wo]`; with `relu`, `max(0, ·)` of it, applied as the bias is added.
+/// The convolution of `x` (`[batch, h, w, c]`) with `weight` (`[o, c, k, k]`, PyTorch's order)
+/// and `bias` (`[o]`): `[batch, ho, wo, o]`; with `relu`, `max(0, ·)` of it, applied as the
+/// bias is added.
 pub(crate) fn forward(
     x: &FlexTensor,
     weight: &FlexTensor,
@@ -56,34 +58,31 @@ pub(crate) fn forward(
     let (x, bias) = (contiguous(x), contiguous(bias));
     let (xs, bias) = (values(&x), values(&bias));
     let (p, kl) = (g.positions(), g.patch_len());
-    let w = contiguous(weight).reshape(Shape::from([o, kl]));
-    let mut out = zeroed(batch * o * p);
+    // Wᵀ `[K, o]`, a strided view of the taps-last weight.
+    let w_t = tensor(g.taps_last(values(&contiguous(weight))), [o, kl]).transpose(0, 1);
+    let mut out = zeroed(batch * p * o);
     let per_run = images_per_run(batch, p);
-    out.par_chunks_mut(per_run * o * p)
+    out.par_chunks_mut(per_run * p * o)
         .enumerate()
         .for_each(|(run, out_run)| {
             let b0 = run * per_run;
-            let nb = out_run.len() / (o * p);
-            let n = nb * p;
-            let y = matmul(&w, &tensor(g.im2col(xs, b0..b0 + nb), [kl, n]));
-            let y = values(&y);
-            for (bi, out_img) in out_run.chunks_exact_mut(o * p).enumerate() {
-                for ((dst, b), src) in out_img.chunks_exact_mut(p).zip(bias).zip(y.chunks_exact(n))
-                {
-                    for (d, v) in dst.iter_mut().zip(&src[bi * p..][..p]) {
-                        let v = v + b;
-                        *d = if relu { v.max(0.0) } else { v };
-                    }
+            let n = out_run.len() / o;
+            let nb = n / p;
+            let y = matmul(&tensor(g.im2col(xs, b0..b0 + nb), [n, kl]), &w_t);
+            for (dst, src) in out_run.chunks_exact_mut(o).zip(values(&y).chunks_exact(o)) {
+                for ((d, v), b) in dst.iter_mut().zip(src).zip(bias) {
+                    let v = v + b;
+                    *d = if relu { v.max(0.0) } else { v };
                 }
             }
         });
-    tensor(out, [batch, o, g.ho, g.wo])
+    tensor(out, [batch, g.ho, g.wo, o])
 }
 
 /// The gradients of [`forward`] for the output gradient `dy` (`[batch, o, ho, wo]`).
 #[derive(Debug)]
 pub(crate) struct ConvGrads {
-    /// `[batch, c, h, w]`, when asked for.
+    /// `[batch, h, w, c]`, when asked for.
     pub(crate) x: Option<FlexTensor>,
     /// `[o, c, k, k]`.
     pub(crate) weight: FlexTensor,
@@ -91,15 +90,15 @@ pub(crate) struct ConvGrads {
     pub(crate) bias: FlexTensor,
 }
 
-/// One run's partial weight (`[o, K]`) and bias gradients.
+/// One run's partial weight (`[o, K]`, taps last) and bias gradients.
 struct Partial {
     weight: FlexTensor,
     bias: Vec<f32>,
 }
 
-/// The gradients of the convolution at `x`, `weight` for the output gradient `dy`; the input
-/// gradient only when `want_x`. `relu_out` is the output of a forward with `relu` (the
-/// gradient passes where it is positive), `None` for one without.
+/// The gradients of the convolution at `x`, `weight` for the output gradient `dy`
+/// (`[batch, ho, wo, o]`); the input gradient only when `want_x`. `relu_out` is the output of a
+/// forward with `relu` (the gradient passes where it is positive), `None` for one without.
 pub(crate) fn backward(
     x: &FlexTensor,
     weight: &FlexTensor,
@@ -115,49 +114,38 @@ pub(crate) fn backward(
     let ys = y.as_ref().map(values);
     let xs = values(&x);
     let (p, kl) = (g.positions(), g.patch_len());
-    // Wᵀ `[K, o]`, a strided view.
-    let w_t = contiguous(weight)
-        .reshape(Shape::from([o, kl]))
-        .transpose(0, 1);
-    // dY as `[batch·o, P]`: image b's `[o, P]` are rows `b·o..(b+1)·o`.
-    let dy_rows = dy.reshape(Shape::from([batch * o, p]));
+    let w = tensor(g.taps_last(values(&contiguous(weight))), [o, kl]);
+    // dY as `[batch·P, o]`: image b's rows are `b·P..(b+1)·P`.
+    let dy_rows = dy.reshape(Shape::from([batch * p, o]));
     let dys = values(&dy);
     let per_run = images_per_run(batch, p);
     let run = |r: usize, dx: Option<&mut [f32]>| -> Partial {
         let b0 = r * per_run;
-        let nb = per_run.min(batch - b0);
-        let n = nb * p;
-        // dY of the run as [o, n] (through the ReLU's mask): a view of the tensor's own rows
-        // for one image without ReLU, else gathered.
-        let dyr = if nb == 1 && ys.is_none() {
-            dy_rows.narrow(0, b0 * o, o)
-        } else {
-            let mut rows = Vec::with_capacity(o * n);
-            for oc in 0..o {
-                for b in b0..b0 + nb {
-                    let at = (b * o + oc) * p;
-                    let d = &dys[at..][..p];
-                    match ys {
-                        Some(y) => rows.extend(
-                            d.iter()
-                                .zip(&y[at..][..p])
-                                .map(|(&d, &y)| if y > 0.0 { d } else { 0.0 }),
-                        ),
-                        None => rows.extend_from_slice(d),
-                    }
-                }
+        let n = per_run.min(batch - b0) * p;
+        let rows = b0 * p..b0 * p + n;
+        // dY of the run as [n, o]: a view of the tensor's own rows, or through the ReLU's mask.
+        let at = rows.start * o..rows.end * o;
+        let masked: Option<Vec<f32>> = ys.map(|y| {
+            dys[at.clone()]
+                .iter()
+                .zip(&y[at.clone()])
+                .map(|(&d, &y)| if y > 0.0 { d } else { 0.0 })
+                .collect()
+        });
+        let mut bias = vec![0.0_f32; o];
+        for row in masked.as_deref().unwrap_or(&dys[at]).chunks_exact(o) {
+            for (a, v) in bias.iter_mut().zip(row) {
+                *a += v;
             }
-            tensor(rows, [o, n])
+        }
+        let dyr = match masked {
+            Some(m) => tensor(m, [n, o]),
+            None => dy_rows.narrow(0, rows.start, n),
         };
-        let bias = contiguous(&dyr);
-        let bias = values(&bias)
-            .chunks_exact(n)
-            .map(|row| row.iter().sum())
-            .collect();
-        let cols = tensor(g.im2col(xs, b0..b0 + nb), [kl, n]);
-        let weight = matmul(&dyr, &cols.transpose(0, 1));
+        let cols = tensor(g.im2col(xs, b0..b0 + n / p), [n, kl]);
+        let weight = matmul(&dyr.transpose(0, 1), &cols);
         if let Some(dx) = dx {
-            g.col2im_add(values(&matmul(&w_t, &dyr)), dx);
+            g.col2im_add(values(&matmul(&dyr, &w)), dx);
         }
         Partial { weight, bias }
     };
@@ -185,8 +173,8 @@ pub(crate) fn backward(
         }
     }
     ConvGrads {
-        x: dx.map(|v| tensor(v, [batch, g.c, g.h, g.w])),
-        weight: tensor(dw, [o, g.c, g.k, g.k]),
+        x: dx.map(|v| tensor(v, [batch, g.h, g.w, g.c])),
+        weight: tensor(g.channels_first(&dw), [o, g.c, g.k, g.k]),
         bias: tensor(db, [o]),
     }
 }

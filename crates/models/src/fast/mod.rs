@@ -29,6 +29,10 @@ use conv_geometry::ConvGeometry;
 /// A "valid" convolution (no padding, dilation 1, one group) with a square kernel and the
 /// same `stride` on both axes, through avn's kernels where the backend allows.
 ///
+/// avn's kernels work channels last ([`conv2d_nhwc`]); this channels-first form permutes its
+/// input and output around them. A stack of convolutions is faster in [`conv2d_nhwc`]
+/// throughout.
+///
 /// # Shapes
 /// `x`: `[batch, c, h, w]`, `weight`: `[o, c, k, k]`, `bias`: `[o]` →
 /// `[batch, o, (h − k)/stride + 1, (w − k)/stride + 1]`.
@@ -43,8 +47,8 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -
 }
 
 /// `max(0, conv2d(x, weight, bias, stride))`, with the ReLU fused into avn's kernels where
-/// they run (applied as the bias is added; its gradient mask applied as the backward gathers
-/// the output gradient), saving two passes over the activations and burn's ReLU nodes.
+/// they run (applied as the bias is added; its gradient mask applied to the output gradient
+/// in the backward), saving two passes over the activations and burn's ReLU nodes.
 ///
 /// # Shapes
 /// As [`conv2d`].
@@ -52,10 +56,34 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -
 /// # Panics
 /// As [`conv2d`].
 pub fn conv2d_relu(x: Tensor<4>, weight: Tensor<4>, bias: Tensor<1>, stride: usize) -> Tensor<4> {
-    match try_im2col_with(&x, &weight, &bias, stride, true) {
+    match try_im2col_relu(&x, &weight, &bias, stride) {
         Some(y) => y,
         None => burn_conv_relu(x, weight, bias, stride),
     }
+}
+
+/// [`conv2d`] (`relu` false) or [`conv2d_relu`] (`relu` true) on channels-last tensors, the
+/// layout of avn's kernels: no permutation where they run; burn's convolution between two
+/// permutations elsewhere.
+///
+/// # Shapes
+/// `x`: `[batch, h, w, c]`, `weight`: `[o, c, k, k]` (PyTorch's order, as for [`conv2d`]),
+/// `bias`: `[o]` → `[batch, (h − k)/stride + 1, (w − k)/stride + 1, o]`.
+///
+/// # Panics
+/// As [`conv2d`].
+pub fn conv2d_nhwc(
+    x: Tensor<4>,
+    weight: Tensor<4>,
+    bias: Tensor<1>,
+    stride: usize,
+    relu: bool,
+) -> Tensor<4> {
+    if let Some(y) = try_im2col_nhwc(&x, &weight, &bias, stride, relu) {
+        return y;
+    }
+    let run = if relu { burn_conv_relu } else { burn_conv };
+    run(x.permute([0, 3, 1, 2]), weight, bias, stride).permute([0, 2, 3, 1])
 }
 
 /// burn's own convolution and ReLU with the same semantics as [`conv2d_relu`].
@@ -87,7 +115,7 @@ pub fn try_im2col(
     bias: &Tensor<1>,
     stride: usize,
 ) -> Option<Tensor<4>> {
-    try_im2col_with(x, weight, bias, stride, false)
+    channels_first(x, weight, bias, stride, false)
 }
 
 /// [`try_im2col`] followed by a ReLU, fused (the kernels of [`conv2d_relu`]).
@@ -97,17 +125,31 @@ pub fn try_im2col_relu(
     bias: &Tensor<1>,
     stride: usize,
 ) -> Option<Tensor<4>> {
-    try_im2col_with(x, weight, bias, stride, true)
+    channels_first(x, weight, bias, stride, true)
 }
 
-fn try_im2col_with(
+/// [`try_im2col_nhwc`] between the permutations of a channels-first input and output.
+fn channels_first(
     x: &Tensor<4>,
     weight: &Tensor<4>,
     bias: &Tensor<1>,
     stride: usize,
     relu: bool,
 ) -> Option<Tensor<4>> {
-    let [_, c, h, w] = x.dims();
+    try_im2col_nhwc(&x.clone().permute([0, 2, 3, 1]), weight, bias, stride, relu)
+        .map(|y| y.permute([0, 3, 1, 2]))
+}
+
+/// The convolution of [`conv2d_nhwc`] by avn's kernels (channels last), or `None` where they
+/// do not apply (as [`try_im2col`]).
+pub fn try_im2col_nhwc(
+    x: &Tensor<4>,
+    weight: &Tensor<4>,
+    bias: &Tensor<1>,
+    stride: usize,
+    relu: bool,
+) -> Option<Tensor<4>> {
+    let [_, h, w, c] = x.dims();
     let [o, wc, k, k2] = weight.dims();
     if wc != c || k != k2 || bias.dims() != [o] || x.dtype() != DType::F32 {
         return None;
