@@ -81,26 +81,49 @@ impl ConvGeometry {
         ((oh * self.s + ki) * self.w + ow * self.s) * self.c
     }
 
-    /// Gathers images `images` of `x` (`[batch, h, w, c]`) into the `[n, K]` patch matrix (see
-    /// the module's layouts): `k` slice copies of `k·c` values per output position.
+    /// Gathers the patch rows `rows` of `x` (`[batch, h, w, c]`) into a `[rows.len(), K]`
+    /// patch matrix (see the module's layouts; row `b·P + oh·wo + ow` of the whole batch is
+    /// image `b`'s position `(oh, ow)`, so a range may start and end inside an image): `k` slice
+    /// copies of `k·c` values per row.
     ///
     /// # Panics
-    /// If `x` lacks the images.
-    pub(crate) fn im2col(&self, x: &[f32], images: Range<usize>) -> Vec<f32> {
-        let (il, span) = (self.image_len(), self.span());
-        let mut cols = Vec::with_capacity(self.patch_len() * images.len() * self.positions());
-        for b in images {
+    /// If `x` lacks the rows' images.
+    pub(crate) fn im2col(&self, x: &[f32], rows: Range<usize>) -> Vec<f32> {
+        let span = self.span();
+        let mut cols = Vec::with_capacity(self.patch_len() * rows.len());
+        // The first layers' short spans as fixed-size copies (a few vector moves, where a
+        // `memcpy` call of 32–40 bytes costs more than the copy).
+        match span {
+            8 => self.gather::<8>(x, rows, &mut cols),
+            10 => self.gather::<10>(x, rows, &mut cols),
+            16 => self.gather::<16>(x, rows, &mut cols),
+            32 => self.gather::<32>(x, rows, &mut cols),
+            _ => self.gather::<0>(x, rows, &mut cols),
+        }
+        cols
+    }
+
+    /// [`Self::im2col`]'s loop, its spans copied as `[f32; N]` when `N` is the span (`0`: any
+    /// span, through a slice copy).
+    fn gather<const N: usize>(&self, x: &[f32], rows: Range<usize>, cols: &mut Vec<f32>) {
+        let (il, span, p) = (self.image_len(), self.span(), self.positions());
+        let mut r = rows.start;
+        while r < rows.end {
+            let (b, first) = (r / p, r % p);
+            let last = p.min(first + rows.end - r);
             let img = &x[b * il..][..il];
-            for oh in 0..self.ho {
-                for ow in 0..self.wo {
-                    for ki in 0..self.k {
-                        let at = self.tap_row(oh, ow, ki);
-                        cols.extend_from_slice(&img[at..at + span]);
+            for pos in first..last {
+                let (oh, ow) = (pos / self.wo, pos % self.wo);
+                for ki in 0..self.k {
+                    let src = &img[self.tap_row(oh, ow, ki)..][..span];
+                    match <&[f32; N]>::try_from(src) {
+                        Ok(fixed) if N > 0 => cols.extend_from_slice(fixed),
+                        _ => cols.extend_from_slice(src),
                     }
                 }
             }
+            r += last - first;
         }
-        cols
     }
 
     /// Adds the patch-matrix gradient `cols` (`[n, K]` for `dx.len() / image_len` images) onto
@@ -191,7 +214,7 @@ mod tests {
     fn im2col_picks_the_strided_patch_values() {
         let g = ConvGeometry::new(2, 9, 7, 3, 2).expect("fits");
         let x = ramp(3 * g.image_len());
-        let cols = g.im2col(&x, 1..3);
+        let cols = g.im2col(&x, g.positions()..3 * g.positions());
         assert_eq!(cols.len(), g.patch_len() * 2 * g.positions());
         let kl = g.patch_len();
         for bi in 0..2 {
@@ -206,6 +229,10 @@ mod tests {
                 }
             }
         }
+        // A range that starts and ends inside images is the same rows of the whole.
+        let p = g.positions();
+        let whole = g.im2col(&x, 0..3 * p);
+        assert_eq!(g.im2col(&x, 5..p + 7), whole[5 * kl..(p + 7) * kl]);
     }
 
     #[test]
@@ -231,7 +258,7 @@ mod tests {
             let g = ConvGeometry::new(c, h, w, k, s).expect("fits");
             let x = ramp(2 * g.image_len());
             let y: Vec<f32> = ramp(g.patch_len() * 2 * g.positions() + 5)[5..].to_vec();
-            let cols = g.im2col(&x, 0..2);
+            let cols = g.im2col(&x, 0..2 * g.positions());
             let lhs: f64 = cols.iter().zip(&y).map(|(a, b)| f64::from(a * b)).sum();
             let mut dx = vec![0.0; x.len()];
             g.col2im_add(&y, &mut dx);

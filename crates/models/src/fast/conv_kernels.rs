@@ -1,19 +1,22 @@
 //! The im2col + GEMM convolution, forward and backward, on burn-flex tensors (`f32`,
 //! channels last, square kernels, no padding; layouts in [`super::conv_geometry`]).
 //!
-//! The batch is cut into runs of whole images; each run is one task on rayon's pool with its
-//! own patch matrix and GEMMs ([`super::host::matmul`]: the `gemm` crate, AVX-512 where the CPU
-//! has it), so the work is parallel across images. With the weight `W` as `[o, K]` (taps
-//! last) and per run of `nb` images (`n = nb·P` rows):
+//! The work is cut into runs, each one task on rayon's pool with its own patch matrix and
+//! GEMMs ([`super::host::matmul`]: the `gemm` crate, AVX-512 where the CPU has it). The
+//! forward's runs are ranges of patch rows (positions of the whole batch, so a few images of
+//! rollout inference still make several runs); the backward's are runs of whole images, so
+//! that each run's input gradient is its own. With the weight `W` as `[o, K]` (taps last) and
+//! per run of `n` patch rows:
 //! - forward: `Y[n, o] = cols[n, K] · Wᵀ`, the bias added: already the output's rows;
 //! - weight gradient: `dW[o, K] = dY[n, o]ᵀ · cols[n, K]` (`cols` rebuilt from `x`, not kept);
 //! - input gradient: `dcols[n, K] = dY[n, o] · W`, then `col2im` onto `dx`;
 //! - bias gradient: `db[o] = Σ_n dY[n, o]`;
 //!
-//! the runs' weight and bias gradients are summed in run order. A run is one image where an
-//! image has enough positions for a good GEMM, several where it has few; its `dY` is a view of
-//! the output gradient's own rows. With a ReLU fused in, the forward applies it as it adds the
-//! bias, and the backward zeroes `dY` where the output is 0.
+//! the runs' weight and bias gradients are summed in run order. A backward run is one image
+//! where an image has enough positions for a good GEMM, several where it has few; its `dY` is
+//! a view of the output gradient's own rows. With a ReLU fused in, the forward applies it as
+//! it adds the bias, and the backward zeroes `dY` where the output is 0. The runs depend only
+//! on the sizes, never on the thread count.
 //!
 //! This replaces burn's default backward (the weight gradient as a convolution with batch and
 //! channels swapped, the input gradient as a transposed convolution), which flex does not
@@ -43,6 +46,19 @@ fn images_per_run(batch: usize, positions: usize) -> usize {
     by_size.min(by_runs).max(1)
 }
 
+/// Patch rows per forward run for `rows` rows in all: [`TARGET_COLUMNS`], or fewer so that
+/// there are at least [`MIN_RUNS`] runs (rollout inference's few images). A forward run may cut
+/// an image: its rows only write their own outputs, so nothing is summed across runs.
+fn rows_per_run(rows: usize) -> usize {
+    TARGET_COLUMNS
+        .min(rows.div_ceil(MIN_RUNS))
+        .max(MIN_RUN_ROWS)
+}
+
+/// Rows below which a forward run costs more in the GEMM's packing of the weight than it
+/// gains in balance.
+const MIN_RUN_ROWS: usize = 64;
+
 /// The convolution of `x` (`[batch, h, w, c]`) with `weight` (`[o, c, k, k]`, PyTorch's order)
 /// and `bias` (`[o]`): `[batch, ho, wo, o]`; with `relu`, `max(0, ·)` of it, applied as the
 /// bias is added.
@@ -61,14 +77,13 @@ pub(crate) fn forward(
     // Wᵀ `[K, o]`, a strided view of the taps-last weight.
     let w_t = tensor(g.taps_last(values(&contiguous(weight))), [o, kl]).transpose(0, 1);
     let mut out = zeroed(batch * p * o);
-    let per_run = images_per_run(batch, p);
-    out.par_chunks_mut(per_run * p * o)
+    let per_run = rows_per_run(batch * p);
+    out.par_chunks_mut(per_run * o)
         .enumerate()
         .for_each(|(run, out_run)| {
-            let b0 = run * per_run;
+            let r0 = run * per_run;
             let n = out_run.len() / o;
-            let nb = n / p;
-            let y = matmul(&tensor(g.im2col(xs, b0..b0 + nb), [n, kl]), &w_t);
+            let y = matmul(&tensor(g.im2col(xs, r0..r0 + n), [n, kl]), &w_t);
             for (dst, src) in out_run.chunks_exact_mut(o).zip(values(&y).chunks_exact(o)) {
                 for ((d, v), b) in dst.iter_mut().zip(src).zip(bias) {
                     let v = v + b;
@@ -142,7 +157,7 @@ pub(crate) fn backward(
             Some(m) => tensor(m, [n, o]),
             None => dy_rows.narrow(0, rows.start, n),
         };
-        let cols = tensor(g.im2col(xs, b0..b0 + n / p), [n, kl]);
+        let cols = tensor(g.im2col(xs, rows), [n, kl]);
         let weight = matmul(&dyr.transpose(0, 1), &cols);
         if let Some(dx) = dx {
             g.col2im_add(values(&matmul(&dyr, &w)), dx);
