@@ -8,7 +8,8 @@
 //! - `{preset}/visual/{conv}`, `{preset}/audio/{conv}`: one encoder, forward + backward (the
 //!   input not tracked, as observations);
 //! - `{preset}/gru`: the masked GRU alone, 150 steps × 5, input tracked;
-//! - `{preset}/infer_b5/{conv}`: the plain-device forward for 5 environments;
+//! - `{preset}/infer_b5/{conv}`: the plain-device forward for 5 environments, on a thread of
+//!   rayon's pool as rollouts run it;
 //! - `{preset}/linear_b5`: the visual encoder's linear layer for 5 environments (the largest
 //!   small-batch product of inference).
 //!
@@ -103,8 +104,13 @@ fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
         );
         g.bench_function(format!("infer_b5/{name}"), |b| {
             b.iter(|| {
-                let out = inf.forward(small.clone(), h5.clone(), m5.clone(), ENVS);
-                black_box(out.logits.into_data())
+                // On a thread of rayon's pool, as `avn_rl::policy_step` runs it.
+                let inf = inf.clone();
+                let (small, h5, m5) = (small.clone(), h5.clone(), m5.clone());
+                rayon::scope(move |_| {
+                    let out = inf.forward(small, h5, m5, ENVS);
+                    black_box(out.logits.into_data())
+                })
             })
         });
     }
