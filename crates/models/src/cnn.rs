@@ -89,7 +89,14 @@ impl ConvEncoder {
     /// channel-major order SoundSpaces flattens in.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
         let x = if self.c1.fast {
-            let x = self.c1.forward_nhwc(x.permute([0, 2, 3, 1]), true);
+            // One channel (depth): channels first and last are the same memory.
+            let [b, c, h, w] = x.dims();
+            let x = if c == 1 {
+                x.reshape([b, h, w, 1])
+            } else {
+                x.permute([0, 2, 3, 1])
+            };
+            let x = self.c1.forward_nhwc(x, true);
             let x = self.c2.forward_nhwc(x, true);
             self.c3.forward_nhwc(x, false).permute([0, 3, 1, 2])
         } else {

@@ -53,8 +53,8 @@ impl Backward<Flex, 3> for ConvBackward {
     }
 }
 
-/// The convolution (followed by a ReLU when `relu`) on autodiff-flex tensors, recorded for
-/// backward when any input is tracked.
+/// The convolution (followed by a ReLU when `relu`) on channels-last autodiff-flex tensors,
+/// recorded for backward when any input is tracked.
 pub(super) fn conv2d(
     x: FloatTensor<burn::backend::Autodiff<Flex>>,
     weight: FloatTensor<burn::backend::Autodiff<Flex>>,

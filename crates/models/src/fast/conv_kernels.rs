@@ -29,30 +29,30 @@ use rayon::prelude::*;
 use super::conv_geometry::ConvGeometry;
 use super::host::{contiguous, matmul, tensor, values, zeroed};
 
-/// Columns of patch matrix a run aims at: enough for GEMMs that amortise their packing.
-const TARGET_COLUMNS: usize = 1024;
+/// Patch-matrix rows (output positions) a run aims at: enough for GEMMs that amortise their
+/// packing.
+const TARGET_ROWS: usize = 1024;
 
-/// Runs a batch is cut into at least, when it has that many images: enough to keep a few
-/// threads busy. A constant, not the thread count, so that the runs (and with them the order of
-/// the weight gradient's sums) and thus the bits are the same whatever the thread count. (A CPU
-/// with another instruction set runs other GEMM kernels, whose sums can differ in the last bits.)
+/// Runs a batch is cut into at least, when it has that many images (the forward: rows):
+/// enough to keep a few threads busy. A constant, not the thread count, so that the runs (and
+/// with them the order of the weight gradient's sums) and thus the bits are the same whatever
+/// the thread count. (A CPU with another instruction set runs other GEMM kernels, whose sums
+/// can differ in the last bits.)
 const MIN_RUNS: usize = 8;
 
-/// Images per run for `batch` images of `positions` outputs each: about [`TARGET_COLUMNS`]
-/// columns, and at least [`MIN_RUNS`] runs when the batch allows.
+/// Images per backward run for `batch` images of `positions` outputs each: about
+/// [`TARGET_ROWS`] rows, and at least [`MIN_RUNS`] runs when the batch allows.
 fn images_per_run(batch: usize, positions: usize) -> usize {
-    let by_size = TARGET_COLUMNS.div_ceil(positions.max(1));
+    let by_size = TARGET_ROWS.div_ceil(positions.max(1));
     let by_runs = batch.div_ceil(MIN_RUNS).max(1);
     by_size.min(by_runs).max(1)
 }
 
-/// Patch rows per forward run for `rows` rows in all: [`TARGET_COLUMNS`], or fewer so that
+/// Patch rows per forward run for `rows` rows in all: [`TARGET_ROWS`], or fewer so that
 /// there are at least [`MIN_RUNS`] runs (rollout inference's few images). A forward run may cut
 /// an image: its rows only write their own outputs, so nothing is summed across runs.
 fn rows_per_run(rows: usize) -> usize {
-    TARGET_COLUMNS
-        .min(rows.div_ceil(MIN_RUNS))
-        .max(MIN_RUN_ROWS)
+    TARGET_ROWS.min(rows.div_ceil(MIN_RUNS)).max(MIN_RUN_ROWS)
 }
 
 /// Rows below which a forward run costs more in the GEMM's packing of the weight than it
@@ -94,7 +94,7 @@ pub(crate) fn forward(
     tensor(out, [batch, g.ho, g.wo, o])
 }
 
-/// The gradients of [`forward`] for the output gradient `dy` (`[batch, o, ho, wo]`).
+/// The gradients of [`forward`] for the output gradient `dy` (`[batch, ho, wo, o]`).
 #[derive(Debug)]
 pub(crate) struct ConvGrads {
     /// `[batch, h, w, c]`, when asked for.
