@@ -3,6 +3,7 @@
 
 use burn::backend::flex::FlexTensor;
 use burn::tensor::TensorData;
+use rayon::prelude::*;
 
 /// A contiguous copy of `t` when it is a strided view, else `t` itself (shared, no copy).
 pub(super) fn contiguous(t: &FlexTensor) -> FlexTensor {
@@ -31,11 +32,20 @@ pub(super) fn matmul(a: &FlexTensor, b: &FlexTensor) -> FlexTensor {
 /// `n` zeros, written rather than `calloc`ed: `col2im` reads before it writes, and a read of a
 /// fresh `calloc` page maps the shared zero page, whose first write then costs a copy-on-write
 /// fault with a TLB shootdown on every core (18 % of a first profile of the paper network).
+/// A large buffer is written by all of rayon's threads (a convolution's 33 MB output or input
+/// gradient on 750 rows was ~3 ms on one core while the other waited).
 pub(super) fn zeroed(n: usize) -> Vec<f32> {
     let mut v = Vec::with_capacity(n);
-    v.resize(n, 0.0);
+    if n < PARALLEL_ZEROS {
+        v.resize(n, 0.0);
+    } else {
+        v.par_extend(rayon::iter::repeat_n(0.0_f32, n).with_min_len(PARALLEL_ZEROS / 2));
+    }
     v
 }
+
+/// Values from which [`zeroed`] writes on all threads (1 MB).
+const PARALLEL_ZEROS: usize = 1 << 18;
 
 /// A flex tensor of `shape` owning `v`.
 pub(super) fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTensor {
@@ -160,6 +170,15 @@ const SPLIT_MIN_WEIGHTS: usize = 1 << 16;
 mod tests {
     use super::*;
     use pulp::Simd;
+
+    #[test]
+    fn zeroed_gives_zeros_on_one_thread_and_on_all() {
+        for n in [0, 1000, PARALLEL_ZEROS, 3 * PARALLEL_ZEROS + 5] {
+            let z = zeroed(n);
+            assert_eq!(z.len(), n);
+            assert!(z.iter().all(|v| v.to_bits() == 0));
+        }
+    }
 
     /// The small-batch product gives the same bits on the CPU's widest instruction set as in
     /// plain scalar code (what a machine without AVX2 runs), remainders included.
