@@ -35,12 +35,16 @@ pub(super) fn matmul(a: &FlexTensor, b: &FlexTensor) -> FlexTensor {
 /// A large buffer is written by all of rayon's threads (a convolution's 33 MB output or input
 /// gradient on 750 rows was ~3 ms on one core while the other waited).
 pub(super) fn zeroed(n: usize) -> Vec<f32> {
-    let mut v = Vec::with_capacity(n);
     if n < PARALLEL_ZEROS {
+        let mut v = Vec::with_capacity(n);
         v.resize(n, 0.0);
-    } else {
-        v.par_extend(rayon::iter::repeat_n(0.0_f32, n).with_min_len(PARALLEL_ZEROS / 2));
+        return v;
     }
+    // Blocks of 16 values, each one 64-byte store (rayon writes its items one at a time).
+    let mut blocks: Vec<[f32; 16]> = Vec::with_capacity(n.div_ceil(16));
+    blocks.par_extend(rayon::iter::repeat_n([0.0; 16], n.div_ceil(16)).with_min_len(1 << 13));
+    let mut v: Vec<f32> = bytemuck::allocation::cast_vec(blocks);
+    v.truncate(n);
     v
 }
 
