@@ -82,16 +82,12 @@ impl Conv {
     /// ([`fast::conv2d_nhwc`]), so a stack of layers runs without permutations between them.
     /// With `fast` off, burn's `conv2d` between two permutations.
     pub fn forward_nhwc(&self, x: Tensor<4>, relu: bool) -> Tensor<4> {
-        let (w, b) = (self.weight.val(), self.bias.val());
-        if self.fast {
-            return fast::conv2d_nhwc(x, w, b, self.stride, relu);
-        }
-        let run = if relu {
-            fast::burn_conv_relu
+        let run = if self.fast {
+            fast::conv2d_nhwc
         } else {
-            fast::burn_conv
+            fast::burn_conv_nhwc
         };
-        run(x.permute([0, 3, 1, 2]), w, b, self.stride).permute([0, 2, 3, 1])
+        run(x, self.weight.val(), self.bias.val(), self.stride, relu)
     }
 }
 

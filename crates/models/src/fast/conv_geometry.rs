@@ -8,9 +8,10 @@
 //! - weight: PyTorch's `[o, c, k, k]`; the kernels use it reordered to `[o, k, k, c]`
 //!   ([`ConvGeometry::taps_last`]), read as the matrix `[o, K]` with `K = k·k·c`, column
 //!   `(ki·k + kj)·c + ci`;
-//! - patch matrix of a run of images `b0..b1`: `[n, K]` with `n = (b1 − b0)·P`, `P = ho·wo`, row
-//!   `(b − b0)·P + oh·wo + ow` holding `x[b, oh·s + ki, ow·s + kj, ci]` in column
-//!   `(ki·k + kj)·c + ci`.
+//! - patch matrix of the patch rows `r0..r1`: `[r1 − r0, K]`, where patch row `r = b·P + oh·wo
+//!   + ow` (`P = ho·wo`) is image `b`'s output position `(oh, ow)` and holds
+//!   `x[b, oh·s + ki, ow·s + kj, ci]` in column `(ki·k + kj)·c + ci`; a run of whole images
+//!   `b0..b1` is the rows `b0·P..b1·P`.
 //!
 //! With channels last, one kernel row of a patch (`kj = 0..k`, all channels) is `k·c`
 //! consecutive input values, so a patch is `k` slice copies: no per-value index table, and
@@ -161,32 +162,28 @@ impl ConvGeometry {
     /// `weight` (`[o, c, k, k]`, PyTorch's order) reordered to `[o, k, k, c]`, the patch
     /// matrix's column order.
     pub(crate) fn taps_last(&self, weight: &[f32]) -> Vec<f32> {
-        let (c, kk) = (self.c, self.k * self.k);
-        let mut out = vec![0.0; weight.len()];
-        for (src, dst) in weight
-            .chunks_exact(self.patch_len())
-            .zip(out.chunks_exact_mut(self.patch_len()))
-        {
-            for ci in 0..c {
-                for t in 0..kk {
-                    dst[t * c + ci] = src[ci * kk + t];
-                }
-            }
-        }
-        out
+        self.reorder(weight, true)
     }
 
     /// The inverse of [`Self::taps_last`]: `[o, k, k, c]` back to `[o, c, k, k]`.
     pub(crate) fn channels_first(&self, weight: &[f32]) -> Vec<f32> {
-        let (c, kk) = (self.c, self.k * self.k);
+        self.reorder(weight, false)
+    }
+
+    /// Moves each tap `t = ki·k + kj` of channel `ci` between PyTorch's index `ci·k² + t` and
+    /// the taps-last index `t·c + ci` (towards the latter when `to_taps_last`).
+    fn reorder(&self, weight: &[f32], to_taps_last: bool) -> Vec<f32> {
+        let (c, kk, kl) = (self.c, self.k * self.k, self.patch_len());
         let mut out = vec![0.0; weight.len()];
-        for (src, dst) in weight
-            .chunks_exact(self.patch_len())
-            .zip(out.chunks_exact_mut(self.patch_len()))
-        {
+        for (src, dst) in weight.chunks_exact(kl).zip(out.chunks_exact_mut(kl)) {
             for ci in 0..c {
                 for t in 0..kk {
-                    dst[ci * kk + t] = src[t * c + ci];
+                    let (first, last) = (ci * kk + t, t * c + ci);
+                    if to_taps_last {
+                        dst[last] = src[first];
+                    } else {
+                        dst[first] = src[last];
+                    }
                 }
             }
         }

@@ -79,9 +79,21 @@ pub fn conv2d_nhwc(
     stride: usize,
     relu: bool,
 ) -> Tensor<4> {
-    if let Some(y) = try_im2col_nhwc(&x, &weight, &bias, stride, relu) {
-        return y;
+    match try_im2col_nhwc(&x, &weight, &bias, stride, relu) {
+        Some(y) => y,
+        None => burn_conv_nhwc(x, weight, bias, stride, relu),
     }
+}
+
+/// burn's own convolution (and ReLU when `relu`) with the channels-last semantics of
+/// [`conv2d_nhwc`]: between two permutations.
+pub fn burn_conv_nhwc(
+    x: Tensor<4>,
+    weight: Tensor<4>,
+    bias: Tensor<1>,
+    stride: usize,
+    relu: bool,
+) -> Tensor<4> {
     let run = if relu { burn_conv_relu } else { burn_conv };
     run(x.permute([0, 3, 1, 2]), weight, bias, stride).permute([0, 2, 3, 1])
 }
