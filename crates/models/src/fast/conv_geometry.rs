@@ -82,6 +82,13 @@ impl ConvGeometry {
         ((oh * self.s + ki) * self.w + ow * self.s) * self.c
     }
 
+    /// The offset in a batch `[batch, h, w, c]` of patch row `r`'s first value (kernel row 0 of
+    /// image `r / P`'s position `r % P`); kernel row `ki` starts `ki·w·c` values later.
+    pub(crate) fn patch_start(&self, r: usize) -> usize {
+        let (b, pos) = (r / self.positions(), r % self.positions());
+        b * self.image_len() + self.tap_row(pos / self.wo, pos % self.wo, 0)
+    }
+
     /// Gathers the patch rows `rows` of `x` (`[batch, h, w, c]`) into a `[rows.len(), K]`
     /// patch matrix (see the module's layouts; row `b·P + oh·wo + ow` of the whole batch is
     /// image `b`'s position `(oh, ow)`, so a range may start and end inside an image): `k` slice
@@ -165,6 +172,25 @@ impl ConvGeometry {
         self.reorder(weight, true)
     }
 
+    /// `weight` (`[o, c, k, k]`, PyTorch's order) as `Wᵀ` `[K, o]` with its rows in the patch
+    /// matrix's column order, `(ki·k + kj)·c + ci`: the direct convolution's right operand, in
+    /// one pass (rows written in order; the reads of a channel's `k²` taps stay in a few cache
+    /// lines per output channel).
+    pub(crate) fn taps_last_transposed(&self, weight: &[f32]) -> Vec<f32> {
+        let (c, kk, kl) = (self.c, self.k * self.k, self.patch_len());
+        let o = weight.len() / kl;
+        let mut out = vec![0.0; weight.len()];
+        for ci in 0..c {
+            for t in 0..kk {
+                let row = &mut out[(t * c + ci) * o..][..o];
+                for (oi, d) in row.iter_mut().enumerate() {
+                    *d = weight[oi * kl + ci * kk + t];
+                }
+            }
+        }
+        out
+    }
+
     /// The inverse of [`Self::taps_last`]: `[o, k, k, c]` back to `[o, c, k, k]`.
     pub(crate) fn channels_first(&self, weight: &[f32]) -> Vec<f32> {
         self.reorder(weight, false)
@@ -241,6 +267,12 @@ mod tests {
         // index 1·12 + (1·2 + 0)·3 + 2.
         assert_eq!(t[12 + 2 * 3 + 2], w[((3 + 2) * 2 + 1) * 2]);
         assert_eq!(g.channels_first(&t), w);
+        // Wᵀ is the taps-last weight transposed.
+        let kl = g.patch_len();
+        assert_eq!(
+            g.taps_last_transposed(&w),
+            crate::init::transpose(&t, 4, kl)
+        );
     }
 
     /// `col2im_add` is the adjoint of `im2col`: ⟨im2col(x), y⟩ = ⟨x, col2im(y)⟩.

@@ -26,6 +26,7 @@ use burn::backend::flex::FlexTensor;
 use burn::tensor::Shape;
 use rayon::prelude::*;
 
+use super::conv_direct;
 use super::conv_geometry::ConvGeometry;
 use super::host::{contiguous, matmul, tensor, values, zeroed};
 
@@ -59,6 +60,12 @@ fn rows_per_run(rows: usize) -> usize {
 /// gains in balance.
 const MIN_RUN_ROWS: usize = 64;
 
+/// Patch lengths `K = k·k·c` from which the forward runs [`conv_direct`] rather than `im2col`
+/// and a GEMM. Measured on one core for 1024 patch rows, the direct kernel is 1.3–2× faster for
+/// the second and third layers (`K` 288–576), but slower for the first layers' short patch
+/// rows (`K` 50 and 64 from one or two channels: 8 or 10 values per kernel row).
+const DIRECT_MIN_PATCH: usize = 128;
+
 /// The convolution of `x` (`[batch, h, w, c]`) with `weight` (`[o, c, k, k]`, PyTorch's order)
 /// and `bias` (`[o]`): `[batch, ho, wo, o]`; with `relu`, `max(0, ·)` of it, applied as the
 /// bias is added.
@@ -74,13 +81,18 @@ pub(crate) fn forward(
     let (x, bias) = (contiguous(x), contiguous(bias));
     let (xs, bias) = (values(&x), values(&bias));
     let (p, kl) = (g.positions(), g.patch_len());
-    // Wᵀ `[K, o]`, a strided view of the taps-last weight.
-    let w_t = tensor(g.taps_last(values(&contiguous(weight))), [o, kl]).transpose(0, 1);
     let mut out = zeroed(batch * p * o);
     let per_run = rows_per_run(batch * p);
-    out.par_chunks_mut(per_run * o)
-        .enumerate()
-        .for_each(|(run, out_run)| {
+    let runs = out.par_chunks_mut(per_run * o).enumerate();
+    if kl >= DIRECT_MIN_PATCH {
+        let w_t = g.taps_last_transposed(values(&contiguous(weight)));
+        runs.for_each(|(run, out_run)| {
+            conv_direct::forward_rows(&g, xs, &w_t, bias, run * per_run, out_run, relu);
+        });
+    } else {
+        // Wᵀ `[K, o]`, a strided view of the taps-last weight.
+        let w_t = tensor(g.taps_last(values(&contiguous(weight))), [o, kl]).transpose(0, 1);
+        runs.for_each(|(run, out_run)| {
             let r0 = run * per_run;
             let n = out_run.len() / o;
             let y = matmul(&tensor(g.im2col(xs, r0..r0 + n), [n, kl]), &w_t);
@@ -91,6 +103,7 @@ pub(crate) fn forward(
                 }
             }
         });
+    }
     tensor(out, [batch, g.ho, g.wo, o])
 }
 
@@ -107,7 +120,7 @@ pub(crate) struct ConvGrads {
 
 /// One run's partial weight (`[o, K]`, taps last) and bias gradients.
 struct Partial {
-    weight: FlexTensor,
+    weight: Vec<f32>,
     bias: Vec<f32>,
 }
 
@@ -129,7 +142,9 @@ pub(crate) fn backward(
     let ys = y.as_ref().map(values);
     let xs = values(&x);
     let (p, kl) = (g.positions(), g.patch_len());
-    let w = tensor(g.taps_last(values(&contiguous(weight))), [o, kl]);
+    let w_taps = g.taps_last(values(&contiguous(weight)));
+    // The GEMM's operand, for short patches only.
+    let w = (kl < DIRECT_MIN_PATCH).then(|| tensor(w_taps.clone(), [o, kl]));
     // dY as `[batch·P, o]`: image b's rows are `b·P..(b+1)·P`.
     let dy_rows = dy.reshape(Shape::from([batch * p, o]));
     let dys = values(&dy);
@@ -147,20 +162,27 @@ pub(crate) fn backward(
                 .map(|(&d, &y)| if y > 0.0 { d } else { 0.0 })
                 .collect()
         });
+        let dyr = match masked {
+            Some(m) => tensor(m, [n, o]),
+            None => contiguous(&dy_rows.narrow(0, rows.start, n)),
+        };
+        let dyv = values(&dyr);
         let mut bias = vec![0.0_f32; o];
-        for row in masked.as_deref().unwrap_or(&dys[at]).chunks_exact(o) {
+        for row in dyv.chunks_exact(o) {
             for (a, v) in bias.iter_mut().zip(row) {
                 *a += v;
             }
         }
-        let dyr = match masked {
-            Some(m) => tensor(m, [n, o]),
-            None => dy_rows.narrow(0, rows.start, n),
+        let weight = if kl >= DIRECT_MIN_PATCH {
+            conv_direct::weight_grad_rows(&g, xs, dyv, rows.start, o)
+        } else {
+            let cols = tensor(g.im2col(xs, rows), [n, kl]);
+            values(&matmul(&dyr.transpose(0, 1), &cols)).to_vec()
         };
-        let cols = tensor(g.im2col(xs, rows), [n, kl]);
-        let weight = matmul(&dyr.transpose(0, 1), &cols);
-        if let Some(dx) = dx {
-            g.col2im_add(values(&matmul(&dyr, &w)), dx);
+        match (dx, &w) {
+            (Some(dx), Some(w)) => g.col2im_add(values(&matmul(&dyr, w)), dx),
+            (Some(dx), None) => conv_direct::input_grad_rows(&g, dyv, &w_taps, o, dx),
+            (None, _) => {}
         }
         Partial { weight, bias }
     };
@@ -180,7 +202,7 @@ pub(crate) fn backward(
     let mut dw = vec![0.0_f32; o * kl];
     let mut db = vec![0.0_f32; o];
     for part in partials {
-        for (a, b) in dw.iter_mut().zip(values(&part.weight)) {
+        for (a, b) in dw.iter_mut().zip(&part.weight) {
             *a += b;
         }
         for (a, b) in db.iter_mut().zip(&part.bias) {

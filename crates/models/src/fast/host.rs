@@ -5,6 +5,8 @@ use burn::backend::flex::FlexTensor;
 use burn::tensor::TensorData;
 use rayon::prelude::*;
 
+use super::microkernel::{self, GROUP, with_group};
+
 /// A contiguous copy of `t` when it is a strided view, else `t` itself (shared, no copy).
 pub(super) fn contiguous(t: &FlexTensor) -> FlexTensor {
     if t.as_slice::<f32>().is_some() {
@@ -61,14 +63,14 @@ pub(super) fn tensor<const D: usize>(v: Vec<f32>, shape: [usize; D]) -> FlexTens
 /// GRU's sequences) with a large matrix, streamed once (a packing GEMM would copy all of `m` on
 /// every call), compiled for the CPU's widest SIMD at run time (pulp).
 ///
-/// A large `m` is cut into its first and second half of rows, one task each, so that each
-/// core streams one contiguous block; the second half's sums go to a buffer that is then added
-/// to `out`. The cut depends only on the sizes, and each output is the same sums in the same
-/// order whatever the thread count and the SIMD width, so the bits do not depend on the
-/// machine: the sums use fused multiply-adds on every instruction set (pulp's scalar
-/// fallback and [`f32::mul_add`] fuse too, in software where the CPU has no FMA). Fused, the
-/// paper network's batch-5 `2304 → 512` product is 10–25 % faster than with separate
-/// multiplies and adds (3 alternated criterion pairs).
+/// Each output is a chain of fused multiply-adds in the order of `k`,
+/// `o ← a[i, k]·m[k, j] + o`. A large `m` is cut into its first and second half of rows, one
+/// task each, so that each core streams one contiguous block; the second half's chains start
+/// from 0 in a buffer that is then added to `out`. The cut depends only on the sizes, and the
+/// SIMD width, the blocking of [`AxpyBlock`] and the thread count only decide which outputs
+/// are computed together, never the order of an output's sums, so the bits are the same on
+/// every machine (pulp's scalar fallback and [`f32::mul_add`] fuse too, in software where the
+/// CPU has no FMA).
 pub(super) fn rows_times_matrix(a: &[f32], kk: usize, m: &[f32], cols: usize, out: &mut [f32]) {
     let rows = out.len() / cols.max(1);
     assert_eq!(a.len(), rows * kk, "a is [rows, kk]");
@@ -84,7 +86,7 @@ pub(super) fn rows_times_matrix(a: &[f32], kk: usize, m: &[f32], cols: usize, ou
             out,
         })
     };
-    if kk * cols < SPLIT_MIN_WEIGHTS || kk < 2 * PASS {
+    if kk * cols < SPLIT_MIN_WEIGHTS || kk < 2 * K_BLOCK {
         run(0..kk, out);
         return;
     }
@@ -97,6 +99,14 @@ pub(super) fn rows_times_matrix(a: &[f32], kk: usize, m: &[f32], cols: usize, ou
 }
 
 /// `out[i, :] += Σ_{k ∈ k} a[i, k] · m[k, :]`: [`rows_times_matrix`] on the rows `k` of `m`.
+///
+/// Blocks of [`K_BLOCK`] rows of `m`, each swept in strips of 4, 2 or 1 SIMD vectors of columns
+/// (then scalar columns) for groups of up to [`GROUP`] output rows, whose sums are held in
+/// registers through the block ([`microkernel::accumulate`]: per `k`, one load of each vector
+/// of `m` for all rows of the group). A block keeps the reads of `m` within a few pages at a
+/// time, where the hardware prefetcher follows them. (The first version loaded each vector of
+/// `m` once per output row, and its sums through memory; it reached 15–21 GB/s on one core
+/// even from L2.)
 ///
 /// A [`pulp::WithSimd`]: its body is inlined into pulp's function compiled for the detected
 /// instruction set (a closure passed to `dispatch` is not, and its loops stay SSE2).
@@ -112,9 +122,6 @@ struct AxpyBlock<'a, 'b> {
 impl pulp::WithSimd for AxpyBlock<'_, '_> {
     type Output = ();
 
-    /// [`PASS`] rows of `m` at a time: `out[i, j] += Σ_p a[i, k + p]·m[k + p, j]`, the `PASS`
-    /// products summed in order first (the first a product, the others fused
-    /// multiply-adds onto it).
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self {
@@ -125,46 +132,65 @@ impl pulp::WithSimd for AxpyBlock<'_, '_> {
             cols,
             out,
         } = self;
-        let m_row = |k: usize| &m[k * cols..][..cols];
-        let passes = k.start + k.len() / PASS * PASS;
-        for k in (k.start..passes).step_by(PASS) {
-            let rows: [&[f32]; PASS] = std::array::from_fn(|p| m_row(k + p));
-            let vecs: [&[S::f32s]; PASS] = rows.map(|r| S::as_simd_f32s(r).0);
-            let whole = vecs[0].len() * S::F32_LANES;
-            for (i, o) in out.chunks_exact_mut(cols).enumerate() {
-                let s: [f32; PASS] = std::array::from_fn(|p| a[i * kk + k + p]);
-                let sv: [S::f32s; PASS] = s.map(|v| simd.splat_f32s(v));
-                let (head, tail) = S::as_mut_simd_f32s(o);
-                for (j, d) in head.iter_mut().enumerate() {
-                    let mut t = simd.mul_f32s(sv[0], vecs[0][j]);
-                    for p in 1..PASS {
-                        t = simd.mul_add_f32s(sv[p], vecs[p][j], t);
-                    }
-                    *d = simd.add_f32s(*d, t);
+        let lanes = S::F32_LANES;
+        let vectors = cols / lanes;
+        let rows = out.len() / cols.max(1);
+        for k0 in k.clone().step_by(K_BLOCK) {
+            let ks = k0..(k0 + K_BLOCK).min(k.end);
+            let mb = &m[ks.start * cols..ks.end * cols];
+            let a_row = |i: usize| &a[i * kk..][ks.clone()];
+            let mut v = 0;
+            while v < vectors {
+                let j0 = v * lanes;
+                for i0 in (0..rows).step_by(GROUP) {
+                    with_group!((rows - i0).min(GROUP), G => {
+                        let a: [&[f32]; G] = std::array::from_fn(|g| a_row(i0 + g));
+                        let out = &mut out[i0 * cols..];
+                        match vectors - v {
+                            4.. => strip::<S, 4, G>(simd, a, mb, cols, j0, out),
+                            2 | 3 => strip::<S, 2, G>(simd, a, mb, cols, j0, out),
+                            _ => strip::<S, 1, G>(simd, a, mb, cols, j0, out),
+                        }
+                    });
                 }
-                for (j, d) in tail.iter_mut().enumerate() {
-                    let mut t = s[0] * rows[0][whole + j];
-                    for p in 1..PASS {
-                        t = s[p].mul_add(rows[p][whole + j], t);
-                    }
-                    *d += t;
-                }
+                v += match vectors - v {
+                    4.. => 4,
+                    2 | 3 => 2,
+                    _ => 1,
+                };
             }
-        }
-        for k in passes..k.end {
-            let mk = m_row(k);
-            for (i, o) in out.chunks_exact_mut(cols).enumerate() {
-                let s = a[i * kk + k];
-                for (d, v) in o.iter_mut().zip(mk) {
-                    *d += s * v;
+            for (i, row) in out.chunks_exact_mut(cols).enumerate() {
+                for (j, o) in row.iter_mut().enumerate().skip(vectors * lanes) {
+                    *o = microkernel::accumulate_column(*o, a_row(i), mb, cols, j);
                 }
             }
         }
     }
 }
 
-/// Rows of `m` per pass over the outputs: each output is read and written once per pass.
-const PASS: usize = 8;
+/// One strip of [`AxpyBlock`]: the sums of the first `G` rows of `out` (row stride `cols`),
+/// `J` vectors from column `j0`, loaded, accumulated over the block `m` and stored.
+#[inline(always)]
+fn strip<S: pulp::Simd, const J: usize, const G: usize>(
+    simd: S,
+    a: [&[f32]; G],
+    m: &[f32],
+    cols: usize,
+    j0: usize,
+    out: &mut [f32],
+) {
+    let at = |g: usize| g * cols + j0;
+    let mut acc: [[S::f32s; J]; G] =
+        std::array::from_fn(|g| microkernel::load(simd, &out[at(g)..]));
+    microkernel::accumulate(simd, &mut acc, a, m, cols, j0);
+    for (g, acc) in acc.into_iter().enumerate() {
+        microkernel::store(simd, acc, &mut out[at(g)..]);
+    }
+}
+
+/// Rows of `m` per block of [`AxpyBlock`] (32 alternated against 16 and 64 on the paper
+/// network's products at batch 5: faster or even).
+const K_BLOCK: usize = 32;
 
 /// Weights (`kk·cols`) below which [`rows_times_matrix`] runs on one task: under 256 KB the
 /// second task's start and the extra sum cost more than they save.
@@ -188,7 +214,9 @@ mod tests {
     /// plain scalar code (what a machine without AVX2 runs), remainders included.
     #[test]
     fn product_bits_do_not_depend_on_the_instruction_set() {
-        let (rows, kk, cols) = (5, 37, 45);
+        // 13 rows: groups of 6, 6, 1; 75 rows of m: blocks of 32, 32, 11; 181 columns: strips
+        // of 4 vectors, single vectors and scalar columns on every SIMD width.
+        let (rows, kk, cols) = (13, 75, 181);
         let ramp = |n: usize, f: f32| (0..n).map(|i| (i as f32 * f).sin()).collect::<Vec<_>>();
         let (a, m) = (ramp(rows * kk, 0.37), ramp(kk * cols, 0.11));
         let run = |simd: Option<pulp::Scalar>| {
@@ -213,5 +241,36 @@ mod tests {
                 .zip(&scalar)
                 .all(|(a, b)| a.to_bits() == b.to_bits())
         );
+    }
+
+    /// The product is the documented sums: per output one fused chain in the order of `k`
+    /// over each half of `m`'s rows (one chain when `m` is small), the second added at the end.
+    #[test]
+    fn product_is_one_fused_chain_per_half() {
+        let ramp = |n: usize, f: f32| (0..n).map(|i| (i as f32 * f).cos()).collect::<Vec<_>>();
+        for (rows, kk, cols) in [(5, 100, 64), (5, 300, 512), (16, 1024, 96), (1, 7, 3)] {
+            let (a, m) = (ramp(rows * kk, 0.21), ramp(kk * cols, 0.013));
+            let init = ramp(rows * cols, 0.3);
+            let mut out = init.clone();
+            rows_times_matrix(&a, kk, &m, cols, &mut out);
+            let split = kk * cols >= SPLIT_MIN_WEIGHTS && kk >= 2 * K_BLOCK;
+            let half = if split { kk / 2 } else { kk };
+            let chain = |i: usize, j: usize, k: std::ops::Range<usize>, o: f32| {
+                k.fold(o, |o, k| a[i * kk + k].mul_add(m[k * cols + j], o))
+            };
+            for i in 0..rows {
+                for j in 0..cols {
+                    let mut want = chain(i, j, 0..half, init[i * cols + j]);
+                    if split {
+                        want += chain(i, j, half..kk, 0.0);
+                    }
+                    assert_eq!(
+                        out[i * cols + j].to_bits(),
+                        want.to_bits(),
+                        "{rows}×{kk}·{kk}×{cols} at ({i}, {j})"
+                    );
+                }
+            }
+        }
     }
 }

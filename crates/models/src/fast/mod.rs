@@ -11,11 +11,13 @@
 //! on every shape the networks use.
 
 mod conv_autodiff;
+mod conv_direct;
 mod conv_geometry;
 mod conv_kernels;
 mod gru_autodiff;
 mod gru_kernels;
 mod host;
+mod microkernel;
 
 use burn::backend::{Autodiff, Flex};
 use burn::prelude::*;
