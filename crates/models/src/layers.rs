@@ -9,7 +9,7 @@ use crate::fast;
 /// Which implementation runs the networks' convolutions and GRU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Kernels {
-    /// avn's forward and backward kernels on burn-flex ([`crate::fast`]: im2col + GEMM
+    /// avn's forward and backward kernels on burn-flex ([`crate::fast`]: channels-last
     /// convolutions, a fused GRU); burn's operations on other backends.
     #[default]
     Avn,
@@ -30,7 +30,7 @@ pub struct Conv {
     pub bias: Param<Tensor<1>>,
     /// The stride, both axes.
     pub stride: usize,
-    /// Whether [`crate::fast::conv2d`] (im2col + GEMM on flex) runs the layer, else
+    /// Whether [`crate::fast::conv2d`] (avn's im2col kernels on flex) runs the layer, else
     /// burn's `conv2d`. Not stored in records: a loaded model keeps the flag it was built with.
     pub fast: bool,
 }

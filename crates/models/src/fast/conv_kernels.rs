@@ -1,21 +1,23 @@
-//! The im2col + GEMM convolution, forward and backward, on burn-flex tensors (`f32`,
-//! channels last, square kernels, no padding; layouts in [`super::conv_geometry`]).
+//! The im2col formulation of the convolution, forward and backward, on burn-flex tensors
+//! (`f32`, channels last, square kernels, no padding; layouts in [`super::conv_geometry`]).
 //!
-//! The work is cut into runs, each one task on rayon's pool with its own patch matrix and
-//! GEMMs ([`super::host::matmul`]: the `gemm` crate, AVX-512 where the CPU has it). The
-//! forward's runs are ranges of patch rows (positions of the whole batch, so a few images of
-//! rollout inference still make several runs); the backward's are runs of whole images, so
-//! that each run's input gradient is its own. With the weight `W` as `[o, K]` (taps last) and
-//! per run of `n` patch rows:
-//! - forward: `Y[n, o] = cols[n, K] · Wᵀ`, the bias added: already the output's rows;
-//! - weight gradient: `dW[o, K] = dY[n, o]ᵀ · cols[n, K]` (`cols` rebuilt from `x`, not kept);
-//! - input gradient: `dcols[n, K] = dY[n, o] · W`, then `col2im` onto `dx`;
+//! The work is cut into runs, each one task on rayon's pool. The forward's runs are ranges of
+//! patch rows (positions of the whole batch, so a few images of rollout inference still make
+//! several runs); the backward's are runs of whole images, so that each run's input gradient
+//! is its own. With the weight `W` as `[o, K]` (taps last) and per run of `n` patch rows
+//! (`cols[n, K]` the patch matrix):
+//! - forward: `Y[n, o] = cols[n, K] · Wᵀ + b`: already the output's rows;
+//! - weight gradient: `dW[o, K] = dY[n, o]ᵀ · cols[n, K]`;
+//! - input gradient: `dcols[n, K] = dY[n, o] · W`, added onto `dx` as `col2im` does;
 //! - bias gradient: `db[o] = Σ_n dY[n, o]`;
 //!
-//! the runs' weight and bias gradients are summed in run order. A backward run is one image
-//! where an image has enough positions for a good GEMM, several where it has few; its `dY` is
-//! a view of the output gradient's own rows. With a ReLU fused in, the forward applies it as
-//! it adds the bias, and the backward zeroes `dY` where the output is 0. The runs depend only
+//! the runs' weight and bias gradients are summed in run order. Patches of at least
+//! [`DIRECT_MIN_PATCH`] values (every layer after the first) run the three products straight
+//! from `x` ([`super::conv_direct`]: no patch matrix, no `dcols`); the first layers' short
+//! patches run `im2col` and GEMMs ([`super::host::matmul`]: the `gemm` crate). A backward run
+//! is one image where an image has enough positions, several where it has few; its `dY` is a
+//! view of the output gradient's own rows. With a ReLU fused in, the forward applies it to
+//! the biased sums, and the backward zeroes `dY` where the output is 0. The runs depend only
 //! on the sizes, never on the thread count.
 //!
 //! This replaces burn's default backward (the weight gradient as a convolution with batch and
@@ -31,7 +33,7 @@ use super::conv_geometry::ConvGeometry;
 use super::host::{contiguous, matmul, tensor, values, zeroed};
 
 /// Patch-matrix rows (output positions) a run aims at: enough for GEMMs that amortise their
-/// packing.
+/// packing, and for the direct kernels' weight to be read from L2 by many rows.
 const TARGET_ROWS: usize = 1024;
 
 /// Runs a batch is cut into at least, when it has that many images (the forward: rows):
@@ -56,14 +58,20 @@ fn rows_per_run(rows: usize) -> usize {
     TARGET_ROWS.min(rows.div_ceil(MIN_RUNS)).max(MIN_RUN_ROWS)
 }
 
-/// Rows below which a forward run costs more in the GEMM's packing of the weight than it
-/// gains in balance.
-const MIN_RUN_ROWS: usize = 64;
+/// Rows below which a forward run is not cut further. Small: the layers with few rows at
+/// rollout inference's batch (the paper network's third layers: 180 and 195 rows at batch 5)
+/// run direct, with nothing to amortise; 16 against 64 on the paper network's batch-5
+/// inference, 3 alternated criterion pairs: faster in 2, even in 1 (2.33–2.42 against
+/// 2.34–2.59 ms).
+const MIN_RUN_ROWS: usize = 16;
 
-/// Patch lengths `K = k·k·c` from which the forward runs [`conv_direct`] rather than `im2col`
-/// and a GEMM. Measured on one core for 1024 patch rows, the direct kernel is 1.3–2× faster for
-/// the second and third layers (`K` 288–576), but slower for the first layers' short patch
-/// rows (`K` 50 and 64 from one or two channels: 8 or 10 values per kernel row).
+/// Patch lengths `K = k·k·c` from which a layer runs [`conv_direct`] rather than `im2col`
+/// and GEMMs. Measured on one core for 1024 patch rows, the direct forward is 1.3–2× faster
+/// for the second and third layers (`K` 288–576), but slower for the first layers' short
+/// patch rows (`K` 50 and 64 from one or two channels: 8 or 10 values per kernel row). The
+/// direct kernels as a 1×1 convolution over a zero-padded patch matrix were slower than the
+/// GEMMs too on those layers (3 alternated pairs; the first layers' large outputs make them
+/// memory-bound).
 const DIRECT_MIN_PATCH: usize = 128;
 
 /// The convolution of `x` (`[batch, h, w, c]`) with `weight` (`[o, c, k, k]`, PyTorch's order)

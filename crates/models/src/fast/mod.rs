@@ -1,5 +1,6 @@
 //! avn's kernels for the SoundSpaces networks on burn-flex (issue 10): the encoders'
-//! convolutions (im2col + GEMM) and the masked GRU's recurrence (fused, one backward pass
+//! convolutions (channels last; direct from the input, or im2col + GEMM for short patches)
+//! and the masked GRU's recurrence (fused, one backward pass
 //! through time), forward and backward, each a custom autodiff operation; and linear layers
 //! on a few rows for rollout inference ([`try_linear`]).
 //!
