@@ -181,15 +181,20 @@ impl Policy for AvNav {
         masks: Tensor<2>,
         n_envs: usize,
     ) -> AgentOutput {
-        let audio = self.audio.forward(obs.spectrogram);
+        let (audio, visual) = match &self.visual {
+            Some(v) => {
+                let images = obs.visual.expect("this network takes images");
+                let (a, v) = crate::cnn::encode_two(&self.audio, obs.spectrogram, v, images);
+                (a, Some(v))
+            }
+            None => (self.audio.forward(obs.spectrogram), None),
+        };
         let mut parts = Vec::with_capacity(3);
         if self.pointgoal {
             parts.push(obs.pointgoal.expect("this network takes the point goal"));
         }
         parts.push(audio.clone());
-        if let Some(v) = &self.visual {
-            parts.push(v.forward(obs.visual.expect("this network takes images")));
-        }
+        parts.extend(visual);
         let x = if parts.len() == 1 {
             parts.pop().expect("one part")
         } else {

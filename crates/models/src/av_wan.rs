@@ -156,15 +156,11 @@ impl Policy for AvWan {
         n_envs: usize,
     ) -> AgentOutput {
         let maps = obs.maps.expect("AV-WaN takes the maps");
-        let audio = self.audio.forward(obs.spectrogram);
-        let x = Tensor::cat(
-            vec![
-                audio.clone(),
-                self.geometric.forward(maps.geometric),
-                self.acoustic.forward(maps.acoustic),
-            ],
-            1,
+        let [audio, geometric, acoustic] = crate::cnn::encode_three(
+            [&self.audio, &self.geometric, &self.acoustic],
+            [obs.spectrogram, maps.geometric, maps.acoustic],
         );
+        let x = Tensor::cat(vec![audio.clone(), geometric, acoustic], 1);
         let (out, hidden) = self.gru.forward(x, hidden, masks, n_envs);
         AgentOutput {
             logits: self.mask_logits(self.actor.forward(out.clone()), maps.action_mask),

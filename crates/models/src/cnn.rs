@@ -108,6 +108,45 @@ impl ConvEncoder {
     }
 }
 
+/// `a.forward(xa)` and `b.forward(xb)`; for rollout inference's few rows (at most
+/// [`crate::fast::LINEAR_MAX_ROWS`]) on the plain flex device, the two on two threads of
+/// rayon's pool at once, so that each encoder's serial parts (weight reorders, permutes, the
+/// hand-offs between its parallel parts) overlap the other's work instead of leaving a core
+/// idle. The results are the same either way. Measured at batch 5, 3 alternated criterion
+/// pairs each: the paper network's inference 2.08–2.49 ms against 2.69–3.07 sequentially, the
+/// cpu network's 0.82–0.94 against 0.98–1.13 ms.
+pub(crate) fn encode_two(
+    a: &ConvEncoder,
+    xa: Tensor<4>,
+    b: &ConvEncoder,
+    xb: Tensor<4>,
+) -> (Tensor<2>, Tensor<2>) {
+    if concurrent(&xa) {
+        // Modules are `Send`, not `Sync`: each thread gets a clone (shared weights).
+        let (a, b) = (a.clone(), b.clone());
+        return rayon::join(move || a.forward(xa), move || b.forward(xb));
+    }
+    (a.forward(xa), b.forward(xb))
+}
+
+/// [`encode_two`] for three encoders (AV-WaN's audio and two maps).
+pub(crate) fn encode_three(
+    [a, b, c]: [&ConvEncoder; 3],
+    [xa, xb, xc]: [Tensor<4>; 3],
+) -> [Tensor<2>; 3] {
+    if concurrent(&xa) {
+        let a = a.clone();
+        let (ya, (yb, yc)) = rayon::join(move || a.forward(xa), || encode_two(b, xb, c, xc));
+        return [ya, yb, yc];
+    }
+    [a.forward(xa), b.forward(xb), c.forward(xc)]
+}
+
+/// Whether encoders of a batch like `x` run concurrently: a few rows on the plain flex device.
+fn concurrent(x: &Tensor<4>) -> bool {
+    x.dims()[0] <= crate::fast::LINEAR_MAX_ROWS && crate::fast::is_plain_flex(x)
+}
+
 /// The visual SimpleCNN's convolutions: 32 × 8×8/4, 64 × 4×4/2, 64 × 3×3/2.
 pub const VISUAL_STACK: Stack = [(8, 4, 32), (4, 2, 64), (3, 2, 64)];
 
@@ -230,4 +269,46 @@ pub fn map_cnn(
         rng,
         device,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The concurrent path (a few rows on the plain device) gives each encoder's own bits.
+    #[test]
+    fn concurrent_encoders_give_the_sequential_bits() {
+        let dev = Device::flex();
+        let mut rng = SplitMixRng::new(7);
+        let audio = audio_cnn([65, 26], 32, &mut rng, &dev).expect("audio encoder");
+        let visual = visual_cnn(1, 64, 32, &mut rng, &dev).expect("visual encoder");
+        let maps = map_cnn(2, 20, 16, &mut rng, &dev).expect("map encoder");
+        let input = |shape: [usize; 4], f: f32| {
+            let v: Vec<f32> = (0..shape.iter().product::<usize>())
+                .map(|i| (i as f32 * f).sin())
+                .collect();
+            Tensor::<4>::from_data(TensorData::new(v, shape), &dev)
+        };
+        let (s, i, m) = (
+            input([5, 2, 65, 26], 0.1),
+            input([5, 1, 64, 64], 0.3),
+            input([5, 2, 20, 20], 0.7),
+        );
+        assert!(concurrent(&s));
+        let bits = |t: Tensor<2>| {
+            t.into_data()
+                .try_to_vec::<f32>()
+                .expect("f32")
+                .into_iter()
+                .map(f32::to_bits)
+                .collect::<Vec<_>>()
+        };
+        let (a, v) = encode_two(&audio, s.clone(), &visual, i.clone());
+        assert_eq!(bits(a), bits(audio.forward(s.clone())));
+        assert_eq!(bits(v), bits(visual.forward(i.clone())));
+        let [a, v, mm] = encode_three([&audio, &visual, &maps], [s.clone(), i.clone(), m.clone()]);
+        assert_eq!(bits(a), bits(audio.forward(s)));
+        assert_eq!(bits(v), bits(visual.forward(i)));
+        assert_eq!(bits(mm), bits(maps.forward(m)));
+    }
 }

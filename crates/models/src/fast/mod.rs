@@ -242,6 +242,12 @@ pub fn try_gru(
     Some(Tensor::from_primitive::<Autodiff<Flex>>(out))
 }
 
+/// Whether `x` lives on the plain (inference) flex device, where avn's kernels run without
+/// autodiff.
+pub fn is_plain_flex<const D: usize>(x: &Tensor<D>) -> bool {
+    x.clone().try_into_primitive::<Flex>().is_ok()
+}
+
 /// Rows up to which [`try_linear`] takes a product: rollout inference's batches (one row per
 /// environment).
 pub const LINEAR_MAX_ROWS: usize = 32;
