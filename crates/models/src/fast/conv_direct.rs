@@ -1,15 +1,17 @@
-//! The convolution's forward computed straight from the channels-last input, without a patch
-//! matrix: an implicit GEMM on [`super::microkernel`].
+//! The convolution's forward, weight gradient and input gradient computed straight from the
+//! channels-last input, without a patch matrix: implicit GEMMs on [`super::microkernel`].
 //!
-//! For a group of up to [`GROUP`] output positions and a strip of the output channels, the
-//! sums start at the bias and, for each kernel row `ki`, take the `k·c` consecutive input
-//! values of each position's patch row ([`ConvGeometry::patch_start`] plus `ki` input rows) as
-//! the left operand and the rows `ki·k·c..(ki + 1)·k·c` of `Wᵀ` (`[K, o]`, taps last) as the
-//! block. Each output is one chain of fused multiply-adds in the patch's column order
-//! (`(ki·k + kj)·c + ci`), so the bits do not depend on the thread count, the grouping or the
-//! instruction set. This spares `im2col`'s copy of every input value `k²/s²` times (4× for
-//! 8×8/4) and the GEMM's packing of the weight per run; the output channels (32 or 64, two or
-//! four AVX-512 vectors) make one strip.
+//! Forward ([`forward_rows`]): for a group of up to [`GROUP`] output positions ([`WIDE_GROUP`]
+//! for 32 channels) and a strip of the output channels, the sums start at the bias and, for
+//! each kernel row `ki`, take the `k·c` consecutive input values of each position's patch row
+//! ([`ConvGeometry::patch_start`] plus `ki` input rows) as the left operand and the rows
+//! `ki·k·c..(ki + 1)·k·c` of `Wᵀ` (`[K, o]`, taps last) as the block. The weight gradient
+//! ([`weight_grad_rows`]) and the input gradient ([`input_grad_rows`]) run the same kernel with
+//! other operands (their docs). Each value is one chain of fused multiply-adds in a fixed
+//! order, so the bits do not depend on the thread count, the grouping or the instruction set.
+//! This spares `im2col`'s copy of every input value `k²/s²` times (4× for 8×8/4), the patch
+//! gradient's `[n, K]` matrix and the GEMMs' packing per run; the output channels (32 or 64,
+//! two or four AVX-512 vectors) make one strip.
 
 use pulp::Simd;
 
@@ -397,6 +399,29 @@ mod tests {
         (0..n).map(|i| (i as f32 * f).sin()).collect()
     }
 
+    /// `call` for the CPU's widest instruction set, or in scalar code.
+    fn dispatch<W: pulp::WithSimd<Output = ()>>(call: W, scalar: bool) {
+        if scalar {
+            pulp::Scalar.vectorize(call);
+        } else {
+            pulp::Arch::new().dispatch(call);
+        }
+    }
+
+    /// `run` on a copy of `init` with the widest SIMD and with scalar code; asserts that both
+    /// give the same bits and returns the result.
+    fn same_bits(init: &[f32], run: impl Fn(&mut [f32], bool)) -> Vec<f32> {
+        let (mut wide, mut scalar) = (init.to_vec(), init.to_vec());
+        run(&mut wide, false);
+        run(&mut scalar, true);
+        assert!(
+            wide.iter()
+                .zip(&scalar)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        wide
+    }
+
     /// `[n, K]` patch rows from `r0`, as `im2col` gathers them.
     fn patches(g: &ConvGeometry, x: &[f32], r0: usize, n: usize) -> Vec<f32> {
         g.im2col(x, r0..r0 + n)
@@ -431,8 +456,7 @@ mod tests {
         let (r0, n) = (7, 2 * g.positions() - 3);
         let cols = patches(&g, &x, r0, n);
         for relu in [false, true] {
-            let run = |scalar: bool| {
-                let mut out = vec![f32::NAN; n * o];
+            let wide = same_bits(&vec![f32::NAN; n * o], |out, scalar| {
                 let ops = Operands {
                     g: &g,
                     x: &x,
@@ -441,20 +465,8 @@ mod tests {
                     r0,
                     relu,
                 };
-                let call = Direct { ops, out: &mut out };
-                if scalar {
-                    pulp::Scalar.vectorize(call);
-                } else {
-                    pulp::Arch::new().dispatch(call);
-                }
-                out
-            };
-            let (wide, scalar) = (run(false), run(true));
-            assert!(
-                wide.iter()
-                    .zip(&scalar)
-                    .all(|(a, b)| a.to_bits() == b.to_bits())
-            );
+                dispatch(Direct { ops, out }, scalar);
+            });
             for r in 0..n {
                 for j in 0..o {
                     let want: f64 = f64::from(bias[j])
@@ -486,29 +498,20 @@ mod tests {
         let dy = ramp(n * o, 0.13);
         let cols = patches(&g, &x, r0, n);
         let starts: Vec<usize> = (0..n).map(|t| g.patch_start(r0 + t)).collect();
-        let run = |scalar: bool| {
-            let mut dw = vec![f32::NAN; o * kl];
-            let call = WeightGrad {
-                g: &g,
-                x: &x,
-                dy: &dy,
-                starts: &starts,
-                o,
-                dw: &mut dw,
-            };
-            if scalar {
-                pulp::Scalar.vectorize(call);
-            } else {
-                pulp::Arch::new().dispatch(call);
-            }
-            dw
-        };
-        let (wide, scalar) = (run(false), run(true));
-        assert!(
-            wide.iter()
-                .zip(&scalar)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
+        let wide = same_bits(&vec![f32::NAN; o * kl], |dw, scalar| {
+            let (x, dy, starts) = (&x, &dy, &starts);
+            dispatch(
+                WeightGrad {
+                    g: &g,
+                    x,
+                    dy,
+                    starts,
+                    o,
+                    dw,
+                },
+                scalar,
+            );
+        });
         assert_eq!(weight_grad_rows(&g, &x, &dy, r0, o), wide);
         for oi in 0..o {
             for q in 0..kl {
@@ -526,28 +529,18 @@ mod tests {
         let w = ramp(o * kl, 0.07);
         let dy = ramp(2 * g.positions() * o, 0.19);
         let init = ramp(2 * g.image_len(), 0.5);
-        let run = |scalar: bool| {
-            let mut dx = init.clone();
-            let call = InputGrad {
-                g: &g,
-                dy: &dy,
-                w: &w,
-                o,
-                dx: &mut dx,
-            };
-            if scalar {
-                pulp::Scalar.vectorize(call);
-            } else {
-                pulp::Arch::new().dispatch(call);
-            }
-            dx
-        };
-        let (wide, scalar) = (run(false), run(true));
-        assert!(
-            wide.iter()
-                .zip(&scalar)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
+        let wide = same_bits(&init, |dx, scalar| {
+            dispatch(
+                InputGrad {
+                    g: &g,
+                    dy: &dy,
+                    w: &w,
+                    o,
+                    dx,
+                },
+                scalar,
+            );
+        });
         let rows = 2 * g.positions();
         let dcols: Vec<f32> = (0..rows * kl)
             .map(|i| {

@@ -201,6 +201,18 @@ mod tests {
     use super::*;
     use pulp::Simd;
 
+    /// A range of rows of a contiguous tensor is read in place (the convolutions' backward
+    /// takes each run's output gradient so), not copied.
+    #[test]
+    fn a_row_range_is_contiguous_in_place() {
+        let t = tensor((0..12).map(|i| i as f32).collect(), [4, 3]);
+        let rows = t.narrow(0, 1, 2);
+        assert_eq!(
+            rows.as_slice::<f32>(),
+            Some(&[3.0, 4.0, 5.0, 6.0, 7.0, 8.0][..])
+        );
+    }
+
     #[test]
     fn zeroed_gives_zeros_on_one_thread_and_on_all() {
         for n in [0, 1000, PARALLEL_ZEROS, 3 * PARALLEL_ZEROS + 5] {
