@@ -82,12 +82,13 @@ impl pulp::WithSimd for Direct<'_> {
                 let out = &mut all[i0 * o..(i0 + G) * o];
                 let mut v = 0;
                 while v < vectors {
-                    let j0 = v * S::F32_LANES;
-                    v += match vectors - v {
-                        4.. => ops.strip::<S, 4, G>(simd, starts, j0, out),
-                        2 | 3 => ops.strip::<S, 2, G>(simd, starts, j0, out),
+                    let (j0, width) = (v * S::F32_LANES, microkernel::strip_width(vectors - v));
+                    match width {
+                        4 => ops.strip::<S, 4, G>(simd, starts, j0, out),
+                        2 => ops.strip::<S, 2, G>(simd, starts, j0, out),
                         _ => ops.strip::<S, 1, G>(simd, starts, j0, out),
-                    };
+                    }
+                    v += width;
                 }
                 for (i, row) in out.chunks_exact_mut(o).enumerate() {
                     for (j, y) in row.iter_mut().enumerate().skip(vectors * S::F32_LANES) {
@@ -118,7 +119,7 @@ impl Operands<'_> {
     }
 
     /// The outputs of `G` positions (patches at `starts`), `J` vectors of channels from `j0`,
-    /// into `out` (`[G, o]`); returns `J`.
+    /// into `out` (`[G, o]`).
     #[inline(always)]
     fn strip<S: Simd, const J: usize, const G: usize>(
         &self,
@@ -126,7 +127,7 @@ impl Operands<'_> {
         starts: [usize; G],
         j0: usize,
         out: &mut [f32],
-    ) -> usize {
+    ) {
         let o = self.bias.len();
         let b: [S::f32s; J] = microkernel::load(simd, &self.bias[j0..]);
         let mut acc = [b; G];
@@ -144,7 +145,6 @@ impl Operands<'_> {
             };
             microkernel::store(simd, acc, &mut out[i * o + j0..]);
         }
-        J
     }
 }
 
@@ -324,11 +324,13 @@ impl pulp::WithSimd for InputGrad<'_> {
                 let mut v = 0;
                 while v < vectors {
                     let op = Strip { dy, o, w, kl, col: v * lanes };
-                    v += match vectors - v {
-                        4.. => op.store::<S, 4, G>(simd, block),
-                        2 | 3 => op.store::<S, 2, G>(simd, block),
+                    let width = microkernel::strip_width(vectors - v);
+                    match width {
+                        4 => op.store::<S, 4, G>(simd, block),
+                        2 => op.store::<S, 2, G>(simd, block),
                         _ => op.store::<S, 1, G>(simd, block),
-                    };
+                    }
+                    v += width;
                 }
                 for q in vectors * lanes..kl {
                     for (r, row) in block.chunks_exact_mut(kl).enumerate() {
@@ -370,10 +372,9 @@ struct Strip<'a> {
 }
 
 impl Strip<'_> {
-    /// The strip's `J` vectors for the `G` rows of the group, into `block` (`[G, kl]`);
-    /// returns `J`.
+    /// The strip's `J` vectors for the `G` rows of the group, into `block` (`[G, kl]`).
     #[inline(always)]
-    fn store<S: Simd, const J: usize, const G: usize>(&self, simd: S, block: &mut [f32]) -> usize {
+    fn store<S: Simd, const J: usize, const G: usize>(&self, simd: S, block: &mut [f32]) {
         let Self { dy, o, w, kl, col } = *self;
         let mut acc = [[simd.splat_f32s(0.0); J]; G];
         microkernel::accumulate_by(
@@ -386,7 +387,6 @@ impl Strip<'_> {
         for (r, acc) in acc.into_iter().enumerate() {
             microkernel::store(simd, acc, &mut block[r * kl + col..]);
         }
-        J
     }
 }
 

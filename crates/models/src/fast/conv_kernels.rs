@@ -151,7 +151,7 @@ pub(crate) fn backward(
     let xs = values(&x);
     let (p, kl) = (g.positions(), g.patch_len());
     let w_taps = g.taps_last(values(&contiguous(weight)));
-    // The GEMM's operand, for short patches only.
+    // The GEMM's operand, for short patches only (`None`: the layer runs direct).
     let w = (kl < DIRECT_MIN_PATCH).then(|| tensor(w_taps.clone(), [o, kl]));
     // dY as `[batch·P, o]`: image b's rows are `b·P..(b+1)·P`.
     let dy_rows = dy.reshape(Shape::from([batch * p, o]));
@@ -181,16 +181,17 @@ pub(crate) fn backward(
                 *a += v;
             }
         }
-        let weight = if kl >= DIRECT_MIN_PATCH {
-            conv_direct::weight_grad_rows(&g, xs, dyv, rows.start, o)
-        } else {
-            let cols = tensor(g.im2col(xs, rows), [n, kl]);
-            values(&matmul(&dyr.transpose(0, 1), &cols)).to_vec()
+        let Some(w) = &w else {
+            let weight = conv_direct::weight_grad_rows(&g, xs, dyv, rows.start, o);
+            if let Some(dx) = dx {
+                conv_direct::input_grad_rows(&g, dyv, &w_taps, o, dx);
+            }
+            return Partial { weight, bias };
         };
-        match (dx, &w) {
-            (Some(dx), Some(w)) => g.col2im_add(values(&matmul(&dyr, w)), dx),
-            (Some(dx), None) => conv_direct::input_grad_rows(&g, dyv, &w_taps, o, dx),
-            (None, _) => {}
+        let cols = tensor(g.im2col(xs, rows), [n, kl]);
+        let weight = values(&matmul(&dyr.transpose(0, 1), &cols)).to_vec();
+        if let Some(dx) = dx {
+            g.col2im_add(values(&matmul(&dyr, w)), dx);
         }
         Partial { weight, bias }
     };

@@ -141,23 +141,19 @@ impl pulp::WithSimd for AxpyBlock<'_, '_> {
             let a_row = |i: usize| &a[i * kk..][ks.clone()];
             let mut v = 0;
             while v < vectors {
-                let j0 = v * lanes;
+                let (j0, width) = (v * lanes, microkernel::strip_width(vectors - v));
                 for i0 in (0..rows).step_by(GROUP) {
                     with_group!((rows - i0).min(GROUP), G => {
                         let a: [&[f32]; G] = std::array::from_fn(|g| a_row(i0 + g));
                         let out = &mut out[i0 * cols..];
-                        match vectors - v {
-                            4.. => strip::<S, 4, G>(simd, a, mb, cols, j0, out),
-                            2 | 3 => strip::<S, 2, G>(simd, a, mb, cols, j0, out),
+                        match width {
+                            4 => strip::<S, 4, G>(simd, a, mb, cols, j0, out),
+                            2 => strip::<S, 2, G>(simd, a, mb, cols, j0, out),
                             _ => strip::<S, 1, G>(simd, a, mb, cols, j0, out),
                         }
                     });
                 }
-                v += match vectors - v {
-                    4.. => 4,
-                    2 | 3 => 2,
-                    _ => 1,
-                };
+                v += width;
             }
             for (i, row) in out.chunks_exact_mut(cols).enumerate() {
                 for (j, o) in row.iter_mut().enumerate().skip(vectors * lanes) {

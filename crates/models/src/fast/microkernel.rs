@@ -20,6 +20,16 @@ pub(super) const GROUP: usize = 6;
 /// accumulators, so that each load of `m` still serves 24 multiply-adds.
 pub(super) const WIDE_GROUP: usize = 12;
 
+/// The SIMD vectors of the next strip when `left` vectors of columns remain: 4 while there
+/// are, then 2, then 1 (the widths the kernels' callers are compiled for).
+pub(super) fn strip_width(left: usize) -> usize {
+    match left {
+        4.. => 4,
+        2 | 3 => 2,
+        _ => 1,
+    }
+}
+
 /// Runs `$body` with the const `$g` bound to `$n` (1 to [`WIDE_GROUP`]; `$n` outside that
 /// range runs as 1), for the calls of a kernel generic over its group size.
 macro_rules! with_group {
