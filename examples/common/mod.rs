@@ -39,7 +39,8 @@ pub(crate) fn short_run(
         std::fs::remove_dir_all(&out).with_context(|| format!("clearing {}", out.display()))?;
     }
     let summary = train(cfg.clone(), &RunOptions { out, resume: false }, &mut |p| {
-        if let Some((r, s, spl)) = p.report.window {
+        if let Some(w) = p.report.window {
+            let (r, s, spl) = (w.reward, w.success, w.spl);
             let aux: String = p
                 .report
                 .stats

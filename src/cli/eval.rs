@@ -181,6 +181,11 @@ fn report(
             soft_spl: f64,
             sna: f64,
             distance_to_goal: f64,
+            stopped: f64,
+            goal_visited: f64,
+            missed_goal: f64,
+            mean_stop_hops: Option<f64>,
+            stop_hops_histogram: &'a [usize],
             unreadable_rirs: usize,
             ci95: &'a Aggregate,
         }
@@ -195,6 +200,11 @@ fn report(
             soft_spl: agg.soft_spl.mean,
             sna: agg.sna.mean,
             distance_to_goal: agg.distance_to_goal.mean,
+            stopped: agg.stopped.mean,
+            goal_visited: agg.goal_visited.mean,
+            missed_goal: agg.missed_goal.mean,
+            mean_stop_hops: agg.mean_stop_hops(),
+            stop_hops_histogram: &agg.stop_hops,
             unreadable_rirs: unreadable.len(),
             ci95: agg,
         };
@@ -211,8 +221,33 @@ fn report(
             agg.episodes
         )?;
         print_table(&mut out, agg)?;
+        print_ends(&mut out, agg)?;
     }
     Ok(())
+}
+
+/// How the episodes ended: the share ended by STOP, the goal passed over, and the histogram of
+/// hops from the goal at STOP.
+pub(crate) fn print_ends(out: &mut dyn Write, agg: &Aggregate) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "ended by STOP {:.3}, visited the goal {:.3}, visited it and failed {:.3}",
+        agg.stopped.mean, agg.goal_visited.mean, agg.missed_goal.mean
+    )?;
+    let last = agg.stop_hops.len() - 1;
+    let bins: Vec<String> = agg
+        .stop_hops
+        .iter()
+        .enumerate()
+        .map(|(h, c)| {
+            if h == last {
+                format!("{h}+: {c}")
+            } else {
+                format!("{h}: {c}")
+            }
+        })
+        .collect();
+    writeln!(out, "hops from the goal at STOP  {}", bins.join("  "))
 }
 
 /// The metrics table: one row per metric, mean and 95 % interval.

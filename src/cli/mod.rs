@@ -16,6 +16,20 @@ mod train;
 
 use clap::{Parser, Subcommand};
 
+/// The highest sample rate the tool accepts, Hz: far above any audio rate in use (SoundSpaces
+/// renders at 16 kHz for MP3D and 44.1 kHz for Replica), and low enough that one second of audio
+/// is always a sensible allocation.
+const MAX_SAMPLE_RATE_HZ: u32 = 384_000;
+
+/// `hz` when it is a usable sample rate (1 Hz to [`MAX_SAMPLE_RATE_HZ`]), else an error naming it.
+fn checked_sample_rate(hz: u32) -> anyhow::Result<u32> {
+    anyhow::ensure!(
+        (1..=MAX_SAMPLE_RATE_HZ).contains(&hz),
+        "--sample-rate {hz}: must be between 1 and {MAX_SAMPLE_RATE_HZ} Hz"
+    );
+    Ok(hz)
+}
+
 /// avn: audio-visual navigation research (AFSO on AV-NAV and AV-WaN) with an embedded simulator.
 #[derive(Debug, Parser)]
 #[command(name = "avn", version, about, long_about = None)]

@@ -33,11 +33,13 @@ pub(crate) fn spinner(msg: &str) -> ProgressBar {
 pub(crate) fn show_update(bar: &ProgressBar, p: &Progress<'_>) {
     bar.set_length(p.total_updates);
     bar.set_position(p.report.update + 1);
-    let (r, s, spl) = p.report.window.unwrap_or((f32::NAN, f64::NAN, f64::NAN));
-    let mut msg = format!(
-        "{:.0} fps  return {r:.2}  SR {s:.2}  SPL {spl:.2}",
-        p.report.frames_per_second()
-    );
+    let mut msg = format!("{:.0} fps", p.report.frames_per_second());
+    if let Some(w) = &p.report.window {
+        msg.push_str(&format!(
+            "  return {:.2}  SR {:.2}  SPL {:.2}  stop {:.2}",
+            w.reward, w.success, w.spl, w.stopped
+        ));
+    }
     for (name, value, _) in &p.report.stats.aux {
         msg.push_str(&format!("  {name} {value:.3}"));
     }

@@ -5,17 +5,22 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use avn::plot::{ImagePanel, image_grid};
-use avn_acoustics::sources::Catalog;
+use avn_acoustics::sources::{Catalog, Loudness, loudness};
 use avn_acoustics::{StftConfig, write_wav};
 use avn_core::{AudioBuffer, SampleRate};
 
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum Command {
-    /// List every sound with its family and split.
+    /// List every sound with its family, split and loudness (active-segment RMS in dBFS, the
+    /// fraction of its second that is active, peak), measured at `--sample-rate`.
     List {
-        /// Print an array of `{"name", "family", "split"}` objects.
+        /// Print an array of `{"name", "family", "split", "active_rms_dbfs", "rms_dbfs",
+        /// "active_fraction", "peak"}` objects.
         #[arg(long)]
         json: bool,
+        /// Sample rate in Hz the sounds are rendered and measured at.
+        #[arg(long, default_value_t = 16_000)]
+        sample_rate: u32,
     },
     /// Write every sound as a 32-bit float mono WAV file, `DIR/{name}.wav`.
     Export {
@@ -38,34 +43,53 @@ pub(crate) enum Command {
 pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
     let cat = Catalog;
     match cmd {
-        Command::List { json } => {
+        Command::List { json, sample_rate } => {
+            let rate = SampleRate(super::checked_sample_rate(*sample_rate)?);
             let mut out = std::io::stdout().lock();
-            if *json {
-                #[derive(serde::Serialize)]
-                struct Row<'a> {
-                    name: &'a str,
-                    family: &'a str,
-                    split: &'a str,
-                }
-                let rows: Vec<Row<'_>> = cat
-                    .entries()
-                    .map(|e| Row {
+            #[derive(serde::Serialize)]
+            struct Row<'a> {
+                name: &'a str,
+                family: &'a str,
+                split: &'a str,
+                #[serde(flatten)]
+                loudness: Loudness,
+            }
+            let rows = cat
+                .entries()
+                .map(|e| {
+                    Ok(Row {
                         name: e.name,
                         family: e.family,
                         split: e.split.as_str(),
+                        loudness: loudness(&cat.render(e.name, rate)?, rate.0),
                     })
-                    .collect();
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            if *json {
                 serde_json::to_writer(&mut out, &rows)?;
                 writeln!(out)?;
             } else {
-                writeln!(out, "{:<22} {:<12} split", "name", "family")?;
-                for e in cat.entries() {
-                    writeln!(out, "{:<22} {:<12} {}", e.name, e.family, e.split.as_str())?;
+                writeln!(
+                    out,
+                    "{:<22} {:<12} {:<5} {:>15} {:>7} {:>6}",
+                    "name", "family", "split", "active RMS dBFS", "active", "peak"
+                )?;
+                for r in &rows {
+                    writeln!(
+                        out,
+                        "{:<22} {:<12} {:<5} {:>15.2} {:>7.2} {:>6.3}",
+                        r.name,
+                        r.family,
+                        r.split,
+                        r.loudness.active_rms_dbfs,
+                        r.loudness.active_fraction,
+                        r.loudness.peak
+                    )?;
                 }
             }
         }
         Command::Export { dir, sample_rate } => {
-            anyhow::ensure!(*sample_rate > 0, "--sample-rate must be positive");
+            super::checked_sample_rate(*sample_rate)?;
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
             let rate = SampleRate(*sample_rate);
             let mut n = 0;
@@ -77,7 +101,7 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
             eprintln!("wrote {n} sounds at {rate} to {}", dir.display());
         }
         Command::Plot { out, sample_rate } => {
-            anyhow::ensure!(*sample_rate > 0, "--sample-rate must be positive");
+            super::checked_sample_rate(*sample_rate)?;
             let rate = SampleRate(*sample_rate);
             let stft = StftConfig {
                 n_fft: 512,

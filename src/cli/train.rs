@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use avn::train::{RunConfig, RunOptions, train};
 
-use super::eval::print_table;
+use super::eval::{print_ends, print_table};
 use super::progress::{show_update, training_bar};
 
 #[derive(Debug, clap::Args)]
@@ -14,7 +14,8 @@ pub(crate) struct Args {
     /// The run configuration (TOML), e.g. `configs/av_nav_cpu.toml`. Not needed with `--resume`.
     #[arg(long, required_unless_present = "resume")]
     config: Option<PathBuf>,
-    /// The run's length in updates (overrides `train.num_updates`; the decays run over it).
+    /// The run's length in updates (overrides `train.num_updates`; the decays run over it unless
+    /// `ppo.decay_updates` sets their horizon).
     #[arg(long)]
     updates: Option<u64>,
     /// The run's seed (overrides `train.seed`).
@@ -82,6 +83,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     if let (Some(agg), Some(ckpt)) = (&summary.test, &summary.tested) {
         writeln!(out, "test of {}:", ckpt.display())?;
         print_table(&mut out, agg)?;
+        print_ends(&mut out, agg)?;
     }
     Ok(())
 }

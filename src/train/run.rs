@@ -424,6 +424,7 @@ fn train_agent<A: RunAgent>(
         let report = trainer.update()?;
         let done = trainer.updates_done();
         let mut validation = None;
+        let mut val_agg = None;
         if cfg.eval.interval > 0 && cfg.eval.val_episodes > 0 && done % cfg.eval.interval == 0 {
             let m = evaluate_model(
                 &cfg,
@@ -436,6 +437,7 @@ fn train_agent<A: RunAgent>(
             )?;
             let agg = Aggregate::new(&m, val_seed);
             validation = Some((agg.spl.mean, agg.success.mean));
+            val_agg = Some(agg);
         }
         let mut line = serde_json::json!({
             "update": report.update,
@@ -452,18 +454,25 @@ fn train_agent<A: RunAgent>(
             "infer_s": report.seconds[1],
             "learn_s": report.seconds[2],
         });
-        if let Some((r, s, p)) = report.window {
-            line["reward"] = r.into();
-            line["success"] = s.into();
-            line["spl"] = p.into();
+        if let Some(w) = report.window {
+            line["reward"] = w.reward.into();
+            line["success"] = w.success.into();
+            line["spl"] = w.spl.into();
+            line["stopped"] = w.stopped.into();
+            line["stop_hops"] = w.stop_hops.into();
+            line["goal_visited"] = w.goal_visited.into();
+            line["episode_length"] = w.length.into();
         }
         for (name, value, weight) in &report.stats.aux {
             line[format!("{name}_loss")] = (*value).into();
             line[format!("{name}_weight")] = (*weight).into();
         }
-        if let Some((spl, sr)) = validation {
-            line["val_spl"] = spl.into();
-            line["val_success"] = sr.into();
+        if let Some(agg) = val_agg {
+            line["val_spl"] = agg.spl.mean.into();
+            line["val_success"] = agg.success.mean.into();
+            line["val_stopped"] = agg.stopped.mean.into();
+            line["val_stop_hops"] = agg.mean_stop_hops().into();
+            line["val_goal_visited"] = agg.goal_visited.mean.into();
         }
         writeln!(metrics, "{line}").map_err(io(&metrics_path))?;
         let improved =

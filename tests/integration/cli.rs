@@ -191,6 +191,14 @@ fn sounds_list_export_plot() {
             && r["split"] == "train"
             && r["family"] == "telephone")
     );
+    for r in &rows {
+        let f = r["active_fraction"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&f) && f > 0.0, "{r}");
+        assert!(r["active_rms_dbfs"].as_f64().unwrap() < 0.0, "{r}");
+    }
+    let out = avn(&["sounds", "list", "--sample-rate", "4000000000"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("4000000000"), "{err}");
 
     let dir = tempfile::tempdir().unwrap();
     let out = avn(&[
@@ -389,9 +397,30 @@ fn eval_prints_json_metrics() {
     );
     let random = run("random");
     assert!(random["success"].as_f64().unwrap() < 0.1);
-    for key in ["soft_spl", "sna", "distance_to_goal"] {
+    for key in [
+        "soft_spl",
+        "sna",
+        "distance_to_goal",
+        "stopped",
+        "goal_visited",
+    ] {
         assert!(random[key].is_number(), "{key}");
     }
+    // The oracle stops on the goal every time: all 40 STOPs in the 0-hop bin.
+    assert_eq!(oracle["stopped"].as_f64(), Some(1.0));
+    assert_eq!(oracle["stop_hops_histogram"][0], 40);
+    assert_eq!(oracle["mean_stop_hops"].as_f64(), Some(0.0));
+    let binned: u64 = random["stop_hops_histogram"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    let stopped = random["stopped"].as_f64().unwrap() * 40.0;
+    assert!(
+        (binned as f64 - stopped).abs() < 1e-9,
+        "{binned} vs {stopped}"
+    );
     let out = avn(&["eval", "--agent", "clever", "--episodes", "4"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("clever"));
 }

@@ -1,6 +1,31 @@
 //! Navigation metrics as SoundSpaces reports them (`reference/soundspaces.md` §5): free
 //! functions on plain numbers, a per-episode record and aggregates with bootstrap intervals.
 
+/// The area under the ROC curve of a score that should be higher for `positives` than for
+/// `negatives`: the probability that a random positive scores above a random negative, ties
+/// counting one half (the Mann–Whitney U statistic over `|P|·|N|`). 0.5 is chance, 1 a perfect
+/// threshold. `None` when either side is empty or a score is NaN.
+pub fn auroc(positives: &[f64], negatives: &[f64]) -> Option<f64> {
+    if positives.is_empty()
+        || negatives.is_empty()
+        || positives.iter().chain(negatives).any(|v| v.is_nan())
+    {
+        return None;
+    }
+    let mut neg = negatives.to_vec();
+    neg.sort_by(f64::total_cmp);
+    // For each positive: negatives strictly below it, and ties, by binary search.
+    let wins: f64 = positives
+        .iter()
+        .map(|&p| {
+            let below = neg.partition_point(|&n| n < p);
+            let not_above = neg.partition_point(|&n| n <= p);
+            below as f64 + 0.5 * (not_above - below) as f64
+        })
+        .sum();
+    Some(wins / (positives.len() as f64 * neg.len() as f64))
+}
+
 /// Success weighted by path length (Anderson et al., "On evaluation of embodied navigation
 /// agents", 2018): `S · d₀ / max(d₀, P)`, with `d₀` the shortest-path length and `P` the
 /// length of the path taken (metres).
@@ -51,6 +76,14 @@ pub struct EpisodeMetrics {
     pub normalized_distance_to_goal: f64,
     /// Actions taken, STOP included.
     pub num_actions: u32,
+    /// Graph hops from the goal node where STOP was called; `None` when the episode ended by
+    /// the step limit (or in a record written before this field existed).
+    #[serde(default)]
+    pub stop_hops: Option<u32>,
+    /// The agent stood on the goal node at some point of the episode (its last position
+    /// included): a failed episode with this set passed over the goal without stopping on it.
+    #[serde(default)]
+    pub goal_visited: bool,
 }
 
 impl EpisodeMetrics {
@@ -75,9 +108,29 @@ impl EpisodeMetrics {
                 0.0
             },
             num_actions: actions,
+            stop_hops: None,
+            goal_visited: false,
         }
     }
+
+    /// The same record with how the episode ended: `stop_hops` as the field (`None` for the
+    /// step limit) and whether the goal node was ever visited.
+    #[must_use]
+    pub fn with_end(mut self, stop_hops: Option<u32>, goal_visited: bool) -> Self {
+        self.stop_hops = stop_hops;
+        self.goal_visited = goal_visited;
+        self
+    }
+
+    /// Whether the episode ended by STOP (rather than by the step limit).
+    pub fn stopped(&self) -> bool {
+        self.stop_hops.is_some()
+    }
 }
+
+/// Bins of [`Aggregate::stop_hops`]: 0, 1, …, `STOP_HOPS_BINS − 2` hops, and a last bin for
+/// `STOP_HOPS_BINS − 1` or more.
+pub const STOP_HOPS_BINS: usize = 11;
 
 /// A mean with its 95 % bootstrap interval (percentile method, 1 000 resamples).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -90,16 +143,23 @@ pub struct MeanCi {
     pub hi: f64,
 }
 
+impl MeanCi {
+    /// All three NaN: a statistic that a record does not hold (written by an older avn).
+    pub fn nan() -> Self {
+        Self {
+            mean: f64::NAN,
+            lo: f64::NAN,
+            hi: f64::NAN,
+        }
+    }
+}
+
 /// The mean of `values` and its 95 % bootstrap interval, resampled with a SplitMix64 stream from
 /// `seed` (deterministic). An empty slice gives NaNs.
 pub fn mean_ci(values: &[f64], seed: u64) -> MeanCi {
     let n = values.len();
     if n == 0 {
-        return MeanCi {
-            mean: f64::NAN,
-            lo: f64::NAN,
-            hi: f64::NAN,
-        };
+        return MeanCi::nan();
     }
     let mean = values.iter().sum::<f64>() / n as f64;
     let mut state = seed;
@@ -137,6 +197,21 @@ pub struct Aggregate {
     pub sna: MeanCi,
     /// Final distance to the goal, metres.
     pub distance_to_goal: MeanCi,
+    /// Fraction of episodes ended by STOP (the rest hit the step limit).
+    #[serde(default = "MeanCi::nan")]
+    pub stopped: MeanCi,
+    /// Fraction of episodes in which the agent stood on the goal node at some point.
+    #[serde(default = "MeanCi::nan")]
+    pub goal_visited: MeanCi,
+    /// Fraction of episodes that visited the goal node and did not succeed (walked past it, or
+    /// stopped elsewhere later).
+    #[serde(default = "MeanCi::nan")]
+    pub missed_goal: MeanCi,
+    /// Histogram of the hops from the goal at STOP: `stop_hops[h]` episodes stopped `h` hops
+    /// away, the last bin `STOP_HOPS_BINS − 1` or more; episodes ended by the step limit are
+    /// not counted.
+    #[serde(default)]
+    pub stop_hops: [usize; STOP_HOPS_BINS],
 }
 
 impl Aggregate {
@@ -152,6 +227,29 @@ impl Aggregate {
             soft_spl: pick(|e| e.soft_spl),
             sna: pick(|e| e.sna),
             distance_to_goal: pick(|e| e.distance_to_goal),
+            stopped: pick(|e| f64::from(u8::from(e.stopped()))),
+            goal_visited: pick(|e| f64::from(u8::from(e.goal_visited))),
+            missed_goal: pick(|e| f64::from(u8::from(e.goal_visited && e.success < 0.5))),
+            stop_hops: stop_hops_histogram(episodes),
         }
     }
+
+    /// Mean hops from the goal at STOP over the episodes that stopped, from the histogram
+    /// (the last bin counted as its lower edge); `None` when no episode stopped.
+    pub fn mean_stop_hops(&self) -> Option<f64> {
+        let n: usize = self.stop_hops.iter().sum();
+        (n > 0).then(|| {
+            let total: usize = self.stop_hops.iter().enumerate().map(|(h, c)| h * c).sum();
+            total as f64 / n as f64
+        })
+    }
+}
+
+/// The histogram of [`Aggregate::stop_hops`].
+pub fn stop_hops_histogram(episodes: &[EpisodeMetrics]) -> [usize; STOP_HOPS_BINS] {
+    let mut bins = [0; STOP_HOPS_BINS];
+    for h in episodes.iter().filter_map(|e| e.stop_hops) {
+        bins[(h as usize).min(STOP_HOPS_BINS - 1)] += 1;
+    }
+    bins
 }

@@ -29,4 +29,4 @@ pub use ppo_loss::{PpoBatch, PpoLoss, ppo_loss};
 pub use rollout::Rollout;
 pub use sample::sample_actions;
 pub use trainer::{Trainer, TrainerConfig, UpdateReport};
-pub use window::EpisodeWindow;
+pub use window::{EpisodeWindow, WindowMeans};

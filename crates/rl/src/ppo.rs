@@ -42,6 +42,11 @@ pub struct PpoConfig {
     pub linear_lr_decay: bool,
     /// Decay the clip linearly (true).
     pub linear_clip_decay: bool,
+    /// The decays' horizon in updates: the learning rate and the clip reach 0 at this update
+    /// and stay there. Unset (SoundSpaces' behaviour): the run's own length, so that a shorter
+    /// run anneals sooner; set, runs of any length (and arms compared at equal frames) follow
+    /// one schedule, and a short run is a prefix of a long one.
+    pub decay_updates: Option<u64>,
 }
 
 impl Default for PpoConfig {
@@ -59,6 +64,7 @@ impl Default for PpoConfig {
             gae_lambda: 0.95,
             linear_lr_decay: true,
             linear_clip_decay: true,
+            decay_updates: None,
         }
     }
 }
@@ -109,12 +115,27 @@ impl PpoConfig {
                 "the limit must be positive, the weights non-negative",
             );
         }
+        if self.decay_updates == Some(0) {
+            return bad(
+                "ppo.decay_updates",
+                "0".to_owned(),
+                "must be at least 1 (leave it out to decay over the run's length)",
+            );
+        }
         Ok(())
     }
 
-    /// The learning rate of update `u` (0-based) of `total`: SoundSpaces steps its `LambdaLR`
-    /// before the update, so update `u` uses `lr·(1 − (u+1)/total)`.
-    pub fn lr_at(&self, u: u64, total: u64) -> f64 {
+    /// The decays' horizon for a run of `run_updates` updates: `decay_updates` when set, else
+    /// the run's length.
+    pub fn decay_horizon(&self, run_updates: u64) -> u64 {
+        self.decay_updates.unwrap_or(run_updates)
+    }
+
+    /// The learning rate of update `u` (0-based) of a run of `run_updates`: SoundSpaces steps
+    /// its `LambdaLR` before the update, so update `u` uses `lr·(1 − (u+1)/T)`, with `T` the
+    /// [`decay_horizon`](Self::decay_horizon), and 0 past it.
+    pub fn lr_at(&self, u: u64, run_updates: u64) -> f64 {
+        let total = self.decay_horizon(run_updates);
         if self.linear_lr_decay {
             self.lr * (1.0 - (u + 1) as f64 / total.max(1) as f64).max(0.0)
         } else {
@@ -122,10 +143,11 @@ impl PpoConfig {
         }
     }
 
-    /// The clip of update `u` of `total`: `clip·(1 − u/total)`.
-    pub fn clip_at(&self, u: u64, total: u64) -> f32 {
+    /// The clip of update `u` of a run of `run_updates`: `clip·(1 − u/T)`, 0 past the horizon.
+    pub fn clip_at(&self, u: u64, run_updates: u64) -> f32 {
+        let total = self.decay_horizon(run_updates);
         if self.linear_clip_decay {
-            self.clip * (1.0 - u as f32 / total.max(1) as f32)
+            self.clip * (1.0 - u as f32 / total.max(1) as f32).max(0.0)
         } else {
             self.clip
         }

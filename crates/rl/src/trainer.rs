@@ -14,7 +14,7 @@ use crate::policy_step::{HostStep, policy_step};
 use crate::ppo::{Ppo, PpoConfig, UpdateStats};
 use crate::rollout::Rollout;
 use crate::sample::sample_actions;
-use crate::window::EpisodeWindow;
+use crate::window::{EpisodeWindow, WindowMeans};
 use crate::{Error, Result};
 
 /// The loop's settings.
@@ -48,8 +48,8 @@ pub struct UpdateReport {
     pub frames: u64,
     /// PPO's statistics.
     pub stats: UpdateStats,
-    /// Mean return, success and SPL of the last 50 training episodes.
-    pub window: Option<(f32, f64, f64)>,
+    /// Means over the last 50 training episodes (return, success, SPL, how they ended).
+    pub window: Option<WindowMeans>,
     /// Training episodes ended so far.
     pub episodes: u64,
     /// Seconds spent stepping environments, in rollout inference, and learning.

@@ -5,12 +5,101 @@ use std::collections::VecDeque;
 
 use avn_env::EpisodeMetrics;
 
-/// The last `capacity` episodes' return, success and SPL.
+/// One ended episode as the window keeps it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Entry {
+    ret: f32,
+    success: f64,
+    spl: f64,
+    /// Hops from the goal at STOP; `None` for the step limit (and for entries of checkpoints
+    /// written before the field existed).
+    #[serde(default)]
+    stop_hops: Option<u32>,
+    #[serde(default)]
+    goal_visited: bool,
+    /// Actions taken.
+    #[serde(default)]
+    length: u32,
+}
+
+/// The window's means, over the episodes it holds.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WindowMeans {
+    /// Mean return.
+    pub reward: f32,
+    /// Success rate.
+    pub success: f64,
+    /// Mean SPL.
+    pub spl: f64,
+    /// Fraction of episodes ended by STOP (the rest by the step limit).
+    pub stopped: f64,
+    /// Mean hops from the goal at STOP, over the episodes that stopped (`None` if none did).
+    pub stop_hops: Option<f64>,
+    /// Fraction of episodes that stood on the goal node at some point.
+    pub goal_visited: f64,
+    /// Mean episode length, actions.
+    pub length: f64,
+}
+
+/// The last `capacity` episodes' return, success, SPL and how they ended.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeWindow {
     capacity: usize,
-    episodes: VecDeque<(f32, f64, f64)>,
+    #[serde(with = "entries")]
+    episodes: VecDeque<Entry>,
     total: u64,
+}
+
+/// Entries as JSON arrays `[return, success, spl, stop_hops, goal_visited, length]`: older
+/// checkpoints wrote the first three only, and still read.
+mod entries {
+    use std::collections::VecDeque;
+
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::Entry;
+
+    #[derive(Serialize, Deserialize)]
+    struct Wire(
+        f32,
+        f64,
+        f64,
+        #[serde(default)] Option<u32>,
+        #[serde(default)] bool,
+        #[serde(default)] u32,
+    );
+
+    pub(super) fn serialize<S: Serializer>(v: &VecDeque<Entry>, s: S) -> Result<S::Ok, S::Error> {
+        v.iter()
+            .map(|e| {
+                Wire(
+                    e.ret,
+                    e.success,
+                    e.spl,
+                    e.stop_hops,
+                    e.goal_visited,
+                    e.length,
+                )
+            })
+            .collect::<Vec<_>>()
+            .serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<VecDeque<Entry>, D::Error> {
+        Ok(Vec::<Wire>::deserialize(d)?
+            .into_iter()
+            .map(|w| Entry {
+                ret: w.0,
+                success: w.1,
+                spl: w.2,
+                stop_hops: w.3,
+                goal_visited: w.4,
+                length: w.5,
+            })
+            .collect())
+    }
 }
 
 impl EpisodeWindow {
@@ -28,7 +117,15 @@ impl EpisodeWindow {
         if self.episodes.len() == self.capacity {
             self.episodes.pop_front();
         }
-        self.episodes.push_back((episode_return, m.success, m.spl));
+        let entry = Entry {
+            ret: episode_return,
+            success: m.success,
+            spl: m.spl,
+            stop_hops: m.stop_hops,
+            goal_visited: m.goal_visited,
+            length: m.num_actions,
+        };
+        self.episodes.push_back(entry);
         self.total += 1;
     }
 
@@ -37,14 +134,61 @@ impl EpisodeWindow {
         self.total
     }
 
-    /// Mean return, success and SPL over the window (`None` before the first episode ends).
-    pub fn means(&self) -> Option<(f32, f64, f64)> {
+    /// The means over the window (`None` before the first episode ends).
+    pub fn means(&self) -> Option<WindowMeans> {
         let n = self.episodes.len();
-        (n > 0).then(|| {
-            let (r, s, p) = self.episodes.iter().fold((0.0, 0.0, 0.0), |acc, e| {
-                (acc.0 + e.0, acc.1 + e.1, acc.2 + e.2)
-            });
-            (r / n as f32, s / n as f64, p / n as f64)
+        if n == 0 {
+            return None;
+        }
+        let mean = |f: fn(&Entry) -> f64| self.episodes.iter().map(f).sum::<f64>() / n as f64;
+        let stops: Vec<f64> = self
+            .episodes
+            .iter()
+            .filter_map(|e| e.stop_hops.map(f64::from))
+            .collect();
+        Some(WindowMeans {
+            reward: self.episodes.iter().map(|e| e.ret).sum::<f32>() / n as f32,
+            success: mean(|e| e.success),
+            spl: mean(|e| e.spl),
+            stopped: stops.len() as f64 / n as f64,
+            stop_hops: (!stops.is_empty()).then(|| stops.iter().sum::<f64>() / stops.len() as f64),
+            goal_visited: mean(|e| f64::from(u8::from(e.goal_visited))),
+            length: mean(|e| f64::from(e.length)),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn means_count_stops_and_visits_and_old_checkpoints_read() {
+        let mut w = EpisodeWindow::new(3);
+        let m = |s: bool, hops: Option<u32>, visited: bool, n: u32| {
+            EpisodeMetrics::new(s, 4.0, 4.0, 0.0, 5, n).with_end(hops, visited)
+        };
+        w.push(9.0, &m(true, Some(0), true, 6));
+        w.push(1.0, &m(false, Some(2), false, 10));
+        w.push(-5.0, &m(false, None, true, 500));
+        let got = w.means().unwrap();
+        assert_eq!(got.reward, 5.0 / 3.0);
+        assert_eq!(got.stopped, 2.0 / 3.0);
+        assert_eq!(got.stop_hops, Some(1.0));
+        assert_eq!(got.goal_visited, 2.0 / 3.0);
+        assert_eq!(got.length, 172.0);
+        // Round trip, and a window as older checkpoints wrote it (return, success, spl only).
+        let back: EpisodeWindow =
+            serde_json::from_str(&serde_json::to_string(&w).unwrap()).unwrap();
+        assert_eq!(back, w);
+        let old: EpisodeWindow = serde_json::from_str(
+            r#"{"capacity":50,"episodes":[[1.5,1.0,0.5],[0.5,0.0,0.0]],"total":7}"#,
+        )
+        .unwrap();
+        let means = old.means().unwrap();
+        assert_eq!(
+            (means.reward, means.success, means.stopped),
+            (1.0, 0.5, 0.0)
+        );
     }
 }

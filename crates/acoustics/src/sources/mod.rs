@@ -4,6 +4,7 @@
 mod bank;
 mod catalog;
 mod dsp;
+pub mod loudness;
 mod sampler;
 mod set;
 mod sound_id;
@@ -11,6 +12,7 @@ mod synth;
 
 pub use bank::{SoundBank, SoundSplits};
 pub use catalog::{Catalog, CatalogEntry};
+pub use loudness::{Loudness, loudness};
 pub use sampler::{Source, SourceSampler};
 pub use set::SoundSet;
 pub use sound_id::{ClipRef, SoundId};

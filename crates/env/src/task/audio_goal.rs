@@ -97,6 +97,7 @@ pub struct AudioGoal {
     done: bool,
     stopped: bool,
     success: bool,
+    goal_visited: bool,
     trajectory: Vec<(NodeHandle, Heading)>,
 }
 
@@ -138,6 +139,7 @@ impl AudioGoal {
             done: false,
             stopped: false,
             success: false,
+            goal_visited: episode.start == episode.goal,
             trajectory: vec![(episode.start, episode.heading)],
         })
     }
@@ -175,6 +177,7 @@ impl AudioGoal {
         self.done = terminated || truncated;
         self.stopped = terminated;
         self.success = success;
+        self.goal_visited |= self.node == self.episode.goal;
         self.trajectory.push((self.node, self.heading));
         Transition {
             reward,
@@ -231,6 +234,10 @@ impl AudioGoal {
             self.distance_m,
             self.episode.num_action,
             self.steps,
+        )
+        .with_end(
+            self.stopped.then(|| self.hops_to_goal[self.node.index()]),
+            self.goal_visited,
         )
     }
 }

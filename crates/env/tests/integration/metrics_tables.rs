@@ -1,6 +1,6 @@
 //! Metric formulas on hand-worked tables (rust-analyzer's `check` style).
 
-use avn_env::metrics::{mean_ci, sna, soft_spl, spl};
+use avn_env::metrics::{auroc, mean_ci, sna, soft_spl, spl};
 use avn_env::{Aggregate, EpisodeMetrics};
 
 fn check(got: f64, want: f64) {
@@ -70,4 +70,47 @@ fn episode_record_and_aggregate() {
     let ci = mean_ci(&v, 3);
     assert!(ci.lo < 0.5 && ci.hi > 0.5 && ci.hi - ci.lo < 0.2, "{ci:?}");
     assert_eq!(mean_ci(&v, 3), ci, "seeded");
+    // Far STOPs share the last bin; a record without the end fields (an older file) reads back
+    // as "not stopped", and an aggregate without them as NaN.
+    let far = EpisodeMetrics::new(false, 30.0, 3.0, 25.0, 30, 4).with_end(Some(25), false);
+    let agg = Aggregate::new(&[far], 1);
+    assert_eq!(agg.stop_hops[avn_env::metrics::STOP_HOPS_BINS - 1], 1);
+    let mut old = serde_json::to_value(f).unwrap();
+    old.as_object_mut().unwrap().remove("stop_hops");
+    old.as_object_mut().unwrap().remove("goal_visited");
+    let back: EpisodeMetrics = serde_json::from_value(old).unwrap();
+    assert_eq!(back, f);
+    let mut old = serde_json::to_value(agg).unwrap();
+    old.as_object_mut().unwrap().remove("stopped");
+    let back: Aggregate = serde_json::from_value(old).unwrap();
+    assert!(back.stopped.mean.is_nan());
+}
+
+#[test]
+fn auroc_counts_ordered_pairs_and_ties() {
+    assert_eq!(auroc(&[3.0, 4.0], &[1.0, 2.0]), Some(1.0));
+    assert_eq!(auroc(&[1.0, 2.0], &[3.0, 4.0]), Some(0.0));
+    // 2 > 1 and 2 = 2: (1 + 0.5) of 2 pairs; 1 < 2 and 1 = 1: 0.5 of 2.
+    assert_eq!(auroc(&[2.0, 1.0], &[1.0, 2.0]), Some(0.5));
+    // Against a brute-force count on a spread sample.
+    let p: Vec<f64> = (0..37).map(|i| f64::from((i * 7) % 13)).collect();
+    let n: Vec<f64> = (0..23).map(|i| f64::from((i * 5) % 11) - 1.0).collect();
+    let brute: f64 = p
+        .iter()
+        .flat_map(|a| {
+            n.iter().map(move |b| {
+                if a > b {
+                    1.0
+                } else if a == b {
+                    0.5
+                } else {
+                    0.0
+                }
+            })
+        })
+        .sum::<f64>()
+        / (37.0 * 23.0);
+    assert!((auroc(&p, &n).unwrap() - brute).abs() < 1e-12);
+    assert_eq!(auroc(&[], &[1.0]), None);
+    assert_eq!(auroc(&[f64::NAN], &[1.0]), None);
 }

@@ -117,6 +117,55 @@ fn the_step_limit_truncates() {
     assert_eq!(t.steps(), 500);
 }
 
+/// The end-of-episode diagnostics on hand-made episodes: where STOP was called, and whether the
+/// goal was passed over.
+#[test]
+fn end_diagnostics_count_stop_hops_and_goal_visits() {
+    let s = corridor();
+    let cfg = AudioGoalConfig::default();
+    let run = |start: f64, goal: f64, actions: &[Action]| {
+        let ep = episode(&s, start, goal, Heading::East);
+        let mut t = AudioGoal::reset(&s, &ep, cfg).unwrap();
+        for &a in actions {
+            t.step(&s, a);
+        }
+        t.metrics()
+    };
+    use Action::{Forward as F, Left as L, Stop};
+    // Success: STOP on the goal, which was visited.
+    let ok = run(0.5, 2.5, &[F, F, Stop]);
+    assert_eq!(
+        (ok.success, ok.stop_hops, ok.goal_visited),
+        (1.0, Some(0), true)
+    );
+    // Early STOP two hops short: never on the goal.
+    let early = run(0.5, 3.5, &[F, Stop]);
+    assert_eq!((early.stop_hops, early.goal_visited), (Some(2), false));
+    // Walked over the goal and stopped one hop past it.
+    let past = run(0.5, 1.5, &[F, F, Stop]);
+    assert_eq!(
+        (past.success, past.stop_hops, past.goal_visited),
+        (0.0, Some(1), true)
+    );
+    // The step limit: no STOP.
+    let limit = run(0.5, 4.5, &vec![L; cfg.max_steps as usize]);
+    assert_eq!(
+        (limit.stop_hops, limit.goal_visited, limit.stopped()),
+        (None, false, false)
+    );
+    let agg = Aggregate::new(&[ok, early, past, limit], 0);
+    assert_eq!(agg.stopped.mean, 0.75);
+    assert_eq!(agg.goal_visited.mean, 0.5);
+    assert_eq!(agg.missed_goal.mean, 0.25);
+    assert_eq!(&agg.stop_hops[..3], &[1, 1, 1]);
+    assert_eq!(
+        agg.stop_hops.iter().sum::<usize>(),
+        3,
+        "the step-limit episode is not binned"
+    );
+    assert_eq!(agg.mean_stop_hops(), Some(1.0));
+}
+
 #[test]
 fn an_episode_off_the_graph_is_an_error() {
     let s = corridor();

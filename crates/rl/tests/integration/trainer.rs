@@ -107,11 +107,11 @@ fn ppo_learns_a_visible_cue() {
             first = r.window;
         }
         last = r.window;
-        if r.frames >= 2048 && last.is_some_and(|w| w.0 >= 0.95 * LEN as f32) {
+        if r.frames >= 2048 && last.is_some_and(|w| w.reward >= 0.95 * LEN as f32) {
             break;
         }
     }
-    let (start, end) = (first.unwrap().0, last.unwrap().0);
+    let (start, end) = (first.unwrap().reward, last.unwrap().reward);
     assert!(
         start < 0.5 * LEN as f32,
         "a fresh policy is near random: {start}"
@@ -255,4 +255,30 @@ fn auxiliary_losses_get_the_features_and_the_extra_views() {
     assert_eq!(r.stats.aux.len(), 1);
     assert_eq!(r.stats.aux[0].0, "mock");
     assert!(r.stats.aux[0].1 > 0.0 && r.stats.aux[0].2 == 0.1);
+}
+
+/// With `decay_updates` set, the learning rate and the clip of an update do not depend on the
+/// run's length (`--updates`); unset, they follow it, as SoundSpaces' decays do. Past the
+/// horizon both stay at 0.
+#[test]
+fn the_decay_horizon_is_independent_of_the_run_length() {
+    let fixed = PpoConfig {
+        decay_updates: Some(600),
+        ..PpoConfig::default()
+    };
+    for u in [0, 1, 150, 299] {
+        assert_eq!(fixed.lr_at(u, 300), fixed.lr_at(u, 600), "update {u}");
+        assert_eq!(fixed.clip_at(u, 300), fixed.clip_at(u, 600), "update {u}");
+    }
+    assert!((fixed.lr_at(299, 300) - fixed.lr * 0.5).abs() < 1e-12);
+    assert_eq!((fixed.lr_at(700, 800), fixed.clip_at(700, 800)), (0.0, 0.0));
+    let follows = PpoConfig::default();
+    assert!(follows.lr_at(150, 300) < follows.lr_at(150, 600));
+    assert_eq!(follows.clip_at(150, 300), follows.clip * 0.5);
+    let zero = PpoConfig {
+        decay_updates: Some(0),
+        ..PpoConfig::default()
+    };
+    let e = zero.validate(4).unwrap_err().to_string();
+    assert!(e.contains("ppo.decay_updates"), "{e}");
 }
