@@ -150,6 +150,15 @@ impl std::fmt::Debug for RirRenderer {
 /// Positions closer than this to a wall, floor or ceiling are rejected (metres).
 pub const POSITION_CLEARANCE_M: f64 = 0.01;
 
+/// The near field: an arrival's 1/r spreading uses at least this distance (metres). A source
+/// standing where the listener stands (the agent on the goal node, source and ears at one
+/// height, as SoundSpaces renders node to node) is heard as if 0.1 m from the head's centre,
+/// just outside Brown and Duda's 8.75 cm head: its direct sound is 20 dB above its level at
+/// 1 m (one grid step away), instead of the 60 dB a 1 mm clamp would give. Such an arrival has
+/// no direction: the head model hears it alike at both ears (90° from each ear's axis) at every
+/// heading; its reflections still arrive from their directions.
+pub const MIN_SOURCE_DISTANCE_M: f64 = 0.1;
+
 impl RirRenderer {
     fn ensure_tables(&mut self, fs: f64, fft_len: usize) {
         if !self.tables.iter().any(|t| t.matches(fs, fft_len)) {
@@ -227,8 +236,9 @@ impl RirRenderer {
                 if im.beta.iter().any(|&x| x > 0.0) {
                     let r = im.position.distance(rcv_local);
                     let len = ps.pre_len_m + r;
-                    let gain: [f64; 6] =
-                        std::array::from_fn(|k| ps.gain[k] * im.beta[k] / len.max(1e-3));
+                    let gain: [f64; 6] = std::array::from_fn(|k| {
+                        ps.gain[k] * im.beta[k] / len.max(MIN_SOURCE_DISTANCE_M)
+                    });
                     local.push((len / c, gain, (im.position - rcv_local).normalized()));
                 }
             });
@@ -253,7 +263,7 @@ impl RirRenderer {
                                 .iter_mut()
                                 .zip(ps.gain.iter().zip(&im.beta))
                             {
-                                *e += (g * beta / len.max(1e-3)).powi(2);
+                                *e += (g * beta / len.max(MIN_SOURCE_DISTANCE_M)).powi(2);
                             }
                         }
                     },

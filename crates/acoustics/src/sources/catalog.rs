@@ -2,7 +2,8 @@
 
 use avn_core::SampleRate;
 
-use super::dsp::{Noise, peak_normalise};
+use super::dsp::Noise;
+use super::loudness::{fill_second, normalise_active_rms};
 use super::synth;
 use super::{SoundSet, Split};
 use crate::{Error, Result};
@@ -254,8 +255,11 @@ pub struct CatalogEntry {
 
 /// The procedural catalog of one-second source sounds (a stand-in for SoundSpaces' 102 clips).
 ///
-/// Every sound is a deterministic function of its name and the sample rate, peak-normalised to
-/// 1, and never silent. See `FAMILIES` in the source for the table; `avn sounds list` prints it.
+/// Every sound is a deterministic function of its name and the sample rate, never silent, and
+/// made comparable the way SoundSpaces' clips are: a sparse one-shot is repeated until it fills
+/// half its second ([`loudness::fill_second`](super::loudness::fill_second)), and every sound's
+/// active-segment RMS is [`TARGET_ACTIVE_RMS_DBFS`](super::loudness::TARGET_ACTIVE_RMS_DBFS)
+/// with its peak at most 1, so that level alone does not tell the sounds (or the splits) apart. See `FAMILIES` in the source for the table; `avn sounds list` prints it.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Catalog;
 
@@ -314,7 +318,8 @@ impl Catalog {
         let mut rng = Noise::new(avn_core::seed::derive_named(CATALOG_SEED, name));
         let mut x = (family.synth)(idx, sr, n, &mut rng);
         x.resize(n, 0.0);
-        peak_normalise(&mut x);
+        let mut x = fill_second(&x, sample_rate.0);
+        normalise_active_rms(&mut x, sample_rate.0);
         Ok(x)
     }
 

@@ -155,14 +155,6 @@ pub(super) fn gate(t: f32, on: &[(f32, f32)]) -> f32 {
         .fold(0.0, f32::max)
 }
 
-/// Scales a signal so that its peak magnitude is 1 (a silent signal stays silent).
-pub(super) fn peak_normalise(x: &mut [f32]) {
-    let peak = x.iter().fold(0.0_f32, |m, v| m.max(v.abs()));
-    if peak > 0.0 {
-        x.iter_mut().for_each(|v| *v /= peak);
-    }
-}
-
 impl Biquad {
     /// Keeps the signal history of `other`, so that a filter can be re-tuned mid-signal without
     /// a click.

@@ -2,7 +2,8 @@
 
 use std::collections::HashSet;
 
-use avn_acoustics::sources::{Catalog, SoundBank, SoundSplits, Split};
+use avn_acoustics::sources::loudness::{MIN_ACTIVE_FRACTION, TARGET_ACTIVE_RMS_DBFS};
+use avn_acoustics::sources::{Catalog, SoundBank, SoundSplits, Split, loudness};
 use avn_acoustics::{Error, StftConfig};
 use avn_core::SampleRate;
 use avn_core::testing::testdata;
@@ -131,22 +132,53 @@ fn sounds_are_diverse() {
     );
 }
 
+/// Every catalog sound at both rates: one second, finite, its active-segment RMS within
+/// ±1.5 dB of the target, its peak at most 1, and active in at least half of its second (a
+/// table of the figures is printed; `avn sounds list` shows the same).
 #[test]
-fn sounds_are_deterministic_normalised_and_audible() {
+fn sounds_are_deterministic_loudness_normalised_and_fill_their_second() {
     let cat = Catalog;
     for sr in [SampleRate(16_000), SampleRate(44_100)] {
+        let mut spread = (f32::MAX, f32::MIN);
+        let mut bad = Vec::new();
         for e in cat.entries() {
             let x = cat.render(e.name, sr).unwrap();
             assert_eq!(x.len(), sr.0 as usize, "{}", e.name);
-            let peak = x.iter().fold(0.0_f32, |m, v| m.max(v.abs()));
-            assert!((peak - 1.0).abs() < 1e-6, "{} peak {peak}", e.name);
-            let rms = (x.iter().map(|v| v * v).sum::<f32>() / x.len() as f32).sqrt();
-            assert!(
-                rms > 1e-3 && x.iter().all(|v| v.is_finite()),
-                "{} rms {rms}",
-                e.name
+            assert!(x.iter().all(|v| v.is_finite()), "{}", e.name);
+            let l = loudness(&x, sr.0);
+            if sr.0 == 16_000 {
+                eprintln!(
+                    "{:<22} {:<5} active RMS {:6.2} dBFS  RMS {:6.2} dBFS  active {:.2}  peak {:.3}",
+                    e.name,
+                    e.split.as_str(),
+                    l.active_rms_dbfs,
+                    l.rms_dbfs,
+                    l.active_fraction,
+                    l.peak
+                );
+            }
+            if (l.active_rms_dbfs - TARGET_ACTIVE_RMS_DBFS).abs() > 1.5
+                || l.peak > 1.0
+                || l.active_fraction < MIN_ACTIVE_FRACTION
+            {
+                bad.push(format!("{} at {sr}: {l:?}", e.name));
+            }
+            spread = (
+                spread.0.min(l.active_rms_dbfs),
+                spread.1.max(l.active_rms_dbfs),
             );
         }
+        eprintln!(
+            "{sr}: active RMS from {:.2} to {:.2} dBFS",
+            spread.0, spread.1
+        );
+        assert!(
+            bad.is_empty(),
+            "{} sounds off target (active RMS ±1.5 dB of {TARGET_ACTIVE_RMS_DBFS}, peak ≤ 1, \
+             active ≥ {MIN_ACTIVE_FRACTION}):\n{}",
+            bad.len(),
+            bad.join("\n")
+        );
     }
     let a = cat.render("bird_trill", SampleRate(16_000)).unwrap();
     assert_eq!(a, cat.render("bird_trill", SampleRate(16_000)).unwrap());

@@ -33,8 +33,11 @@ pub trait RirSource: Send + Sync {
     }
 }
 
-/// Renders responses with [`RirRenderer`]: the source 1.0 m above its node (a phone on a
-/// table), the ears 1.5 m above the agent's (SoundSpaces' points sit 1.5 m above the floor).
+/// Renders responses with [`RirRenderer`]: the source and the ears both 1.5 m above their
+/// nodes, as SoundSpaces' impulse responses go from grid point to grid point at one height
+/// (its points sit 1.5 m above the floor). On the goal node the source is where the listener
+/// is, so the renderer's near-field minimum ([`avn_acoustics::rir::MIN_SOURCE_DISTANCE_M`])
+/// sets how much louder the goal is than its neighbours.
 ///
 /// Renderers are pooled, one per thread that renders at the same time: environments stepped in
 /// parallel share one source without waiting for each other's renders. A renderer holds only
@@ -46,10 +49,12 @@ pub struct RenderedRirs {
     idle: Mutex<Vec<RirRenderer>>,
 }
 
-/// Height of the source above the floor, metres.
-pub const SOURCE_HEIGHT_M: f64 = 1.0;
 /// Height of the ears above the floor, metres.
 pub const EAR_HEIGHT_M: f64 = 1.5;
+/// Height of the source above the floor, metres: the ears' height, as in SoundSpaces (until
+/// 2026-12 avn rendered it at 1.0 m, a phone on a table, which put the source 0.5 m below the
+/// ears even on the goal node and weakened the "I am on the goal" cue).
+pub const SOURCE_HEIGHT_M: f64 = EAR_HEIGHT_M;
 
 impl RenderedRirs {
     /// A source rendering with `config` (its receiver model should be binaural).

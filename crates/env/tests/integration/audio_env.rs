@@ -406,3 +406,69 @@ fn a_vec_env_snapshot_restores_the_same_run() {
     .unwrap();
     assert!(c.restore(&snap).is_err());
 }
+
+/// The rendered responses put the source and the ears at one height, node to node, as
+/// SoundSpaces does: the response equals a render with both at `EAR_HEIGHT_M`, not one with
+/// the source lower. On the goal node the near-field minimum holds: the response is finite at
+/// every heading, and its peak (the direct sound) about 20 dB (1 m / 0.1 m) above the peak one
+/// hop away.
+#[test]
+fn rendered_rirs_are_node_to_node_at_ear_height() {
+    use avn_acoustics::rir::MIN_SOURCE_DISTANCE_M;
+    use avn_core::Vec3;
+    use avn_env::Heading;
+    use avn_env::sensors::{EAR_HEIGHT_M, SOURCE_HEIGHT_M};
+    assert_eq!(SOURCE_HEIGHT_M, EAR_HEIGHT_M);
+    let (scene, _, rirs) = setup();
+    let g = scene.graph();
+    let goal = g.handles().next().unwrap();
+    let (heading, next) = Heading::ALL
+        .iter()
+        .find_map(|&h| g.neighbour(goal, h).map(|n| (h, n)))
+        .unwrap();
+    let plan = scene.plan().unwrap();
+    let at = |n, z| {
+        let p = g.node(n).position;
+        Vec3::new(p.x, p.y, z)
+    };
+    let mut renderer = RirConfig::default().build().unwrap();
+    let ours = rirs.rir(&scene, goal, next, heading).unwrap();
+    let level = renderer
+        .render(
+            plan,
+            at(goal, EAR_HEIGHT_M),
+            at(next, EAR_HEIGHT_M),
+            heading.degrees(),
+        )
+        .unwrap();
+    let lower = renderer
+        .render(
+            plan,
+            at(goal, 1.0),
+            at(next, EAR_HEIGHT_M),
+            heading.degrees(),
+        )
+        .unwrap();
+    assert_eq!(ours, level, "source and ears at one height");
+    assert_ne!(ours, lower);
+    let peak = |b: &avn_core::AudioBuffer| {
+        (0..b.n_channels())
+            .flat_map(|c| b.channel(c).iter().map(|v| v.abs()))
+            .fold(0.0_f32, f32::max)
+    };
+    let on_goal: Vec<_> = Heading::ALL
+        .iter()
+        .map(|&h| rirs.rir(&scene, goal, goal, h).unwrap())
+        .collect();
+    assert!(
+        on_goal
+            .iter()
+            .all(|b| (0..b.n_channels()).all(|c| b.channel(c).iter().all(|v| v.is_finite())))
+    );
+    let ratio_db = 20.0 * (peak(&on_goal[0]) / peak(&ours)).log10();
+    let expect = 20.0 * (1.0 / MIN_SOURCE_DISTANCE_M as f32).log10();
+    assert!(
+        (ratio_db - expect).abs() < 6.0,
+        "on the goal {ratio_db:.1} dB above one hop away (direct sounds alone: {expect:.1} dB)"
+    );
+}
