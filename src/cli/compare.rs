@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use avn::experiment::{compare_rows, draw_comparison, seed_summaries};
+use avn::experiment::{compare_rows, draw_comparison, paired_differences, seed_summaries};
 use avn_env::metrics::MeanCi;
 
 #[derive(Debug, clap::Args)]
@@ -15,6 +15,10 @@ pub(crate) struct Args {
     /// Where to draw the curves (default `compare.png` beside the first run).
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// The arm the others are compared with, paired by seed and episode (a run label without
+    /// `-seed<S>`; default: the first run's).
+    #[arg(long)]
+    baseline: Option<String>,
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
@@ -24,14 +28,24 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             .unwrap_or(Path::new("."))
             .join("compare.png")
     });
-    print_comparison(&mut std::io::stdout().lock(), &args.runs)?;
+    print_comparison(
+        &mut std::io::stdout().lock(),
+        &args.runs,
+        args.baseline.as_deref(),
+    )?;
     draw_comparison(&args.runs, &plot)?;
     eprintln!("curves of all runs: {}", plot.display());
     Ok(())
 }
 
-/// The comparison table: one block per evaluation, one row per run.
-pub(crate) fn print_comparison(out: &mut dyn Write, dirs: &[PathBuf]) -> anyhow::Result<()> {
+/// The comparison table: one block per evaluation, one row per run; the means over seeds; and
+/// each arm's paired difference to `baseline` (default: the first run's arm) where the records
+/// hold per-episode metrics.
+pub(crate) fn print_comparison(
+    out: &mut dyn Write,
+    dirs: &[PathBuf],
+    baseline: Option<&str>,
+) -> anyhow::Result<()> {
     let rows = compare_rows(dirs)?;
     let width = rows.iter().map(|r| r.run.len()).max().unwrap_or(3).max(3);
     let cell = |m: &MeanCi| format!("{:.3} [{:.3}, {:.3}]", m.mean, m.lo, m.hi);
@@ -82,6 +96,28 @@ pub(crate) fn print_comparison(out: &mut dyn Write, dirs: &[PathBuf]) -> anyhow:
             )?;
         }
     }
+    let diffs = paired_differences(&rows, baseline);
+    if !diffs.is_empty() {
+        writeln!(
+            out,
+            "\npaired differences to {} (same episodes, seeds paired), mean [95 % two-way \
+             bootstrap interval over seeds and episodes]",
+            diffs[0].baseline
+        )?;
+        let aw = diffs.iter().map(|d| d.arm.len()).max().unwrap_or(3);
+        for d in &diffs {
+            writeln!(
+                out,
+                "{:<10} {:<aw$} seeds {:<8} ΔSPL {:<26} Δsuccess {:<26} ΔSNA {}",
+                d.evaluation,
+                d.arm,
+                d.seeds.join(","),
+                signed(&d.spl),
+                signed(&d.success),
+                signed(&d.sna)
+            )?;
+        }
+    }
     if rows.is_empty() {
         writeln!(
             out,
@@ -89,4 +125,9 @@ pub(crate) fn print_comparison(out: &mut dyn Write, dirs: &[PathBuf]) -> anyhow:
         )?;
     }
     Ok(())
+}
+
+/// A difference with its interval, signs shown.
+fn signed(m: &MeanCi) -> String {
+    format!("{:+.3} [{:+.3}, {:+.3}]", m.mean, m.lo, m.hi)
 }

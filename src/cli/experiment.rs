@@ -10,7 +10,7 @@ use super::progress::{show_update, training_bar};
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
     /// The experiment file (TOML: `configs`, `seeds`, optional `out`, `updates`,
-    /// `[[evaluations]]`), e.g. `configs/experiments/afso_pilot_cpu.toml`.
+    /// `[[evaluations]]`), e.g. `configs/experiments/unheard_cpu.toml`.
     experiment: PathBuf,
     /// Continue unfinished runs from their latest checkpoints (without it they are an error).
     #[arg(long)]
@@ -58,7 +58,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let out = spec.out.unwrap_or_else(|| PathBuf::from("runs"));
     let plot = out.join("compare.png");
     draw_comparison(&dirs, &plot)?;
-    print_comparison(&mut std::io::stdout().lock(), &dirs)?;
+    print_comparison(&mut std::io::stdout().lock(), &dirs, None)?;
     eprintln!("curves of all runs: {}", plot.display());
     Ok(())
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use avn_env::metrics::Aggregate;
 
-use super::spec::ExperimentSpec;
+use super::spec::{CheckpointPick, ExperimentSpec};
 use crate::train::{
     Context, EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, World,
     checkpoint_config, checkpoints, evaluate_checkpoint, invalid, io, tested_checkpoint, train,
@@ -113,14 +113,18 @@ pub fn run_experiment(
             train(cfg.clone(), &opts, &mut |p| events(RunEvent::Update(p)))
                 .context_with(|| format!("run {}", dir.display()))?;
         }
-        let Some(ckpt) = tested_checkpoint(&dir)? else {
-            return Err(refuse(&dir, "has no checkpoint to evaluate"));
-        };
         for e in &spec.evaluations {
             let path = dir.join(format!("eval-{}.json", e.name));
             if path.exists() {
                 continue;
             }
+            let ckpt = match e.checkpoint {
+                CheckpointPick::Best => tested_checkpoint(&dir)?,
+                CheckpointPick::Last => checkpoints(&dir)?.first().map(|c| c.1.clone()),
+            };
+            let Some(ckpt) = ckpt else {
+                return Err(refuse(&dir, "has no checkpoint to evaluate"));
+            };
             events(RunEvent::Evaluation { name: &e.name });
             let world = World::new(&checkpoint_config(&ckpt)?)?;
             let m = evaluate_checkpoint(&ckpt, None, &e.scenes, &e.sounds, e.episodes, e.seed)
@@ -131,6 +135,7 @@ pub fn run_experiment(
                 world.sounds_label(&e.sounds),
                 Aggregate::new(&m, e.seed),
             )
+            .with_episodes(m)
             .write(&path)?;
         }
         dirs.push(dir);

@@ -5,10 +5,12 @@
 
 mod compare;
 mod grid;
+mod paired;
 mod spec;
 
 pub use compare::{
     CompareRow, RunResults, SeedSummary, compare_rows, draw_comparison, seed_summaries,
 };
 pub use grid::{RunEvent, RunStatus, run_experiment};
-pub use spec::{Evaluation, ExperimentSpec};
+pub use paired::{PairedDiff, paired_differences, two_way_bootstrap};
+pub use spec::{CheckpointPick, Evaluation, ExperimentSpec};

@@ -52,6 +52,21 @@ pub struct Evaluation {
     /// The episodes' seed (0).
     #[serde(default)]
     pub seed: u64,
+    /// Which checkpoint: `best` (best validation SPL, the run's own test's; the default) or
+    /// `last` (the newest `ckpt-<update>`, the one to compare arms at equal frames).
+    #[serde(default)]
+    pub checkpoint: CheckpointPick,
+}
+
+/// Which checkpoint of a run an evaluation uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CheckpointPick {
+    /// `best.avnckpt` (best validation SPL), or the newest checkpoint when there is none.
+    #[default]
+    Best,
+    /// The newest `ckpt-<update>.avnckpt`: every run of a grid at its last update.
+    Last,
 }
 
 impl ExperimentSpec {

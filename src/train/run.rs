@@ -66,6 +66,11 @@ pub struct EvalRecord {
     pub sounds: String,
     /// Means with 95 % bootstrap intervals.
     pub results: Aggregate,
+    /// Every episode's metrics, in the episode set's order (the same order for every agent
+    /// evaluated on the same set and seed, so that two records pair episode by episode); empty
+    /// in records written before this field existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub episodes: Vec<EpisodeMetrics>,
 }
 
 impl EvalRecord {
@@ -78,7 +83,15 @@ impl EvalRecord {
             scenes: scenes.to_owned(),
             sounds: sounds.to_owned(),
             results,
+            episodes: Vec::new(),
         }
+    }
+
+    /// The same record holding every episode's metrics.
+    #[must_use]
+    pub fn with_episodes(mut self, episodes: Vec<EpisodeMetrics>) -> Self {
+        self.episodes = episodes;
+        self
     }
 
     /// Reads a record.
@@ -90,12 +103,29 @@ impl EvalRecord {
         serde_json::from_str(&text).context_with(|| format!("reading {}", path.display()))
     }
 
-    /// Writes the record atomically.
+    /// Writes the record atomically: indented, except that each episode takes one line.
     ///
     /// # Errors
     /// A file error.
     pub fn write(&self, path: &Path) -> Result<()> {
-        avn_rl::write_atomic(path, serde_json::to_string_pretty(self)?.as_bytes())?;
+        let head = Self {
+            episodes: Vec::new(),
+            ..self.clone()
+        };
+        let mut text = serde_json::to_string_pretty(&head)?;
+        if !self.episodes.is_empty() {
+            text.truncate(text.trim_end().len() - 1); // the closing brace
+            text.push_str(",\n  \"episodes\": [\n");
+            let lines = self
+                .episodes
+                .iter()
+                .map(|e| Ok(format!("    {}", serde_json::to_string(e)?)))
+                .collect::<Result<Vec<_>>>()?;
+            text.push_str(&lines.join(",\n"));
+            text.push_str("\n  ]\n}");
+        }
+        text.push('\n');
+        avn_rl::write_atomic(path, text.as_bytes())?;
         Ok(())
     }
 }
@@ -520,6 +550,7 @@ fn train_agent<A: RunAgent>(
             world.sounds_label(&cfg.eval.test_sounds),
             agg,
         )
+        .with_episodes(m)
         .write(&dir.join("test.json"))?;
         test = Some(agg);
     }

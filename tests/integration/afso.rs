@@ -176,7 +176,8 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
         &spec,
         format!(
             "out = {:?}\nconfigs = [{:?}, {:?}]\nseeds = [5]\nupdates = 2\n\n[[evaluations]]\n\
-             name = \"heard\"\nscenes = \"test\"\nsounds = \"train\"\nepisodes = 2\n",
+             name = \"heard\"\nscenes = \"test\"\nsounds = \"train\"\nepisodes = 2\n\
+             checkpoint = \"last\"\n",
             out.to_str().unwrap(),
             base.to_str().unwrap(),
             afso.to_str().unwrap()
@@ -198,6 +199,15 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
     }
     assert!(
         table.contains("heard: test scenes × train sounds"),
+        "{table}"
+    );
+    // The extra evaluation took the last checkpoint and kept every episode, so the arms pair.
+    let rec = avn::train::EvalRecord::read(&out.join("base-seed5/eval-heard.json")).unwrap();
+    assert_eq!(rec.checkpoint.as_deref(), Some("ckpt-2.avnckpt"));
+    assert_eq!(rec.episodes.len(), 2);
+    assert!(table.contains("paired differences to base"), "{table}");
+    assert!(
+        table.contains("with_afso") && table.contains("ΔSPL"),
         "{table}"
     );
     assert!(learning_lines(&out.join("with_afso-seed5"))[0]["afso_loss"].is_number());
@@ -266,6 +276,55 @@ fn bad_afso_settings_are_refused_naming_them() {
     assert!(refused(&|c| c.afso.weight = f32::NAN).contains("afso.weight"));
     assert!(refused(&|c| c.augment.reverse_p = 2.0).contains("augment.reverse_p = 2"));
     assert!(refused(&|c| c.augment.mixup_alpha = -1.0).contains("augment.mixup_alpha"));
+}
+
+/// Paired differences on hand-made records: arms pair with the baseline by seed and episode; a
+/// seed the baseline lacks is left out.
+#[test]
+fn paired_differences_pair_seeds_and_episodes() {
+    use avn::experiment::{CompareRow, paired_differences};
+    use avn::train::EvalRecord;
+    use avn_env::{Aggregate, EpisodeMetrics};
+    let row = |run: &str, successes: &[bool]| {
+        let eps: Vec<EpisodeMetrics> = successes
+            .iter()
+            .map(|&s| EpisodeMetrics::new(s, 4.0, 4.0, 0.0, 5, 5))
+            .collect();
+        let rec = EvalRecord::new(
+            std::path::Path::new("ckpt-2.avnckpt"),
+            "test",
+            "test",
+            Aggregate::new(&eps, 0),
+        )
+        .with_episodes(eps);
+        CompareRow {
+            run: run.into(),
+            evaluation: "unheard".into(),
+            record: rec,
+        }
+    };
+    let rows = vec![
+        row("base-seed0", &[false, false, true, false]),
+        row("base-seed1", &[false, true, false, false]),
+        row("afso-seed0", &[true, false, true, false]),
+        row("afso-seed1", &[false, true, true, true]),
+        row("afso-seed2", &[true, true, true, true]),
+    ];
+    let d = paired_differences(&rows, None);
+    assert_eq!(d.len(), 1);
+    let d = &d[0];
+    assert_eq!((d.arm.as_str(), d.baseline.as_str()), ("afso", "base"));
+    assert_eq!(d.seeds, ["0", "1"], "seed 2 has no baseline");
+    assert_eq!(d.episodes, 4);
+    // (+1 + 0 + 0 + 0) and (0 + 0 + 1 + 1) over 8 episode pairs: success +3/8, SPL the same.
+    assert!((d.success.mean - 0.375).abs() < 1e-12, "{d:?}");
+    assert!((d.spl.mean - 0.375).abs() < 1e-12);
+    assert!(d.success.lo <= 0.375 && d.success.hi >= 0.375);
+    // The record round-trips through its file with the episodes.
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("eval-unheard.json");
+    rows[0].record.write(&path).unwrap();
+    assert_eq!(EvalRecord::read(&path).unwrap(), rows[0].record);
 }
 
 #[test]

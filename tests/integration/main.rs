@@ -6,6 +6,7 @@
 mod afso;
 mod av_wan;
 mod cli;
+mod configs;
 mod kernels;
 mod soundspaces;
 mod tidy;

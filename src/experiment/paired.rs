@@ -1,0 +1,167 @@
+//! Paired differences between arms of an experiment: each arm against a baseline, on the same
+//! evaluation episodes and the same seeds, with a bootstrap interval over both episodes and
+//! seeds.
+//!
+//! Runs pair by seed (`<arm>-seed<S>` with `<baseline>-seed<S>`) and episodes by position: an
+//! experiment evaluates every run on one episode set per evaluation (same scenes, sounds,
+//! count and seed), so episode `i` is the same start, goal and sound in every record. The
+//! difference of a metric is `d[s][i] = arm[s][i] − baseline[s][i]`; its mean over the grid is
+//! the estimate, and the interval resamples seeds and episodes independently (a two-way
+//! bootstrap: S seeds and N episodes drawn with replacement per resample, 1 000 resamples,
+//! percentile 95 %), so that it is as wide as the spread between seeds makes it, not only the
+//! spread between episodes.
+
+use avn_env::EpisodeMetrics;
+use avn_env::metrics::MeanCi;
+
+use super::compare::CompareRow;
+
+/// One arm's paired difference to the baseline on one evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairedDiff {
+    /// The evaluation's name.
+    pub evaluation: String,
+    /// The arm (run label without `-seed<S>`).
+    pub arm: String,
+    /// The baseline arm.
+    pub baseline: String,
+    /// The seeds both arms have, with per-episode records of equal length.
+    pub seeds: Vec<String>,
+    /// Episodes per seed.
+    pub episodes: usize,
+    /// Arm − baseline in SPL, success and SNA, with 95 % intervals.
+    pub spl: MeanCi,
+    /// Success difference.
+    pub success: MeanCi,
+    /// SNA difference.
+    pub sna: MeanCi,
+}
+
+/// The seed part of a run label `<group>-seed<S>`.
+fn seed_of(row: &CompareRow) -> &str {
+    row.run
+        .strip_prefix(row.group())
+        .and_then(|s| s.strip_prefix("-seed"))
+        .unwrap_or("")
+}
+
+/// The mean of `d[s][i]` over the grid and its two-way bootstrap interval (seeded; every row
+/// of `d` has the same length).
+pub fn two_way_bootstrap(d: &[Vec<f64>], seed: u64) -> MeanCi {
+    let s_n = d.len();
+    let e_n = d.first().map_or(0, Vec::len);
+    if s_n == 0 || e_n == 0 {
+        return MeanCi::nan();
+    }
+    let mean = d.iter().flatten().sum::<f64>() / (s_n * e_n) as f64;
+    let mut state = seed;
+    let mut draw = |n: usize| {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        (avn_core::seed::splitmix64(state) % n as u64) as usize
+    };
+    let mut means: Vec<f64> = (0..1_000)
+        .map(|_| {
+            let seeds: Vec<usize> = (0..s_n).map(|_| draw(s_n)).collect();
+            let eps: Vec<usize> = (0..e_n).map(|_| draw(e_n)).collect();
+            let total: f64 = seeds
+                .iter()
+                .map(|&s| eps.iter().map(|&i| d[s][i]).sum::<f64>())
+                .sum();
+            total / (s_n * e_n) as f64
+        })
+        .collect();
+    means.sort_by(f64::total_cmp);
+    MeanCi {
+        mean,
+        lo: means[24],
+        hi: means[974],
+    }
+}
+
+/// Every arm's paired difference to `baseline` (a group name; `None`: the first group met in
+/// `rows`), per evaluation, for the evaluations whose records hold per-episode metrics. Seeds
+/// that only one side has, or whose records differ in length, are left out.
+pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<PairedDiff> {
+    let Some(base) = baseline.or_else(|| rows.first().map(CompareRow::group)) else {
+        return Vec::new();
+    };
+    let mut evaluations: Vec<&str> = Vec::new();
+    let mut arms: Vec<&str> = Vec::new();
+    for r in rows {
+        if !evaluations.contains(&r.evaluation.as_str()) {
+            evaluations.push(&r.evaluation);
+        }
+        if r.group() != base && !arms.contains(&r.group()) {
+            arms.push(r.group());
+        }
+    }
+    let mut out = Vec::new();
+    for ev in evaluations {
+        let find = |group: &str, seed: &str| {
+            rows.iter()
+                .find(|r| r.evaluation == ev && r.group() == group && seed_of(r) == seed)
+        };
+        for &arm in &arms {
+            let mut seeds = Vec::new();
+            let mut pairs: Vec<(&[EpisodeMetrics], &[EpisodeMetrics])> = Vec::new();
+            for r in rows
+                .iter()
+                .filter(|r| r.evaluation == ev && r.group() == arm)
+            {
+                let Some(b) = find(base, seed_of(r)) else {
+                    continue;
+                };
+                let (x, y) = (&r.record.episodes, &b.record.episodes);
+                if x.is_empty() || x.len() != y.len() {
+                    continue;
+                }
+                if pairs.first().is_some_and(|p| p.0.len() != x.len()) {
+                    continue;
+                }
+                seeds.push(seed_of(r).to_owned());
+                pairs.push((x, y));
+            }
+            if pairs.is_empty() {
+                continue;
+            }
+            let diff = |f: fn(&EpisodeMetrics) -> f64, tag: u64| {
+                let d: Vec<Vec<f64>> = pairs
+                    .iter()
+                    .map(|(x, y)| x.iter().zip(*y).map(|(a, b)| f(a) - f(b)).collect())
+                    .collect();
+                two_way_bootstrap(&d, tag)
+            };
+            out.push(PairedDiff {
+                evaluation: ev.to_owned(),
+                arm: arm.to_owned(),
+                baseline: base.to_owned(),
+                episodes: pairs[0].0.len(),
+                seeds,
+                spl: diff(|e| e.spl, 1),
+                success: diff(|e| e.success, 2),
+                sna: diff(|e| e.sna, 3),
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_constant_difference_has_a_zero_width_interval_and_seed_spread_widens_it() {
+        let same = vec![vec![0.25; 40]; 3];
+        let ci = two_way_bootstrap(&same, 7);
+        assert_eq!((ci.mean, ci.lo, ci.hi), (0.25, 0.25, 0.25));
+        // Seeds that disagree (−0.2, 0, +0.2, every episode alike): the mean is 0 and the
+        // interval spans the seeds, where a pooled-episode bootstrap would be far narrower.
+        let spread: Vec<Vec<f64>> = [-0.2, 0.0, 0.2].iter().map(|&v| vec![v; 40]).collect();
+        let ci = two_way_bootstrap(&spread, 7);
+        assert!(ci.mean.abs() < 1e-12);
+        assert!(ci.lo < -0.05 && ci.hi > 0.05, "{ci:?}");
+        assert_eq!(two_way_bootstrap(&spread, 7), ci, "seeded");
+        assert!(two_way_bootstrap(&[], 1).mean.is_nan());
+    }
+}
