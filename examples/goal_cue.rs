@@ -16,6 +16,7 @@
 //!     [--goals 6] [--ring 4] [--json OUT.json]
 //! ```
 
+use std::collections::HashMap;
 use std::io::Write;
 use std::sync::Arc;
 
@@ -160,6 +161,11 @@ fn main() -> anyhow::Result<()> {
         clock.elapsed().as_secs_f64()
     )?;
     let on_goal = levels(&|o| o.hops == 0);
+    let goal_level: HashMap<(usize, usize, usize), f64> = obs
+        .iter()
+        .filter(|o| o.hops == 0)
+        .map(|o| ((o.goal, o.sound, o.heading), o.level))
+        .collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     writeln!(out, "mean level on the goal {:.4}", mean(&on_goal))?;
     writeln!(
@@ -182,19 +188,16 @@ fn main() -> anyhow::Result<()> {
         // Relative cue: each (goal, sound, heading)'s own goal level against its ring.
         let mut wins = 0.0;
         let mut pairs = 0.0;
-        for p in obs.iter().filter(|o| o.hops == 0) {
-            for n in obs.iter().filter(|o| {
-                o.hops == k && o.goal == p.goal && o.sound == p.sound && o.heading == p.heading
-            }) {
-                pairs += 1.0;
-                wins += if p.level > n.level {
-                    1.0
-                } else if p.level == n.level {
-                    0.5
-                } else {
-                    0.0
-                };
-            }
+        for o in obs.iter().filter(|o| o.hops == k) {
+            let p = goal_level[&(o.goal, o.sound, o.heading)];
+            pairs += 1.0;
+            wins += if p > o.level {
+                1.0
+            } else if p == o.level {
+                0.5
+            } else {
+                0.0
+            };
         }
         let same_goal = wins / f64::max(pairs, 1.0);
         let ps_mean = mean(&per_sound);

@@ -59,7 +59,7 @@ pub fn two_way_bootstrap(d: &[Vec<f64>], seed: u64) -> MeanCi {
         state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         (avn_core::seed::splitmix64(state) % n as u64) as usize
     };
-    let mut means: Vec<f64> = (0..1_000)
+    let means: Vec<f64> = (0..1_000)
         .map(|_| {
             let seeds: Vec<usize> = (0..s_n).map(|_| draw(s_n)).collect();
             let eps: Vec<usize> = (0..e_n).map(|_| draw(e_n)).collect();
@@ -70,12 +70,7 @@ pub fn two_way_bootstrap(d: &[Vec<f64>], seed: u64) -> MeanCi {
             total / (s_n * e_n) as f64
         })
         .collect();
-    means.sort_by(f64::total_cmp);
-    MeanCi {
-        mean,
-        lo: means[24],
-        hi: means[974],
-    }
+    MeanCi::from_resamples(mean, means)
 }
 
 /// Every arm's paired difference to `baseline` (a group name; `None`: the first group met in

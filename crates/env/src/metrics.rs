@@ -144,6 +144,25 @@ pub struct MeanCi {
 }
 
 impl MeanCi {
+    /// `mean` with the 95 % percentile interval of `resamples`, the means of 1 000 bootstrap
+    /// resamples (the 25th and 975th in order).
+    ///
+    /// # Panics
+    /// If there are not 1 000 resamples.
+    pub fn from_resamples(mean: f64, mut resamples: Vec<f64>) -> Self {
+        assert_eq!(
+            resamples.len(),
+            1_000,
+            "a percentile interval of 1 000 resamples"
+        );
+        resamples.sort_by(f64::total_cmp);
+        Self {
+            mean,
+            lo: resamples[24],
+            hi: resamples[974],
+        }
+    }
+
     /// All three NaN: a statistic that a record does not hold (written by an older avn).
     pub fn nan() -> Self {
         Self {
@@ -163,7 +182,7 @@ pub fn mean_ci(values: &[f64], seed: u64) -> MeanCi {
     }
     let mean = values.iter().sum::<f64>() / n as f64;
     let mut state = seed;
-    let mut means: Vec<f64> = (0..1_000)
+    let means: Vec<f64> = (0..1_000)
         .map(|_| {
             (0..n)
                 .map(|_| {
@@ -174,12 +193,7 @@ pub fn mean_ci(values: &[f64], seed: u64) -> MeanCi {
                 / n as f64
         })
         .collect();
-    means.sort_by(f64::total_cmp);
-    MeanCi {
-        mean,
-        lo: means[24],
-        hi: means[974],
-    }
+    MeanCi::from_resamples(mean, means)
 }
 
 /// Aggregates of a set of episodes.
