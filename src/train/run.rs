@@ -378,11 +378,14 @@ pub fn train(
         RunConfig::from_file(&config_path)
             .context_with(|| format!("--resume {}: the run's config", dir.display()))?
     } else {
-        if config_path.exists() {
+        let leftovers =
+            dir.is_dir() && (dir.join("metrics.jsonl").exists() || !checkpoints(dir)?.is_empty());
+        if config_path.exists() || leftovers {
             return Err(invalid(
                 "--out",
                 dir.display(),
-                "already holds a run; pass --resume to continue it or choose another --out",
+                "already holds a run (config.toml, metrics.jsonl or checkpoints); pass --resume \
+                 to continue it or choose another --out",
             ));
         }
         if cfg.train.checkpoint_interval == 0 {
@@ -436,10 +439,31 @@ fn train_agent<A: RunAgent>(
         keep_metrics_up_to(&dir.join("metrics.jsonl"), trainer.updates_done())?;
         (trainer, state, world)
     } else {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
-        avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
+        // Everything is checked before the run directory is touched, so that a bad value
+        // leaves nothing behind that would block the corrected config or --resume.
         let world = World::new(&cfg)?;
         let trainer = build_trainer::<A>(&cfg, &world)?;
+        for (what, scenes, sounds, n) in [
+            (
+                "eval.val",
+                &cfg.eval.val_scenes,
+                &cfg.eval.val_sounds,
+                cfg.eval.val_episodes,
+            ),
+            (
+                "eval.test",
+                &cfg.eval.test_scenes,
+                &cfg.eval.test_sounds,
+                cfg.eval.test_episodes,
+            ),
+        ] {
+            if n > 0 {
+                build::eval_episodes(&world, scenes, sounds, 1, 0)
+                    .context_with(|| format!("{what}_scenes / {what}_sounds"))?;
+            }
+        }
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
         (trainer, RunState::default(), world)
     };
     let metrics_path = dir.join("metrics.jsonl");

@@ -234,3 +234,53 @@ fn the_shipped_configs_parse() {
         );
     }
 }
+
+/// A value that is only used at the end (the test's sound set) is refused before anything is
+/// written, so the corrected config then runs in the same `--out`; a folder with a run's
+/// leftovers but no `config.toml` is refused rather than overwritten.
+#[test]
+fn a_bad_config_leaves_the_run_directory_usable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        TINY.replace(
+            "test_episodes = 4",
+            "test_episodes = 4\ntest_sounds = \"nope\"",
+        ),
+    )
+    .unwrap();
+    let o = avn(&[
+        "train",
+        "--config",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && msg.contains("nope"), "{msg}");
+    assert!(!out.join("config.toml").exists(), "nothing written");
+    let good = tmp.path().join("good.toml");
+    std::fs::write(&good, TINY.replace("num_updates = 3", "num_updates = 1")).unwrap();
+    ok(&avn(&[
+        "train",
+        "--config",
+        good.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    std::fs::remove_file(out.join("config.toml")).unwrap();
+    let o = avn(&[
+        "train",
+        "--config",
+        good.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && msg.contains("already holds a run"),
+        "{msg}"
+    );
+}
