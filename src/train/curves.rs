@@ -1,5 +1,6 @@
 //! Training curves from `metrics.jsonl`: return, success and SPL (training window and
-//! validation), losses, entropy and throughput against frames.
+//! validation), losses, entropy, throughput and how episodes end (hops from the goal at STOP,
+//! goal visited, share ended by STOP) against frames.
 
 use std::path::Path;
 
@@ -39,6 +40,21 @@ pub fn draw_curves(metrics: &Path, out: &Path) -> Result<()> {
         panel("entropy", &[("entropy", "entropy")]),
         panel("frames per second", &[("fps", "fps")]),
     ];
+    // How episodes end, for runs that log it (older metrics.jsonl files do not).
+    if rows.iter().any(|r| r.get("stop_hops").is_some()) {
+        panels.push(panel(
+            "hops from the goal at STOP",
+            &[("train", "stop_hops"), ("val", "val_stop_hops")],
+        ));
+        panels.push(panel(
+            "goal visited / ended by STOP",
+            &[
+                ("visited (train)", "goal_visited"),
+                ("visited (val)", "val_goal_visited"),
+                ("STOP (train)", "stopped"),
+            ],
+        ));
+    }
     let aux = aux_loss_keys(&rows);
     for k in aux {
         panels.push(panel(&k, &[(k.as_str(), k.as_str())]));
