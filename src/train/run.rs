@@ -114,7 +114,9 @@ impl EvalRecord {
         };
         let mut text = serde_json::to_string_pretty(&head)?;
         if !self.episodes.is_empty() {
-            text.truncate(text.trim_end().len() - 1); // the closing brace
+            // Drop the closing brace (and the newline before it), then append the episodes.
+            let body_end = text.trim_end().trim_end_matches('}').trim_end().len();
+            text.truncate(body_end);
             text.push_str(",\n  \"episodes\": [\n");
             let lines = self
                 .episodes
