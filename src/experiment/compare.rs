@@ -83,6 +83,14 @@ impl CompareRow {
             _ => &self.run,
         }
     }
+
+    /// The seed part `S` of a label `<group>-seed<S>`; empty for a label without one.
+    pub fn seed(&self) -> &str {
+        self.run
+            .strip_prefix(self.group())
+            .and_then(|s| s.strip_prefix("-seed"))
+            .unwrap_or("")
+    }
 }
 
 /// The seeds of each configuration on each evaluation, for the configurations with two seeds

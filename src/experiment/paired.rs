@@ -37,14 +37,6 @@ pub struct PairedDiff {
     pub sna: MeanCi,
 }
 
-/// The seed part of a run label `<group>-seed<S>`.
-fn seed_of(row: &CompareRow) -> &str {
-    row.run
-        .strip_prefix(row.group())
-        .and_then(|s| s.strip_prefix("-seed"))
-        .unwrap_or("")
-}
-
 /// The mean of `d[s][i]` over the grid and its two-way bootstrap interval (seeded; every row
 /// of `d` has the same length).
 pub fn two_way_bootstrap(d: &[Vec<f64>], seed: u64) -> MeanCi {
@@ -94,7 +86,7 @@ pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<Pa
     for ev in evaluations {
         let find = |group: &str, seed: &str| {
             rows.iter()
-                .find(|r| r.evaluation == ev && r.group() == group && seed_of(r) == seed)
+                .find(|r| r.evaluation == ev && r.group() == group && r.seed() == seed)
         };
         for &arm in &arms {
             let mut seeds = Vec::new();
@@ -103,7 +95,7 @@ pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<Pa
                 .iter()
                 .filter(|r| r.evaluation == ev && r.group() == arm)
             {
-                let Some(b) = find(base, seed_of(r)) else {
+                let Some(b) = find(base, r.seed()) else {
                     continue;
                 };
                 let (x, y) = (&r.record.episodes, &b.record.episodes);
@@ -113,7 +105,7 @@ pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<Pa
                 if pairs.first().is_some_and(|p| p.0.len() != x.len()) {
                     continue;
                 }
-                seeds.push(seed_of(r).to_owned());
+                seeds.push(r.seed().to_owned());
                 pairs.push((x, y));
             }
             if pairs.is_empty() {

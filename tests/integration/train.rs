@@ -242,6 +242,15 @@ fn the_shipped_configs_parse() {
 fn a_bad_config_leaves_the_run_directory_usable() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("r");
+    let train_into = |config: &Path| {
+        avn(&[
+            "train",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
     let bad = tmp.path().join("bad.toml");
     std::fs::write(
         &bad,
@@ -251,33 +260,15 @@ fn a_bad_config_leaves_the_run_directory_usable() {
         ),
     )
     .unwrap();
-    let o = avn(&[
-        "train",
-        "--config",
-        bad.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = train_into(&bad);
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && msg.contains("nope"), "{msg}");
     assert!(!out.join("config.toml").exists(), "nothing written");
     let good = tmp.path().join("good.toml");
     std::fs::write(&good, TINY.replace("num_updates = 3", "num_updates = 1")).unwrap();
-    ok(&avn(&[
-        "train",
-        "--config",
-        good.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]));
+    ok(&train_into(&good));
     std::fs::remove_file(out.join("config.toml")).unwrap();
-    let o = avn(&[
-        "train",
-        "--config",
-        good.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = train_into(&good);
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && msg.contains("already holds a run"),

@@ -5,7 +5,9 @@ use std::collections::VecDeque;
 
 use avn_env::EpisodeMetrics;
 
-/// One ended episode as the window keeps it.
+/// One ended episode as the window keeps it. Written as a JSON object; checkpoints written
+/// before the end fields existed hold `[return, success, spl]` arrays, which serde reads into
+/// the first three fields, the rest taking their defaults.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Entry {
     ret: f32,
@@ -45,61 +47,8 @@ pub struct WindowMeans {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeWindow {
     capacity: usize,
-    #[serde(with = "entries")]
     episodes: VecDeque<Entry>,
     total: u64,
-}
-
-/// Entries as JSON arrays `[return, success, spl, stop_hops, goal_visited, length]`: older
-/// checkpoints wrote the first three only, and still read.
-mod entries {
-    use std::collections::VecDeque;
-
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    use super::Entry;
-
-    #[derive(Serialize, Deserialize)]
-    struct Wire(
-        f32,
-        f64,
-        f64,
-        #[serde(default)] Option<u32>,
-        #[serde(default)] bool,
-        #[serde(default)] u32,
-    );
-
-    pub(super) fn serialize<S: Serializer>(v: &VecDeque<Entry>, s: S) -> Result<S::Ok, S::Error> {
-        v.iter()
-            .map(|e| {
-                Wire(
-                    e.ret,
-                    e.success,
-                    e.spl,
-                    e.stop_hops,
-                    e.goal_visited,
-                    e.length,
-                )
-            })
-            .collect::<Vec<_>>()
-            .serialize(s)
-    }
-
-    pub(super) fn deserialize<'de, D: Deserializer<'de>>(
-        d: D,
-    ) -> Result<VecDeque<Entry>, D::Error> {
-        Ok(Vec::<Wire>::deserialize(d)?
-            .into_iter()
-            .map(|w| Entry {
-                ret: w.0,
-                success: w.1,
-                spl: w.2,
-                stop_hops: w.3,
-                goal_visited: w.4,
-                length: w.5,
-            })
-            .collect())
-    }
 }
 
 impl EpisodeWindow {
