@@ -8,6 +8,7 @@ mod av_wan;
 mod cli;
 mod configs;
 mod kernels;
+mod resume;
 mod soundspaces;
 mod tidy;
 mod train;

@@ -2,29 +2,22 @@
 
 use std::sync::Arc;
 
+use realfft::RealToComplex;
 use realfft::num_complex::Complex32;
-use realfft::{RealFftPlanner, RealToComplex};
-use rustfft::{Fft, FftPlanner};
+use rustfft::Fft;
 
 use crate::fft_len::next_fast_len;
+use crate::fft_plans::FftPlans;
 use crate::{Error, Result};
 
-/// Plans FFT convolutions and caches the FFT plans by length, like `realfft`'s planner.
+/// Plans FFT convolutions and keeps the FFT plans by length ([`FftPlans`]: a plan's bits
+/// depend on its length only, not on the convolver's history).
 ///
 /// Plans ([`FirstNPlan`]) are `Send + Sync` and cheap to clone; make them once, then process
 /// on any thread with a per-thread [`ConvScratch`].
+#[derive(Default)]
 pub struct Convolver {
-    planner: RealFftPlanner<f32>,
-    complex: FftPlanner<f32>,
-}
-
-impl Default for Convolver {
-    fn default() -> Self {
-        Self {
-            planner: RealFftPlanner::new(),
-            complex: FftPlanner::new(),
-        }
-    }
+    plans: FftPlans,
 }
 
 impl std::fmt::Debug for Convolver {
@@ -62,8 +55,8 @@ impl Convolver {
             rir_len,
             taps,
             fft_len,
-            forward: self.planner.plan_fft_forward(fft_len),
-            inverse: self.complex.plan_fft_inverse(fft_len),
+            forward: self.plans.real_forward(fft_len),
+            inverse: self.plans.complex_inverse(fft_len),
         })
     }
 
@@ -75,8 +68,8 @@ impl Convolver {
         }
         let out_len = a.len() + b.len() - 1;
         let fft_len = next_fast_len(out_len);
-        let forward = self.planner.plan_fft_forward(fft_len);
-        let inverse = self.planner.plan_fft_inverse(fft_len);
+        let forward = self.plans.real_forward(fft_len);
+        let inverse = self.plans.real_inverse(fft_len);
         let spectrum = |x: &[f32]| {
             let mut time = forward.make_input_vec();
             time[..x.len()].copy_from_slice(x);

@@ -24,9 +24,9 @@ mod paths;
 mod synth;
 
 use avn_core::{AudioBuffer, FloorPlan, SampleRate, Vec3};
-use realfft::RealFftPlanner;
 
 use crate::fft_len::next_fast_len;
+use crate::fft_plans::FftPlans;
 use crate::{Error, Result};
 use head::{Ear, Head};
 use image_source::{SurfaceBetas, box_images};
@@ -125,7 +125,7 @@ impl RirConfig {
         }
         Ok(RirRenderer {
             config: *self,
-            planner: RealFftPlanner::new(),
+            plans: FftPlans::new(),
             tables: Vec::new(),
         })
     }
@@ -134,7 +134,8 @@ impl RirConfig {
 /// Renders impulse responses; keeps FFT plans between calls.
 pub struct RirRenderer {
     config: RirConfig,
-    planner: RealFftPlanner<f32>,
+    /// FFT plans by length (bits independent of the renderer's history).
+    plans: FftPlans,
     /// Kernel and mask tables by FFT length, reused between calls (a few lengths at most).
     tables: Vec<SynthTables>,
 }
@@ -329,7 +330,7 @@ impl RirRenderer {
                 }
             }
         }
-        let mut channels = early.finish(Mix::Coherent, &mut self.planner);
+        let mut channels = early.finish(Mix::Coherent, &mut self.plans);
         for c in &mut channels {
             c.resize(n, 0.0);
         }
@@ -349,7 +350,7 @@ impl RirRenderer {
             }
             for (out, tail) in channels
                 .iter_mut()
-                .zip(diffuse.finish(Mix::Diffuse, &mut self.planner))
+                .zip(diffuse.finish(Mix::Diffuse, &mut self.plans))
             {
                 out.iter_mut().zip(&tail).for_each(|(o, t)| *o += t);
             }

@@ -17,8 +17,8 @@
 
 use std::f64::consts::PI;
 
+use crate::fft_plans::FftPlans;
 use avn_core::geometry::OCTAVE_BANDS_HZ;
-use realfft::RealFftPlanner;
 use realfft::num_complex::Complex32;
 
 /// Half the length of the fractional-delay kernel (16 taps).
@@ -193,18 +193,18 @@ impl<'t> BandBuffers<'t> {
 
     /// Shapes every band by its crossover mask, sums the bands and returns `n` samples per
     /// channel.
-    pub(super) fn finish(self, mix: Mix, planner: &mut RealFftPlanner<f32>) -> Vec<Vec<f32>> {
+    pub(super) fn finish(self, mix: Mix, plans: &mut FftPlans) -> Vec<Vec<f32>> {
         let t = self.tables;
         let masks = match mix {
             Mix::Coherent => &t.masks,
             Mix::Diffuse => &t.power_masks,
         };
         let n_bins = t.fft_len / 2 + 1;
-        let inverse = planner.plan_fft_inverse(t.fft_len);
+        let inverse = plans.real_inverse(t.fft_len);
         let forwards: Vec<_> = t
             .decimation
             .iter()
-            .map(|&d| planner.plan_fft_forward(t.fft_len / d))
+            .map(|&d| plans.real_forward(t.fft_len / d))
             .collect();
         let mut out = Vec::with_capacity(self.data.len());
         for mut bands in self.data {

@@ -160,6 +160,19 @@ fn resume_gives_the_same_parameters_bit_for_bit() {
                 == avn_models::parameter_bits(straight.ppo().model()),
             "the resumed run's parameters differ from the uninterrupted run's"
         );
+        // Everything else that decides the rest of the run, over a few more updates.
+        for _ in 0..3 {
+            let (a, b) = (
+                straight.state_digest().unwrap(),
+                resumed.state_digest().unwrap(),
+            );
+            assert_eq!(
+                (a.model, a.observations, a.recurrent, a.counters_and_envs),
+                (b.model, b.observations, b.recurrent, b.counters_and_envs)
+            );
+            straight.update().unwrap();
+            resumed.update().unwrap();
+        }
     });
 }
 
