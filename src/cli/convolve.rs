@@ -37,6 +37,13 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         source = resample(&source, rir.sample_rate())?;
     }
     let x = source.channel(0);
+    let full_len = x.len() + rir.n_frames() - 1;
+    if let Some(n) = args.first_samples {
+        anyhow::ensure!(
+            n <= full_len,
+            "--first-samples {n}: the full convolution of these files has {full_len} samples"
+        );
+    }
     let mut conv = Convolver::default();
     let channels: Vec<Vec<f32>> = match args.first_samples {
         Some(n) if n == x.len() => {

@@ -16,10 +16,7 @@ mod train;
 
 use clap::{Parser, Subcommand};
 
-/// The highest sample rate the tool accepts, Hz: far above any audio rate in use (SoundSpaces
-/// renders at 16 kHz for MP3D and 44.1 kHz for Replica), and low enough that one second of audio
-/// is always a sensible allocation.
-const MAX_SAMPLE_RATE_HZ: u32 = 384_000;
+use avn::core::limits::MAX_SAMPLE_RATE_HZ;
 
 /// `hz` when it is a usable sample rate (1 Hz to [`MAX_SAMPLE_RATE_HZ`]), else an error naming it.
 fn checked_sample_rate(hz: u32) -> anyhow::Result<u32> {

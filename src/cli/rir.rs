@@ -105,7 +105,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         None => default_rcv.context("--receiver x,y,z is required with --plan")?,
     };
     let config = RirConfig {
-        sample_rate: SampleRate(args.sample_rate),
+        sample_rate: SampleRate(super::checked_sample_rate(args.sample_rate)?),
         max_order: args.order,
         tail: !args.no_tail,
         receiver: match args.receiver_model {

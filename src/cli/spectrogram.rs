@@ -32,7 +32,7 @@ enum Pad {
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let mut audio = read_wav(&args.wav, ChannelRule::MonoOrStereo)?;
     if let Some(hz) = args.sample_rate {
-        anyhow::ensure!(hz > 0, "--sample-rate must be positive, got 0");
+        let hz = super::checked_sample_rate(hz)?;
         if audio.sample_rate() != SampleRate(hz) {
             audio = resample(&audio, SampleRate(hz))
                 .with_context(|| format!("resampling {}", args.wav.display()))?;

@@ -275,3 +275,37 @@ fn a_bad_config_leaves_the_run_directory_usable() {
         "{msg}"
     );
 }
+
+#[test]
+fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, (key, line)) in [
+        ("ppo.adam_eps", "adam_eps = 0.0"),
+        ("ppo.entropy_coef", "entropy_coef = nan"),
+        ("ppo.value_coef", "value_coef = inf"),
+        ("ppo.lr", "lr = 1e30"),
+        ("train.num_steps", "num_steps = 100000000"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let cfg = tmp.path().join(format!("bad{i}.toml"));
+        let text = if key.starts_with("ppo.") {
+            TINY.replace("[ppo]\n", &format!("[ppo]\n{line}\n"))
+        } else {
+            TINY.replace("num_steps = 8", line)
+        };
+        std::fs::write(&cfg, text).unwrap();
+        let out = tmp.path().join(format!("run{i}"));
+        let o = avn(&[
+            "train",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && msg.contains(key), "{key}: {msg}");
+        assert!(!out.exists(), "{key}: the run directory was created");
+    }
+}

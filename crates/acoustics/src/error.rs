@@ -41,6 +41,28 @@ pub enum Error {
         /// The file.
         path: PathBuf,
     },
+    /// A WAV file declares a sample rate above [`avn_core::limits::MAX_SAMPLE_RATE_HZ`].
+    #[error("{}: sample rate {hz} Hz is above the {max} Hz this tool accepts", path.display())]
+    SampleRateTooHigh {
+        /// The file.
+        path: PathBuf,
+        /// The declared rate.
+        hz: u32,
+        /// The limit.
+        max: u32,
+    },
+    /// A WAV file holds a NaN or infinite sample (only float WAVs can).
+    #[error("{}: sample {index} of channel {channel} is {value} (audio must be finite)", path.display())]
+    NonFiniteSample {
+        /// The file.
+        path: PathBuf,
+        /// The channel (from 0).
+        channel: usize,
+        /// The frame (from 0).
+        index: usize,
+        /// The value.
+        value: f32,
+    },
     /// A WAV file holds no samples.
     #[error("{}: the file holds zero samples", path.display())]
     Empty {

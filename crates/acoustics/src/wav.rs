@@ -4,6 +4,7 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter};
 use std::path::Path;
 
+use avn_core::limits::MAX_SAMPLE_RATE_HZ;
 use avn_core::{AudioBuffer, SampleRate};
 
 use crate::{Error, Result};
@@ -48,9 +49,10 @@ impl ChannelRule {
 ///
 /// # Errors
 /// [`Error::Io`] when the file cannot be opened, [`Error::Wav`] when it is not a WAV, is
-/// truncated or uses an unsupported encoding, [`Error::ZeroSampleRate`], [`Error::Empty`] for a
-/// file with zero samples, and [`Error::ChannelCount`] when `channels` rejects its channel count.
-/// Every error names the file.
+/// truncated or uses an unsupported encoding, [`Error::ZeroSampleRate`],
+/// [`Error::SampleRateTooHigh`] above [`MAX_SAMPLE_RATE_HZ`], [`Error::Empty`] for a file with
+/// zero samples, [`Error::NonFiniteSample`] for a NaN or infinite sample, and
+/// [`Error::ChannelCount`] when `channels` rejects its channel count. Every error names the file.
 pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBuffer> {
     let path = path.as_ref();
     let file = File::open(path).map_err(|source| Error::Io {
@@ -65,6 +67,13 @@ pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBu
     let spec = reader.spec();
     if spec.sample_rate == 0 {
         return Err(Error::ZeroSampleRate { path: path.into() });
+    }
+    if spec.sample_rate > MAX_SAMPLE_RATE_HZ {
+        return Err(Error::SampleRateTooHigh {
+            path: path.into(),
+            hz: spec.sample_rate,
+            max: MAX_SAMPLE_RATE_HZ,
+        });
     }
     if !channels.accepts(spec.channels) {
         return Err(Error::ChannelCount {
@@ -92,6 +101,14 @@ pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBu
         return Err(wav_err(hound::Error::FormatError(
             "sample count is not a multiple of the channel count",
         )));
+    }
+    if let Some(k) = interleaved.iter().position(|x| !x.is_finite()) {
+        return Err(Error::NonFiniteSample {
+            path: path.into(),
+            channel: k % n_ch,
+            index: k / n_ch,
+            value: interleaved[k],
+        });
     }
     let n_frames = interleaved.len() / n_ch;
     let mut planar = vec![Vec::with_capacity(n_frames); n_ch];

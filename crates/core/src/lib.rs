@@ -3,6 +3,7 @@
 mod audio;
 mod error;
 pub mod geometry;
+pub mod limits;
 pub mod seed;
 #[cfg(feature = "testing")]
 pub mod testing;

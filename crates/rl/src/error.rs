@@ -22,6 +22,20 @@ pub enum Error {
         /// Why it is refused.
         reason: &'static str,
     },
+    /// Training produced a non-finite number; nothing was saved from that update.
+    #[error(
+        "training diverged at update {update}: {quantity} is {value}; no checkpoint was written \
+         from this update (--resume continues from the last one). Lower ppo.lr, raise \
+         ppo.adam_eps or check the inputs"
+    )]
+    Diverged {
+        /// The update (0-based).
+        update: u64,
+        /// What was not finite.
+        quantity: String,
+        /// Its value.
+        value: f32,
+    },
     /// A checkpoint that cannot be used.
     #[error("checkpoint {path}: {reason}")]
     Checkpoint {

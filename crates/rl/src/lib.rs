@@ -5,6 +5,7 @@ mod agent;
 mod checkpoint;
 mod error;
 mod evaluate;
+mod finite;
 mod grad_clip;
 mod input;
 mod obs;

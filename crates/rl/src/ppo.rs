@@ -8,6 +8,7 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 
 use crate::advantage::{gae, normalise};
+use crate::finite::{ensure_finite, ensure_finite_parameters};
 use crate::grad_clip::clip_global_norm;
 use crate::obs::HostRows;
 use crate::ppo_loss::{PpoBatch, ppo_loss};
@@ -85,8 +86,12 @@ impl PpoConfig {
         if !(self.clip > 0.0 && self.clip < 1.0) {
             return bad("ppo.clip", self.clip.to_string(), "must be in (0, 1)");
         }
-        if self.epochs == 0 {
-            return bad("ppo.epochs", "0".into(), "must be at least 1");
+        if !(1..=1000).contains(&self.epochs) {
+            return bad(
+                "ppo.epochs",
+                self.epochs.to_string(),
+                "must be between 1 and 1000",
+            );
         }
         if self.minibatches == 0 || self.minibatches > n_envs {
             return bad(
@@ -95,8 +100,15 @@ impl PpoConfig {
                 "must be between 1 and the number of environments",
             );
         }
-        if !(self.lr > 0.0 && self.lr.is_finite()) {
-            return bad("ppo.lr", self.lr.to_string(), "must be positive");
+        if !(self.lr > 0.0 && self.lr <= 1.0) {
+            return bad("ppo.lr", self.lr.to_string(), "must be in (0, 1]");
+        }
+        if !(self.adam_eps > 0.0 && self.adam_eps <= 1.0) {
+            return bad(
+                "ppo.adam_eps",
+                self.adam_eps.to_string(),
+                "must be in (0, 1] (0 divides by zero where a gradient's second moment is 0)",
+            );
         }
         if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
             return bad(
@@ -105,15 +117,20 @@ impl PpoConfig {
                 "must be in [0, 1]",
             );
         }
-        if self.max_grad_norm <= 0.0 || self.entropy_coef < 0.0 || self.value_coef < 0.0 {
+        if !(self.max_grad_norm > 0.0 && self.max_grad_norm.is_finite()) {
             return bad(
-                "ppo.max_grad_norm / entropy_coef / value_coef",
-                format!(
-                    "{} / {} / {}",
-                    self.max_grad_norm, self.entropy_coef, self.value_coef
-                ),
-                "the limit must be positive, the weights non-negative",
+                "ppo.max_grad_norm",
+                self.max_grad_norm.to_string(),
+                "must be positive and finite",
             );
+        }
+        for (name, w) in [
+            ("ppo.entropy_coef", self.entropy_coef),
+            ("ppo.value_coef", self.value_coef),
+        ] {
+            if !(w.is_finite() && w >= 0.0) {
+                return bad(name, w.to_string(), "must be finite and non-negative");
+            }
         }
         if self.decay_updates == Some(0) {
             return bad(
@@ -232,6 +249,11 @@ impl<A: Policy + 'static> Ppo<A> {
 
     /// One update on `rollout`, whose `bootstrap` values are `V(s_steps)`: `epochs` passes over
     /// `minibatches` groups of environments (shuffled with `rng`), each one optimiser step.
+    ///
+    /// # Errors
+    /// [`Error::Diverged`] when a loss, the gradient norm or, after a step, a parameter is not
+    /// finite. No step is taken from a non-finite loss or gradient; after a step that made a
+    /// parameter non-finite the learner is unusable, and the caller must not save it.
     pub fn update(
         &mut self,
         rollout: &Rollout,
@@ -239,7 +261,7 @@ impl<A: Policy + 'static> Ppo<A> {
         update: u64,
         total_updates: u64,
         rng: &mut SplitMixRng,
-    ) -> UpdateStats {
+    ) -> Result<UpdateStats> {
         let cfg = self.config;
         let (steps, n) = (rollout.steps, rollout.n_envs);
         // masks_next[t·n + i] is the mask of slot t+1.
@@ -279,7 +301,7 @@ impl<A: Policy + 'static> Ppo<A> {
                     (mb + 1) * per
                 }];
                 let (parts, aux_values) =
-                    self.step_minibatch(rollout, envs, &adv, &returns, clip, lr, rng);
+                    self.step_minibatch(rollout, envs, &adv, &returns, clip, lr, update, rng)?;
                 stats.policy_loss += parts[0];
                 stats.value_loss += parts[1];
                 stats.entropy += parts[2];
@@ -297,7 +319,7 @@ impl<A: Policy + 'static> Ppo<A> {
         for s in &mut stats.aux {
             s.1 /= count;
         }
-        stats
+        Ok(stats)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -309,8 +331,9 @@ impl<A: Policy + 'static> Ppo<A> {
         returns: &[f32],
         clip: f32,
         lr: f64,
+        update: u64,
         rng: &mut SplitMixRng,
-    ) -> ([f32; 4], Vec<f32>) {
+    ) -> Result<([f32; 4], Vec<f32>)> {
         let dev = &self.device;
         let (steps, n, m) = (r.steps, r.n_envs, envs.len());
         let rows = steps * m;
@@ -397,7 +420,9 @@ impl<A: Policy + 'static> Ppo<A> {
             };
             for (w, aux) in &self.aux {
                 let l = aux.loss(&self.model, ctx, rng);
-                aux_values.push(l.clone().into_scalar::<f32>());
+                let value = l.clone().into_scalar::<f32>();
+                ensure_finite(update, &format!("the {} loss", aux.name()), value)?;
+                aux_values.push(value);
                 total = total + l.mul_scalar(*w);
             }
         }
@@ -406,10 +431,18 @@ impl<A: Policy + 'static> Ppo<A> {
             loss.value.into_scalar::<f32>(),
             loss.entropy.into_scalar::<f32>(),
         ];
+        for (name, &v) in ["the policy loss", "the value loss", "the entropy"]
+            .iter()
+            .zip(&scalars)
+        {
+            ensure_finite(update, name, v)?;
+        }
         let mut grads = GradientsParams::from_grads(total.backward(), &self.model);
         let norm = clip_global_norm(&self.model, &mut grads, self.config.max_grad_norm);
+        ensure_finite(update, "the gradient norm", norm)?;
         let model = self.model.clone();
         self.model = self.optim.step(lr, model, grads);
-        ([scalars[0], scalars[1], scalars[2], norm], aux_values)
+        ensure_finite_parameters(update, &self.model)?;
+        Ok(([scalars[0], scalars[1], scalars[2], norm], aux_values))
     }
 }

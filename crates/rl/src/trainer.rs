@@ -8,6 +8,7 @@ use avn_env::{Resumable, VecEnv};
 use avn_models::Policy;
 use burn::prelude::*;
 
+use crate::finite::ensure_finite;
 use crate::input::{PolicyAction, PolicyInput};
 use crate::obs::ObsLayout;
 use crate::policy_step::{HostStep, policy_step};
@@ -120,6 +121,7 @@ where
             });
         }
         let n = envs.len();
+        check_rollout_memory(layout, config.num_steps, n, ppo.model.hidden_size())?;
         let mut rollout = Rollout::new(layout, config.num_steps, n, ppo.model.hidden_size());
         for (i, obs) in envs.reset()?.iter().enumerate() {
             rollout.insert_obs(0, i, obs, 0.0)?;
@@ -172,7 +174,8 @@ where
     /// Collects one rollout and runs one PPO update.
     ///
     /// # Errors
-    /// Environment errors.
+    /// Environment errors; [`Error::Diverged`] when the policy's outputs, a loss, the gradient
+    /// norm or a parameter is not finite (the trainer must then not be saved).
     pub fn update(&mut self) -> Result<UpdateReport> {
         let (steps, n) = (self.config.num_steps, self.envs.len());
         let model = self.ppo.model.valid();
@@ -192,9 +195,16 @@ where
             let actions = sample_actions(&log_probs, n_actions, false, &mut self.rng);
             for (i, &a) in actions.iter().enumerate() {
                 let k = t * n + i;
+                let (lp, v) = (log_probs[i * n_actions + a], values[i]);
+                ensure_finite(
+                    self.update,
+                    "the policy's log-probability of its action",
+                    lp,
+                )?;
+                ensure_finite(self.update, "the value estimate", v)?;
                 self.rollout.actions[k] = a as i64;
-                self.rollout.log_probs[k] = log_probs[i * n_actions + a];
-                self.rollout.values[k] = values[i];
+                self.rollout.log_probs[k] = lp;
+                self.rollout.values[k] = v;
             }
             t_infer += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
@@ -229,7 +239,7 @@ where
             self.update,
             self.config.num_updates,
             &mut self.rng,
-        );
+        )?;
         self.rollout.roll_over();
         let t_learn = clock.elapsed().as_secs_f64();
         debug_assert_eq!(hidden.len(), n * h);
@@ -251,4 +261,29 @@ where
         let (rows, masks) = self.rollout.slot(t);
         policy_step(model, &self.layout, rows, hidden, masks, dev)
     }
+}
+
+/// Refuses a rollout whose storage (with the minibatch copies PPO makes of it, about twice the
+/// rollout) would not fit the machine's memory, before anything is allocated.
+fn check_rollout_memory(layout: ObsLayout, steps: usize, n: usize, hidden: usize) -> Result<()> {
+    let per_slot = layout.spec_len()
+        + layout.visual_len()
+        + layout.pointgoal_len()
+        + layout.maps_len()
+        + layout.extra_len()
+        + 5;
+    let bytes =
+        (steps as u128 + 1) * n as u128 * per_slot as u128 * 4 * 2 + n as u128 * hidden as u128 * 8;
+    let limit = avn_core::limits::physical_memory_bytes().map_or(u128::from(u64::MAX), u128::from);
+    if bytes > limit {
+        return Err(Error::InvalidConfig {
+            name: "train.num_steps × train.n_envs",
+            value: format!(
+                "{steps} × {n} (about {:.1} GiB of rollout storage)",
+                bytes as f64 / f64::from(1u32 << 30)
+            ),
+            reason: "does not fit this machine's memory; lower num_steps or n_envs",
+        });
+    }
+    Ok(())
 }

@@ -164,3 +164,57 @@ fn resamples_44k_clip_to_16k() {
     }
     assert_eq!(resample(&out, SampleRate(16_000)).unwrap(), out);
 }
+
+#[test]
+fn a_sample_rate_above_the_limit_is_refused_before_reading() {
+    let mut bytes = valid_bytes(1, 16_000, 10);
+    let hz: u32 = 2_000_000_000;
+    bytes[24..28].copy_from_slice(&hz.to_le_bytes());
+    // Byte rate = rate × block align (2 bytes, mono 16-bit), kept consistent.
+    bytes[28..32].copy_from_slice(&(hz * 2).to_le_bytes());
+    let (e, msg) = err_of(&bytes, ChannelRule::Any);
+    assert!(
+        matches!(
+            e,
+            Error::SampleRateTooHigh {
+                hz: 2_000_000_000,
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(read_wav_ok(&valid_bytes(1, 384_000, 10), ChannelRule::Any));
+}
+
+#[test]
+fn nan_and_infinite_samples_are_refused_naming_where() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, bad) in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY]
+        .into_iter()
+        .enumerate()
+    {
+        let p = dir.path().join(format!("bad{i}.wav"));
+        let mut left = vec![0.1_f32; 50];
+        let right = left.clone();
+        left[37] = bad;
+        write_wav(
+            &p,
+            &AudioBuffer::new(SampleRate(16_000), vec![right, left]).unwrap(),
+        )
+        .unwrap();
+        let e = read_wav(&p, ChannelRule::Stereo).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(
+                e,
+                Error::NonFiniteSample {
+                    channel: 1,
+                    index: 37,
+                    ..
+                }
+            ),
+            "{msg}"
+        );
+        assert!(msg.contains(&format!("bad{i}.wav")), "{msg}");
+    }
+}

@@ -295,3 +295,121 @@ fn the_decay_horizon_is_independent_of_the_run_length() {
     let e = zero.validate(4).unwrap_err().to_string();
     assert!(e.contains("ppo.decay_updates"), "{e}");
 }
+
+/// A loss that turns NaN from its `from`-th call on (counting from 0).
+struct NanFrom {
+    calls: Arc<AtomicUsize>,
+    from: usize,
+}
+
+impl AuxiliaryLoss<AvNav> for NanFrom {
+    fn name(&self) -> &str {
+        "poisoned"
+    }
+
+    fn loss(&self, _: &AvNav, ctx: AuxContext<'_>, _: &mut dyn rand_core::Rng) -> Tensor<1> {
+        let k = self.calls.fetch_add(1, Ordering::SeqCst);
+        let l = ctx.audio_features.clone().powi_scalar(2).mean();
+        if k >= self.from {
+            l.mul_scalar(f32::NAN)
+        } else {
+            l
+        }
+    }
+}
+
+#[test]
+fn a_non_finite_loss_stops_training_before_the_step_naming_the_update_and_the_loss() {
+    let calls = Arc::new(AtomicUsize::new(0));
+    // 4 epochs × 1 minibatch per update: calls 0..4 are update 0, 4..8 update 1.
+    let aux = NanFrom {
+        calls: calls.clone(),
+        from: 5,
+    };
+    let mut t = trainer(6, PpoConfig::default(), 5, 10, Some(Box::new(aux)));
+    t.update().unwrap();
+    let e = t.update().unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(e, avn_rl::Error::Diverged { update: 1, .. }),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("the poisoned loss") && msg.contains("NaN"),
+        "{msg}"
+    );
+    // No step was taken from the NaN: every parameter is finite.
+    assert!(
+        avn_models::parameter_bits(t.ppo().model())
+            .iter()
+            .all(|&b| f32::from_bits(b).is_finite())
+    );
+}
+
+#[test]
+fn ppo_settings_must_be_finite_and_in_range() {
+    let base = PpoConfig::default();
+    for (name, cfg) in [
+        (
+            "ppo.adam_eps",
+            PpoConfig {
+                adam_eps: 0.0,
+                ..base
+            },
+        ),
+        (
+            "ppo.entropy_coef",
+            PpoConfig {
+                entropy_coef: f32::NAN,
+                ..base
+            },
+        ),
+        (
+            "ppo.value_coef",
+            PpoConfig {
+                value_coef: f32::INFINITY,
+                ..base
+            },
+        ),
+        ("ppo.lr", PpoConfig { lr: 1e30, ..base }),
+        (
+            "ppo.lr",
+            PpoConfig {
+                lr: f64::NAN,
+                ..base
+            },
+        ),
+        (
+            "ppo.max_grad_norm",
+            PpoConfig {
+                max_grad_norm: f32::NAN,
+                ..base
+            },
+        ),
+        (
+            "ppo.clip",
+            PpoConfig {
+                clip: f32::NAN,
+                ..base
+            },
+        ),
+        (
+            "ppo.gamma",
+            PpoConfig {
+                gamma: f32::NAN,
+                ..base
+            },
+        ),
+        (
+            "ppo.epochs",
+            PpoConfig {
+                epochs: 1_000_000,
+                ..base
+            },
+        ),
+    ] {
+        let e = cfg.validate(4).unwrap_err().to_string();
+        assert!(e.contains(name), "{name}: {e}");
+    }
+    base.validate(4).unwrap();
+}
