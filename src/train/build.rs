@@ -40,6 +40,9 @@ pub enum WorldData {
     SoundSpaces(Layout),
 }
 
+/// The most episodes a scene's list or an evaluation may hold, checked before any is made.
+pub const MAX_EPISODES: usize = 1_000_000;
+
 /// The world of a configuration: preset, data and impulse-response source.
 pub struct World {
     /// The world preset (for SoundSpaces data, the dataset's: its grid and audio rate).
@@ -60,6 +63,13 @@ impl World {
     /// `compact` preset with SoundSpaces data.
     pub fn new(cfg: &RunConfig) -> Result<Self> {
         let preset: Preset = cfg.world.preset.parse()?;
+        if cfg.world.max_steps == 0 {
+            return Err(invalid(
+                "world.max_steps",
+                0,
+                "must be at least 1 (SoundSpaces: 500)",
+            ));
+        }
         if cfg.world.data == "embedded" {
             let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
                 sample_rate: preset.params().sample_rate,
@@ -132,6 +142,15 @@ impl World {
         seed: u64,
         tag: &str,
     ) -> Result<(SceneEpisodes, SoundSet)> {
+        for n in [Some(per_scene), limit].into_iter().flatten() {
+            if n > MAX_EPISODES {
+                return Err(invalid(
+                    "episodes",
+                    n,
+                    "at most 1 000 000 per scene or evaluation (MAX_EPISODES)",
+                ));
+            }
+        }
         match &self.data {
             WorldData::Embedded => {
                 let scene_set: SceneSet = set.parse()?;

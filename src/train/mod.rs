@@ -14,9 +14,9 @@ mod trace;
 pub use agent::{AgentKind, RunAgent, agent_scene_env, map_config, wan_config};
 pub use bench::{TrainBench, bench_train};
 pub use build::{
-    EvalEnvs, SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes, layout,
-    model_config, primitive_env, scene_env, source_sampler, spectrogram_shape, task, training_envs,
-    with_cameras,
+    EvalEnvs, MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes,
+    layout, model_config, primitive_env, scene_env, source_sampler, spectrogram_shape, task,
+    training_envs, with_cameras,
 };
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,

@@ -285,15 +285,16 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         ("ppo.value_coef", "value_coef = inf"),
         ("ppo.lr", "lr = 1e30"),
         ("train.num_steps", "num_steps = 100000000"),
+        ("world.max_steps", "max_steps = 0"),
     ]
     .into_iter()
     .enumerate()
     {
         let cfg = tmp.path().join(format!("bad{i}.toml"));
-        let text = if key.starts_with("ppo.") {
-            TINY.replace("[ppo]\n", &format!("[ppo]\n{line}\n"))
-        } else {
-            TINY.replace("num_steps = 8", line)
+        let text = match key {
+            "train.num_steps" => TINY.replace("num_steps = 8", line),
+            "world.max_steps" => TINY.replace("max_steps = 40", line),
+            _ => TINY.replace("[ppo]\n", &format!("[ppo]\n{line}\n")),
         };
         std::fs::write(&cfg, text).unwrap();
         let out = tmp.path().join(format!("run{i}"));

@@ -58,7 +58,8 @@ fn fnv1a(parts: &[&[u8]]) -> u64 {
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, flushed and
-/// synced, then renamed over `path`.
+/// synced, then renamed over `path`, and the folder synced so that the rename itself survives a
+/// power cut (where the platform lets a folder be opened; elsewhere the rename is left to the OS).
 ///
 /// # Errors
 /// [`Error::Io`] naming the file.
@@ -73,7 +74,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     f.write_all(bytes).map_err(Error::io(&tmp))?;
     f.sync_all().map_err(Error::io(&tmp))?;
     drop(f);
-    std::fs::rename(&tmp, path).map_err(Error::io(path))
+    std::fs::rename(&tmp, path).map_err(Error::io(path))?;
+    if let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    }) {
+        d.sync_all().map_err(Error::io(dir))?;
+    }
+    Ok(())
 }
 
 fn bad(path: &Path, reason: impl Into<String>) -> Error {

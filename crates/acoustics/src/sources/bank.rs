@@ -29,16 +29,24 @@ impl SoundBank {
             path: dir.into(),
             source,
         })?;
-        let mut names: Vec<String> = entries
+        // Each clip keeps its file's own name (`Ring.WAV` is read as `Ring.WAV`, not `Ring.wav`).
+        let mut files: Vec<(String, std::path::PathBuf)> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")))
-            .filter_map(|p| p.file_stem().and_then(|s| s.to_str()).map(str::to_owned))
+            .filter_map(|p| {
+                let stem = p.file_stem().and_then(|s| s.to_str())?.to_owned();
+                Some((stem, p))
+            })
             .collect();
-        names.sort();
-        if names.is_empty() {
+        files.sort();
+        if files.is_empty() {
             return Err(Error::EmptySoundSet);
         }
-        self.load_names(dir, &names, sample_rate)
+        let sounds = files
+            .into_iter()
+            .map(|(name, path)| Ok((name, load_clip(&path, sample_rate)?)))
+            .collect::<Result<Vec<_>>>()?;
+        SoundSet::new(sample_rate, sounds)
     }
 
     /// The clips `dir/{name}.wav` for each of `names`, in that order.

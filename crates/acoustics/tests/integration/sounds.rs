@@ -5,8 +5,8 @@ use std::collections::HashSet;
 use avn_acoustics::sources::loudness::{MIN_ACTIVE_FRACTION, TARGET_ACTIVE_RMS_DBFS};
 use avn_acoustics::sources::{Catalog, SoundBank, SoundSplits, Split, loudness};
 use avn_acoustics::{Error, StftConfig};
-use avn_core::SampleRate;
 use avn_core::testing::testdata;
+use avn_core::{AudioBuffer, SampleRate};
 
 #[test]
 fn split_sizes_and_disjointness() {
@@ -241,4 +241,13 @@ fn bank_errors_name_the_file() {
             .to_string()
             .contains("splits.json")
     );
+}
+
+#[test]
+fn a_clip_with_an_upper_case_extension_is_read_from_its_own_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let clip = AudioBuffer::new(SampleRate(16_000), vec![vec![0.25; 16_000]]).unwrap();
+    avn_acoustics::write_wav(dir.path().join("Ring.WAV"), &clip).unwrap();
+    let set = SoundBank.load_dir(dir.path(), SampleRate(16_000)).unwrap();
+    assert_eq!(set.names(), ["Ring"]);
 }

@@ -103,7 +103,13 @@ impl RawEpisode {
         })?;
         let g = scene.graph();
         let geodesic_m = match self.info.geodesic_distance {
-            Some(d) => d,
+            Some(d) if d.is_finite() && d >= 0.0 => d,
+            Some(d) => {
+                return Err(bad(format!(
+                    "{} = {d}: a distance must be finite and non-negative",
+                    what("geodesic_distance")
+                )));
+            }
             None => g.geodesic_m(start, goal),
         };
         let (num_action, was_null) = match self.info.num_action {
@@ -169,6 +175,10 @@ pub(crate) fn yaw_quaternion(heading: Heading) -> [f64; 4] {
     [0.0, (angle / 2.0).sin(), 0.0, (angle / 2.0).cos()]
 }
 
+/// The most an episode file may inflate to: 128 MiB, far above SoundSpaces' own files (one
+/// scene's episodes each), so that a small gzip bomb is refused instead of filling memory.
+pub(crate) const MAX_EPISODE_FILE_BYTES: u64 = 128 << 20;
+
 /// Reads one gzipped episode file.
 ///
 /// # Errors
@@ -180,12 +190,23 @@ pub fn read_episode_file(path: &Path) -> Result<Vec<RawEpisode>> {
         source,
     })?;
     let mut text = String::new();
+    // Bounded: a small gzip of whitespace can inflate to gigabytes.
     flate2::read::GzDecoder::new(std::io::BufReader::new(file))
+        .take(MAX_EPISODE_FILE_BYTES + 1)
         .read_to_string(&mut text)
         .map_err(|e| Error::DataFile {
             path: path.into(),
             reason: format!("not a readable gzip file of JSON text ({e})"),
         })?;
+    if text.len() as u64 > MAX_EPISODE_FILE_BYTES {
+        return Err(Error::DataFile {
+            path: path.into(),
+            reason: format!(
+                "inflates to more than {} MiB (the limit for one episode file)",
+                MAX_EPISODE_FILE_BYTES >> 20
+            ),
+        });
+    }
     let parsed: EpisodeFile = serde_json::from_str(&text).map_err(|e| Error::DataFile {
         path: path.into(),
         reason: format!("not an episode list ({e})"),

@@ -424,3 +424,42 @@ fn a_rotation_off_the_four_headings_is_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_negative_geodesic_distance_is_an_error_naming_the_file() {
+    for bad in ["-3.0", "-0.5"] {
+        let Some((_dir, layout)) = copy() else { return };
+        let path = layout.content_dir(SPLIT).join("fixtureScene.json.gz");
+        let text =
+            r#"{"episodes": [{"episode_id": "8", "scene_id": "fixtureScene/fixtureScene.glb",
+            "start_position": [0.0, 0.05, 0.0], "start_rotation": [0.0, 0.0, 0.0, 1.0],
+            "info": {"geodesic_distance": BAD, "num_action": null, "sound": "telephone"},
+            "goals": [{"position": [0.0, 0.05, 0.0], "radius": 1e-05}]}]}"#
+                .replace("BAD", bad);
+        write_gz(&path, &text);
+        let e = load_err(&layout);
+        assert!(
+            e.contains("fixtureScene.json.gz") && e.contains("geodesic_distance"),
+            "{bad}: {e}"
+        );
+    }
+}
+
+#[test]
+fn an_episode_file_inflating_past_the_limit_is_an_error_not_an_allocation() {
+    let Some((_dir, layout)) = copy() else { return };
+    let path = layout.content_dir(SPLIT).join("fixtureScene.json.gz");
+    // 129 MiB of spaces compress to about 130 KiB.
+    let f = std::fs::File::create(&path).unwrap();
+    let mut gz = flate2::write::GzEncoder::new(f, flate2::Compression::fast());
+    let chunk = vec![b' '; 1 << 20];
+    for _ in 0..129 {
+        gz.write_all(&chunk).unwrap();
+    }
+    gz.finish().unwrap();
+    let e = load_err(&layout);
+    assert!(
+        e.contains("fixtureScene.json.gz") && e.contains("inflates to more than 128 MiB"),
+        "{e}"
+    );
+}
