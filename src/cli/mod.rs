@@ -6,6 +6,7 @@ mod convolve;
 mod dataset;
 mod eval;
 mod experiment;
+mod probe;
 mod progress;
 mod render_episode;
 mod rir;
@@ -57,6 +58,9 @@ enum Command {
     Experiment(experiment::Args),
     /// Compare run directories: SPL, success and SNA with intervals, curves in one picture.
     Compare(compare::Args),
+    /// Linear probes on checkpoints' frozen audio features: on the goal, its quadrant, hops to
+    /// it; fitted on training sounds, scored on heard and unheard sounds.
+    Probe(probe::Args),
     /// Run one episode with an agent and draw the home, the graph and the trajectory.
     RenderEpisode(render_episode::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
@@ -80,6 +84,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(args) => train::run(&args),
         Command::Experiment(args) => experiment::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Probe(args) => probe::run(&args),
         Command::RenderEpisode(args) => render_episode::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),

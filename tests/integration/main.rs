@@ -8,6 +8,7 @@ mod av_wan;
 mod cli;
 mod configs;
 mod kernels;
+mod probe;
 mod resume;
 mod soundspaces;
 mod tidy;

@@ -286,6 +286,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         ("ppo.lr", "lr = 1e30"),
         ("train.num_steps", "num_steps = 100000000"),
         ("world.max_steps", "max_steps = 0"),
+        ("eval.val_episodes", "val_episodes = 100000000000"),
     ]
     .into_iter()
     .enumerate()
@@ -294,6 +295,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         let text = match key {
             "train.num_steps" => TINY.replace("num_steps = 8", line),
             "world.max_steps" => TINY.replace("max_steps = 40", line),
+            "eval.val_episodes" => TINY.replace("val_episodes = 3", line),
             _ => TINY.replace("[ppo]\n", &format!("[ppo]\n{line}\n")),
         };
         std::fs::write(&cfg, text).unwrap();
