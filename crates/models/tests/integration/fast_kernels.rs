@@ -1,10 +1,10 @@
 //! avn's im2col + GEMM convolution against burn's `conv2d`: forward and the gradients of the
 //! input, weight and bias, on every layer shape the AV-NAV and AV-WaN encoders use.
 
-use avn_models::fast::{burn_conv, burn_conv_relu, try_im2col, try_im2col_relu};
+use avn_core::seed::SplitMixRng;
+use avn_models::fast::{burn_conv, try_im2col, try_im2col_relu};
 use avn_models::{Stack, VISUAL_STACK, audio_kernel_rule, map_kernel_rule};
 use burn::prelude::*;
-use burn::tensor::Distribution;
 
 /// `(in channels, h, w, kernel, stride, out channels)` of each layer of an encoder on a
 /// `c × h × w` input.
@@ -46,6 +46,25 @@ fn network_shapes() -> Vec<(String, [usize; 6])> {
         .collect()
 }
 
+/// A tensor of standard normal draws from `rng` (Box–Muller), made on the host: each test
+/// draws its own inputs, so that tests running in parallel never share a random stream (burn's
+/// device RNG is global, and shared draws made a test's inputs depend on which test ran first).
+fn normal_tensor<const D: usize>(
+    shape: [usize; D],
+    rng: &mut SplitMixRng,
+    dev: &Device,
+) -> Tensor<D> {
+    let n: usize = shape.iter().product();
+    let v: Vec<f32> = (0..n)
+        .map(|_| {
+            let u1 = f64::from(rng.uniform_f32()).max(1e-12);
+            let u2 = f64::from(rng.uniform_f32());
+            ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
+        })
+        .collect();
+    Tensor::from_data(TensorData::new(v, shape), dev)
+}
+
 /// `max|a − b| / max|b|`.
 fn rel<const D: usize>(a: Tensor<D>, b: Tensor<D>) -> f32 {
     let d: f32 = (a - b.clone()).abs().max().into_scalar();
@@ -64,11 +83,11 @@ fn ours_relu(x: Tensor<4>, w: Tensor<4>, b: Tensor<1>, stride: usize) -> Tensor<
 }
 
 /// A convolution under test.
-type Run = fn(Tensor<4>, Tensor<4>, Tensor<1>, usize) -> Tensor<4>;
+type Run<'a> = &'a dyn Fn(Tensor<4>, Tensor<4>, Tensor<1>, usize) -> Tensor<4>;
 
 /// Forward and gradients of `run` for one shape: `(y, dx, dw, db)`, the loss `Σ y ⊙ r`.
 fn grads(
-    run: Run,
+    run: Run<'_>,
     [x, w, r]: [&Tensor<4>; 3],
     bias: &Tensor<1>,
     stride: usize,
@@ -89,25 +108,33 @@ fn grads(
 #[test]
 fn gradients_equal_burn_conv2d_on_every_network_shape() {
     let dev = Device::flex().autodiff();
-    dev.seed(11);
+    let mut rng = SplitMixRng::new(11);
     let shapes = network_shapes();
     assert!(shapes.len() >= 27, "{} shapes", shapes.len());
     for (name, [c, h, w, k, s, o]) in shapes {
         // Large inputs with 2 images, small ones with 11 (several uneven runs of images).
         let batch = if h * w > 10_000 { 2 } else { 11 };
-        let normal = Distribution::Normal(0.0, 1.0);
-        let x = Tensor::<4>::random([batch, c, h, w], normal, &dev);
-        let wt = Tensor::<4>::random([o, c, k, k], normal, &dev);
-        let bias = Tensor::<1>::random([o], normal, &dev);
+        let x = normal_tensor::<4>([batch, c, h, w], &mut rng, &dev);
+        let wt = normal_tensor::<4>([o, c, k, k], &mut rng, &dev);
+        let bias = normal_tensor::<1>([o], &mut rng, &dev);
         let y_dims = [batch, o, (h - k) / s + 1, (w - k) / s + 1];
-        let r = Tensor::<4>::random(y_dims, normal, &dev);
-        // Plain, and with the ReLU that follows the encoders' first two layers fused in.
-        for (relu, ours, theirs) in [
-            ("", ours as Run, burn_conv as Run),
-            (" + relu", ours_relu, burn_conv_relu),
-        ] {
-            let fast = grads(ours, [&x, &wt, &r], &bias, s);
-            let theirs = grads(theirs, [&x, &wt, &r], &bias, s);
+        let r = normal_tensor::<4>(y_dims, &mut rng, &dev);
+        // Plain, and with the ReLU that follows the encoders' first two layers fused in. The
+        // ReLU's reference is burn's convolution times the fused kernel's own mask (y > 0): where
+        // a pre-activation is within rounding of 0 the two summation orders may put it on
+        // either side, and the mask, not the arithmetic, would then decide the gradient.
+        for relu in ["", " + relu"] {
+            let (fast, theirs) = if relu.is_empty() {
+                (
+                    grads(&ours, [&x, &wt, &r], &bias, s),
+                    grads(&burn_conv, [&x, &wt, &r], &bias, s),
+                )
+            } else {
+                let fast = grads(&ours_relu, [&x, &wt, &r], &bias, s);
+                let mask = Tensor::<4>::from_inner(fast.0.clone().greater_elem(0.0).float());
+                let masked = move |x, w, b, s| burn_conv(x, w, b, s) * mask.clone();
+                (fast, grads(&masked, [&x, &wt, &r], &bias, s))
+            };
             assert_eq!(fast.0.dims(), y_dims, "{name}");
             let errs = [
                 ("forward", rel(fast.0, theirs.0)),
@@ -131,11 +158,10 @@ fn gradients_equal_burn_conv2d_on_every_network_shape() {
 #[test]
 fn inference_device_matches_burn_and_leaves_untracked_inputs_alone() {
     let dev = Device::flex();
-    dev.seed(5);
-    let normal = Distribution::Normal(0.0, 1.0);
-    let x = Tensor::<4>::random([5, 2, 65, 26], normal, &dev);
-    let w = Tensor::<4>::random([32, 2, 5, 5], normal, &dev);
-    let b = Tensor::<1>::random([32], normal, &dev);
+    let mut rng = SplitMixRng::new(5);
+    let x = normal_tensor::<4>([5, 2, 65, 26], &mut rng, &dev);
+    let w = normal_tensor::<4>([32, 2, 5, 5], &mut rng, &dev);
+    let b = normal_tensor::<1>([32], &mut rng, &dev);
     let e = rel(
         ours(x.clone(), w.clone(), b.clone(), 2),
         burn_conv(x, w, b, 2),
@@ -144,8 +170,8 @@ fn inference_device_matches_burn_and_leaves_untracked_inputs_alone() {
     // On the autodiff device an observation input (not tracked) gets no gradient, the weight
     // does.
     let ad = Device::flex().autodiff();
-    let x = Tensor::<4>::random([3, 1, 16, 16], normal, &ad);
-    let w = Tensor::<4>::random([4, 1, 8, 8], normal, &ad).require_grad();
+    let x = normal_tensor::<4>([3, 1, 16, 16], &mut rng, &ad);
+    let w = normal_tensor::<4>([4, 1, 8, 8], &mut rng, &ad).require_grad();
     let b = Tensor::<1>::zeros([4], &ad);
     let g = ours(x.clone(), w.clone(), b, 4).sum().backward();
     assert!(x.grad(&g).is_none());
@@ -155,13 +181,12 @@ fn inference_device_matches_burn_and_leaves_untracked_inputs_alone() {
 #[test]
 fn same_inputs_give_the_same_bits() {
     let dev = Device::flex().autodiff();
-    dev.seed(9);
-    let normal = Distribution::Normal(0.0, 1.0);
-    let x = Tensor::<4>::random([13, 32, 15, 15], normal, &dev);
-    let w = Tensor::<4>::random([64, 32, 4, 4], normal, &dev);
-    let b = Tensor::<1>::random([64], normal, &dev);
-    let r = Tensor::<4>::random([13, 64, 6, 6], normal, &dev);
-    let once = || grads(ours, [&x, &w, &r], &b, 2);
+    let mut rng = SplitMixRng::new(9);
+    let x = normal_tensor::<4>([13, 32, 15, 15], &mut rng, &dev);
+    let w = normal_tensor::<4>([64, 32, 4, 4], &mut rng, &dev);
+    let b = normal_tensor::<1>([64], &mut rng, &dev);
+    let r = normal_tensor::<4>([13, 64, 6, 6], &mut rng, &dev);
+    let once = || grads(&ours, [&x, &w, &r], &b, 2);
     let (a, b2) = (once(), once());
     assert_eq!(a.1.into_data(), b2.1.into_data());
     assert_eq!(a.2.into_data(), b2.2.into_data());
@@ -172,22 +197,20 @@ fn same_inputs_give_the_same_bits() {
 /// 1024-position image, `64 × 576 × 1024`; the GRU's `128 × 750 × 384` weight gradient).
 #[test]
 fn bits_do_not_depend_on_the_thread_count() {
-    use avn_core::seed::SplitMixRng;
     use avn_models::{Kernels, MaskedGru};
     let dev = Device::flex().autodiff();
-    dev.seed(10);
-    let normal = Distribution::Normal(0.0, 1.0);
-    let x = Tensor::<4>::random([3, 64, 34, 34], normal, &dev);
-    let w = Tensor::<4>::random([64, 64, 3, 3], normal, &dev);
-    let b = Tensor::<1>::random([64], normal, &dev);
-    let r = Tensor::<4>::random([3, 64, 32, 32], normal, &dev);
+    let mut rng = SplitMixRng::new(10);
+    let x = normal_tensor::<4>([3, 64, 34, 34], &mut rng, &dev);
+    let w = normal_tensor::<4>([64, 64, 3, 3], &mut rng, &dev);
+    let b = normal_tensor::<1>([64], &mut rng, &dev);
+    let r = normal_tensor::<4>([3, 64, 32, 32], &mut rng, &dev);
     let (rows, n, d, h) = (750, 5, 256, 128);
-    let xg = Tensor::<2>::random([rows, d], normal, &dev);
-    let h0 = Tensor::<2>::random([n, h], normal, &dev);
+    let xg = normal_tensor::<2>([rows, d], &mut rng, &dev);
+    let h0 = normal_tensor::<2>([n, h], &mut rng, &dev);
     let masks = Tensor::<2>::ones([rows, 1], &dev);
-    let r_out = Tensor::<2>::random([rows, h], normal, &dev);
+    let r_out = normal_tensor::<2>([rows, h], &mut rng, &dev);
     let all = || {
-        let (y, dx, dw, db) = grads(ours, [&x, &w, &r], &b, 1);
+        let (y, dx, dw, db) = grads(&ours, [&x, &w, &r], &b, 1);
         let gru = MaskedGru::new(d, h, &mut SplitMixRng::new(4), &dev).with_kernels(Kernels::Avn);
         let xg = xg.clone().require_grad();
         let (out, _) = gru.forward(xg.clone(), h0.clone(), masks.clone(), n);
@@ -256,16 +279,14 @@ fn param_grads<M: burn::module::Module>(
 
 #[test]
 fn fused_gru_equals_burns_step_by_step_gru() {
-    use avn_core::seed::SplitMixRng;
     use avn_models::{Kernels, MaskedGru};
     let dev = Device::flex().autodiff();
-    dev.seed(21);
-    let normal = Distribution::Normal(0.0, 1.0);
+    let mut rng = SplitMixRng::new(21);
     // (d_in, hidden, steps, n): the cpu AV-NAV, the paper AV-NAV (fewer steps), AV-WaN cpu.
     for (d, h, steps, n) in [(256, 128, 150, 5), (1024, 512, 12, 5), (384, 128, 32, 8)] {
         let rows = steps * n;
-        let x = Tensor::<2>::random([rows, d], normal, &dev);
-        let h0 = Tensor::<2>::random([n, h], normal, &dev);
+        let x = normal_tensor::<2>([rows, d], &mut rng, &dev);
+        let h0 = normal_tensor::<2>([n, h], &mut rng, &dev);
         // Episode starts at step 0 for all, and mid-way for every other sequence.
         let m: Vec<f32> = (0..rows)
             .map(|r| {
@@ -278,8 +299,8 @@ fn fused_gru_equals_burns_step_by_step_gru() {
             })
             .collect();
         let masks = Tensor::<2>::from_data(TensorData::new(m, [rows, 1]), &dev);
-        let r_out = Tensor::<2>::random([rows, h], normal, &dev);
-        let r_last = Tensor::<2>::random([n, h], normal, &dev);
+        let r_out = normal_tensor::<2>([rows, h], &mut rng, &dev);
+        let r_last = normal_tensor::<2>([n, h], &mut rng, &dev);
         let run = |kernels: Kernels| {
             let gru = MaskedGru::new(d, h, &mut SplitMixRng::new(4), &dev).with_kernels(kernels);
             let (x, h0) = (x.clone().require_grad(), h0.clone().require_grad());
@@ -320,8 +341,7 @@ fn fused_gru_equals_burns_step_by_step_gru() {
 #[test]
 fn small_batch_linear_layers_equal_burns_matmul() {
     let dev = Device::flex();
-    dev.seed(17);
-    let normal = Distribution::Normal(0.0, 1.0);
+    let mut rng = SplitMixRng::new(17);
     // Rollout batches through the paper network's linear layers, layers too small to split,
     // and sizes that leave remainders everywhere (inner sizes not a multiple of the 8-row pass,
     // halves of unequal size, output widths not a multiple of the SIMD width).
@@ -333,9 +353,9 @@ fn small_batch_linear_layers_equal_burns_matmul() {
         (2, 300, 37),
         (7, 1001, 129),
     ] {
-        let x = Tensor::<2>::random([rows, d_in], normal, &dev);
-        let w = Tensor::<2>::random([d_in, d_out], normal, &dev);
-        let b = Tensor::<1>::random([d_out], normal, &dev);
+        let x = normal_tensor::<2>([rows, d_in], &mut rng, &dev);
+        let w = normal_tensor::<2>([d_in, d_out], &mut rng, &dev);
+        let b = normal_tensor::<1>([d_out], &mut rng, &dev);
         let ours = avn_models::fast::try_linear(&x, &w, &b).expect("rows within the limit");
         let e = rel(ours, x.matmul(w) + b.unsqueeze::<2>());
         assert!(e < 1e-5, "{rows}×{d_in}→{d_out}: {e:e}");
