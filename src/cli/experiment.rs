@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use avn::experiment::{ExperimentSpec, RunEvent, RunStatus, draw_comparison, run_experiment};
 
 use super::compare::print_comparison;
-use super::progress::{show_update, training_bar};
+use super::progress::{TrainingProgress, show_update, training_bar};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -19,7 +19,7 @@ pub(crate) struct Args {
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let spec = ExperimentSpec::from_file(&args.experiment)?;
-    let mut bar: Option<indicatif::ProgressBar> = None;
+    let mut bar: Option<TrainingProgress> = None;
     let dirs = run_experiment(&spec, args.resume, &mut |e| match e {
         RunEvent::Run {
             dir,
@@ -41,7 +41,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             }
         }
         RunEvent::Update(p) => {
-            if let Some(b) = &bar {
+            if let Some(b) = &mut bar {
                 show_update(b, &p);
             }
         }

@@ -68,8 +68,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         (None, None) => anyhow::bail!("pass --config CONFIG.toml or --resume RUN_DIR"),
     };
-    let bar = training_bar()?;
-    let summary = train(cfg, &opts, &mut |p| show_update(&bar, &p))?;
+    let mut bar = training_bar()?;
+    let summary = train(cfg, &opts, &mut |p| show_update(&mut bar, &p))?;
     bar.finish();
     let mut out = std::io::stdout().lock();
     writeln!(

@@ -126,7 +126,15 @@ fn train_resume_and_evaluate_a_checkpoint() {
     // Interrupt after update 2 (without the last checkpoint), then resume.
     let b = tmp.path().join("b");
     copy_up_to_update_2(&a, &b);
-    ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
+    let resumed = avn(&["train", "--resume", b.to_str().unwrap()]);
+    ok(&resumed);
+    // Stderr is not a terminal here: plain progress lines instead of a bar, the last update's
+    // always.
+    let log = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        log.contains("update 3/3") && log.contains("ETA 0:00:00"),
+        "{log}"
+    );
     assert_eq!(
         learning_lines(&b),
         lines,
