@@ -83,8 +83,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         )?;
         writeln!(
             out,
-            "{:<9} {:>7} {:>6} {:>6} {:>8}  {}",
-            "probe", "classes", "fit", "heard", "unheard", "AUROC"
+            "{:<9} {:>7} {:>6} {:>6} {:>8}  AUROC",
+            "probe", "classes", "fit", "heard", "unheard"
         )?;
         for s in &r.scores {
             let auc = s

@@ -28,7 +28,8 @@ pub(crate) struct Args {
     /// The run directory (default `runs/<config name>[-afso]-seed<S>`).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Continue the run in this directory from its latest checkpoint.
+    /// Continue the run in this directory from its latest checkpoint (a run stopped before its
+    /// first checkpoint starts again from its `config.toml`).
     #[arg(long, conflicts_with_all = ["config", "updates", "seed", "afso", "out"])]
     resume: Option<PathBuf>,
 }

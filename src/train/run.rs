@@ -414,17 +414,16 @@ fn train_agent<A: RunAgent>(
 ) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
-    let (mut trainer, mut state, world) = if opts.resume {
+    // A run stopped before its first checkpoint has nothing to continue from: --resume starts
+    // it again from its config.toml, dropping the metrics of the lost updates.
+    let ckpts = if opts.resume {
+        checkpoints(dir)?
+    } else {
+        Vec::new()
+    };
+    let (mut trainer, mut state, world) = if let Some((_, latest)) = ckpts.first() {
         let world = World::new(&cfg)?;
         let mut trainer = build_trainer::<A>(&cfg, &world)?;
-        let ckpts = checkpoints(dir)?;
-        let Some((_, latest)) = ckpts.first() else {
-            return Err(invalid(
-                "--resume",
-                dir.display(),
-                "no checkpoint (ckpt-<update>.avnckpt) in the run",
-            ));
-        };
         let extra = trainer.load_checkpoint(latest).context_with(|| {
             format!(
                 "resuming from {} (older checkpoints: {})",
@@ -472,6 +471,10 @@ fn train_agent<A: RunAgent>(
             }
         }
         std::fs::create_dir_all(dir).map_err(io(dir))?;
+        let metrics = dir.join("metrics.jsonl");
+        if opts.resume && metrics.exists() {
+            std::fs::remove_file(&metrics).map_err(io(&metrics))?;
+        }
         avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
         (trainer, RunState::default(), world)
     };

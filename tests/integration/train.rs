@@ -320,3 +320,26 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         assert!(!out.exists(), "{key}: the run directory was created");
     }
 }
+
+#[test]
+fn a_run_stopped_before_its_first_checkpoint_resumes_from_the_start() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let a = tmp.path().join("a");
+    ok(&avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]));
+    // The folder as a kill before the first checkpoint leaves it: its config and a metrics line.
+    let b = tmp.path().join("b");
+    std::fs::create_dir(&b).unwrap();
+    std::fs::copy(a.join("config.toml"), b.join("config.toml")).unwrap();
+    let first = std::fs::read_to_string(a.join("metrics.jsonl")).unwrap();
+    std::fs::write(b.join("metrics.jsonl"), first.lines().next().unwrap()).unwrap();
+    ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
+    assert_eq!(learning_lines(&b), learning_lines(&a));
+}
