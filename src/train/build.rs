@@ -40,7 +40,8 @@ pub enum WorldData {
     SoundSpaces(Layout),
 }
 
-/// The most episodes a scene's list or an evaluation may hold, checked before any is made.
+/// The most episodes a scene's list or an evaluation of the embedded world may hold, checked
+/// before any is made.
 pub const MAX_EPISODES: usize = 1_000_000;
 
 /// The world of a configuration: preset, data and impulse-response source.
@@ -142,17 +143,18 @@ impl World {
         seed: u64,
         tag: &str,
     ) -> Result<(SceneEpisodes, SoundSet)> {
-        for n in [Some(per_scene), limit].into_iter().flatten() {
-            if n > MAX_EPISODES {
-                return Err(invalid(
-                    "episodes",
-                    n,
-                    "at most 1 000 000 per scene or evaluation (MAX_EPISODES)",
-                ));
-            }
-        }
         match &self.data {
             WorldData::Embedded => {
+                // Made here, so bounded here (SoundSpaces' come from files, bounded by size).
+                for n in [Some(per_scene), limit].into_iter().flatten() {
+                    if n > MAX_EPISODES {
+                        return Err(invalid(
+                            "episodes",
+                            n,
+                            "at most 1 000 000 per scene or evaluation (MAX_EPISODES)",
+                        ));
+                    }
+                }
                 let scene_set: SceneSet = set.parse()?;
                 let sound_set =
                     avn_env::sound_set_by_name(sounds, self.preset.params().sample_rate)
