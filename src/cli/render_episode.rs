@@ -235,8 +235,8 @@ fn draw_waypoint_episode(
     )?;
     let goal = scene.graph().node(ep.goal).position;
     eprintln!(
-        "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} unreachable), \
-         {} actions, success {}, SPL {:.3}",
+        "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} unreachable, \
+         {} stalled), {} actions, success {}, SPL {:.3}",
         args.output.display(),
         ep.sound,
         goal.x,
@@ -244,6 +244,7 @@ fn draw_waypoint_episode(
         t.stats.waypoints,
         t.stats.reached,
         t.stats.unreachable,
+        t.stats.stalled,
         t.metrics.num_actions,
         t.metrics.success,
         t.metrics.spl

@@ -58,6 +58,11 @@ pub struct WaypointStats {
     pub unreachable: u32,
     /// Primitive steps taken.
     pub primitive_steps: u32,
+    /// Waypoints other than STOP after which the agent stands on the map node it started the
+    /// waypoint from: picks that achieved nothing (a masked or walled-off cell asked for, a
+    /// turn in place). A policy collapsed onto one bad argmax repeats these until the step limit.
+    #[serde(default)]
+    pub stalled: u32,
 }
 
 /// A [`WaypointEnv`]'s episode in progress: the inner episode's start (its RNG state at the
@@ -243,6 +248,7 @@ impl Environment for WaypointEnv {
         self.taken.push(*action);
         self.stats.waypoints += 1;
         let here = self.planner.node_of(self.pose);
+        let is_stop = *action == self.actions.stop();
         let (dr, dc) = ego_to_map(
             self.pose.heading,
             target_offset.forward,
@@ -252,7 +258,7 @@ impl Environment for WaypointEnv {
         let mut reward = 0.0;
         let mut last: Option<Step<Observation>> = None;
         for k in 0..self.config.max_primitive_steps {
-            let primitive = if *action == self.actions.stop() {
+            let primitive = if is_stop {
                 Action::Stop
             } else {
                 match self.planner.plan(self.pose, target) {
@@ -286,6 +292,9 @@ impl Environment for WaypointEnv {
                 self.stats.reached += 1;
                 break;
             }
+        }
+        if !is_stop && self.planner.node_of(self.pose) == here {
+            self.stats.stalled += 1;
         }
         let obs = match &last {
             Some(s) => s.observation.clone(),

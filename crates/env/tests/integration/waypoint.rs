@@ -130,7 +130,7 @@ fn a_waypoint_reward_is_the_sum_of_its_primitive_rewards_and_stop_succeeds() {
     assert_eq!(obs.action_mask[goal_action], 1.0);
     let step = env.step(&goal_action).unwrap();
     assert_eq!(step.observation.node, ep.goal);
-    assert_eq!(env.stats().reached, 1);
+    assert_eq!((env.stats().reached, env.stats().stalled), (1, 0));
     assert!(!step.terminated);
     // The same primitive actions on a plain environment give the same rewards, summed.
     let primitive = env.inner().snapshot().unwrap().actions;
@@ -172,6 +172,8 @@ fn an_unreachable_waypoint_ends_early_and_is_counted() {
         (s.waypoints, s.reached, s.unreachable, s.primitive_steps),
         (1, 0, 1, 1)
     );
+    // The one random step turned in place or bumped the box: the agent is where it was.
+    assert_eq!(s.stalled, 1);
     assert!(!step.terminated);
 }
 
