@@ -193,6 +193,11 @@ pub struct TrainConfig {
     pub seed: u64,
     /// A checkpoint every this many updates.
     pub checkpoint_interval: u64,
+    /// Keep only the newest this many `ckpt-<update>.avnckpt` (unset: keep all). `best.avnckpt`
+    /// is a file of its own and always kept; the newest checkpoint is what `--resume` and an
+    /// experiment's `checkpoint = "last"` use.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub keep_checkpoints: Option<usize>,
 }
 
 impl Default for TrainConfig {
@@ -203,6 +208,7 @@ impl Default for TrainConfig {
             num_updates: 40_000,
             seed: 0,
             checkpoint_interval: 50,
+            keep_checkpoints: None,
         }
     }
 }

@@ -397,6 +397,13 @@ pub fn train(
                 "must be at least 1",
             ));
         }
+        if cfg.train.keep_checkpoints == Some(0) {
+            return Err(invalid(
+                "train.keep_checkpoints",
+                0,
+                "must be at least 1 (leave it out to keep every checkpoint)",
+            ));
+        }
         AgentKind::of(&cfg)?;
         cfg
     };
@@ -550,6 +557,11 @@ fn train_agent<A: RunAgent>(
         let extra = serde_json::to_value(state)?;
         if done % cfg.train.checkpoint_interval == 0 || done == total {
             trainer.save_checkpoint(&dir.join(ckpt_name(done)), extra.clone())?;
+            if let Some(keep) = cfg.train.keep_checkpoints {
+                for (_, old) in checkpoints(dir)?.into_iter().skip(keep) {
+                    std::fs::remove_file(&old).map_err(io(&old))?;
+                }
+            }
             draw_curves(&metrics_path, &dir.join("curves.png"))?;
         }
         if improved {

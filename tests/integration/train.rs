@@ -295,6 +295,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         ("train.num_steps", "num_steps = 100000000"),
         ("world.max_steps", "max_steps = 0"),
         ("eval.val_episodes", "val_episodes = 100000000000"),
+        ("train.keep_checkpoints", "keep_checkpoints = 0"),
     ]
     .into_iter()
     .enumerate()
@@ -304,6 +305,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
             "train.num_steps" => TINY.replace("num_steps = 8", line),
             "world.max_steps" => TINY.replace("max_steps = 40", line),
             "eval.val_episodes" => TINY.replace("val_episodes = 3", line),
+            "train.keep_checkpoints" => TINY.replace("seed = 5", &format!("seed = 5\n{line}")),
             _ => TINY.replace("[ppo]\n", &format!("[ppo]\n{line}\n")),
         };
         std::fs::write(&cfg, text).unwrap();
@@ -342,4 +344,34 @@ fn a_run_stopped_before_its_first_checkpoint_resumes_from_the_start() {
     std::fs::write(b.join("metrics.jsonl"), first.lines().next().unwrap()).unwrap();
     ok(&avn(&["train", "--resume", b.to_str().unwrap()]));
     assert_eq!(learning_lines(&b), learning_lines(&a));
+}
+
+#[test]
+fn keep_checkpoints_prunes_all_but_the_newest_and_keeps_the_best() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(
+        &cfg,
+        TINY.replace("num_updates = 3", "num_updates = 4")
+            .replace("seed = 5", "seed = 5\nkeep_checkpoints = 2"),
+    )
+    .unwrap();
+    let run = tmp.path().join("run");
+    ok(&avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let mut ckpts: Vec<String> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".avnckpt"))
+        .collect();
+    ckpts.sort();
+    assert_eq!(ckpts, ["best.avnckpt", "ckpt-3.avnckpt", "ckpt-4.avnckpt"]);
+    // The setting is part of the run (its config.toml), so a resume keeps pruning.
+    let cfg_text = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(cfg_text.contains("keep_checkpoints = 2"), "{cfg_text}");
 }
