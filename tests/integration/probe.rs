@@ -1,21 +1,16 @@
 //! `avn probe` on a tiny run's checkpoint: three probes per model, scores in [0, 1], the same
 //! numbers twice (every draw is seeded), and clear errors.
 
-use crate::train::{TINY, avn, ok};
+use crate::train::{TINY, avn, ok, train_run};
 
 #[test]
 fn probes_a_checkpoint_deterministically_with_references() {
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = tmp.path().join("tiny.toml");
-    std::fs::write(&cfg, TINY.replace("num_updates = 3", "num_updates = 1")).unwrap();
-    let run = tmp.path().join("run");
-    ok(&avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    let run = train_run(
+        tmp.path(),
+        "run",
+        &TINY.replace("num_updates = 3", "num_updates = 1"),
+    );
     let ckpt = run.join("ckpt-1.avnckpt");
     let probe = || {
         ok(&avn(&[

@@ -49,6 +49,21 @@ pub(crate) fn ok(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Writes `config` to `dir/NAME.toml`, trains it into `dir/NAME` and returns that run folder.
+pub(crate) fn train_run(dir: &Path, name: &str, config: &str) -> std::path::PathBuf {
+    let cfg = dir.join(format!("{name}.toml"));
+    std::fs::write(&cfg, config).unwrap();
+    let run = dir.join(name);
+    ok(&avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    run
+}
+
 /// metrics.jsonl's lines without the timings.
 pub(crate) fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
     std::fs::read_to_string(dir.join("metrics.jsonl"))
@@ -326,16 +341,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
 #[test]
 fn a_run_stopped_before_its_first_checkpoint_resumes_from_the_start() {
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = tmp.path().join("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let a = tmp.path().join("a");
-    ok(&avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        a.to_str().unwrap(),
-    ]));
+    let a = train_run(tmp.path(), "a", TINY);
     // The folder as a kill before the first checkpoint leaves it: its config and a metrics line.
     let b = tmp.path().join("b");
     std::fs::create_dir(&b).unwrap();
@@ -349,21 +355,13 @@ fn a_run_stopped_before_its_first_checkpoint_resumes_from_the_start() {
 #[test]
 fn keep_checkpoints_prunes_all_but_the_newest_and_keeps_the_best() {
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = tmp.path().join("tiny.toml");
-    std::fs::write(
-        &cfg,
-        TINY.replace("num_updates = 3", "num_updates = 4")
+    let run = train_run(
+        tmp.path(),
+        "run",
+        &TINY
+            .replace("num_updates = 3", "num_updates = 4")
             .replace("seed = 5", "seed = 5\nkeep_checkpoints = 2"),
-    )
-    .unwrap();
-    let run = tmp.path().join("run");
-    ok(&avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    );
     let mut ckpts: Vec<String> = std::fs::read_dir(&run)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
