@@ -251,6 +251,42 @@ where
         self.window = state.window;
         Ok(state.extra)
     }
+
+    /// The digest of the state a checkpoint saves, and of what it rebuilds on load (the first
+    /// slot's observations).
+    ///
+    /// # Errors
+    /// [`Error::Checkpoint`] when the environments cannot be serialised.
+    pub fn state_digest(&self) -> Result<StateDigest> {
+        let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        let model: Vec<u8> = avn_models::parameter_bits(&self.ppo.model)
+            .iter()
+            .flat_map(|b| b.to_le_bytes())
+            .collect();
+        let (rows, masks) = self.rollout.slot(0);
+        let n = self.envs.len();
+        let extra = &self.rollout.extra[..n * self.layout.extra_len()];
+        let envs = serde_json::to_vec(&(
+            self.rng.state(),
+            self.update,
+            self.frames,
+            self.envs.snapshot()?,
+        ))
+        .map_err(|e| bad(Path::new("<digest>"), e.to_string()))?;
+        Ok(StateDigest {
+            model: fnv1a(&[&model]),
+            observations: fnv1a(&[
+                &f32s(rows.spec),
+                &f32s(rows.visual),
+                &f32s(rows.pointgoal),
+                &f32s(rows.maps),
+                &f32s(extra),
+                &f32s(masks),
+            ]),
+            recurrent: fnv1a(&[&f32s(&self.rollout.hidden0), &f32s(&self.episode_return)]),
+            counters_and_envs: fnv1a(&[&envs]),
+        })
+    }
 }
 
 /// Loads only the model of a checkpoint into `model` (for evaluation), with the caller's extra
@@ -288,49 +324,4 @@ pub struct StateDigest {
     pub recurrent: u64,
     /// The RNG, the counters and the environments' snapshots (episodes and iterators).
     pub counters_and_envs: u64,
-}
-
-impl<A, E> Trainer<A, E>
-where
-    A: Policy + 'static,
-    E: Resumable + Send,
-    E::Observation: PolicyInput + Send,
-    E::Action: PolicyAction + Sync,
-    E::Snapshot: Send + Sync,
-{
-    /// The digest of the state a checkpoint saves, and of what it rebuilds on load (the first
-    /// slot's observations).
-    ///
-    /// # Errors
-    /// [`Error::Checkpoint`] when the environments cannot be serialised.
-    pub fn state_digest(&self) -> Result<StateDigest> {
-        let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
-        let model: Vec<u8> = avn_models::parameter_bits(&self.ppo.model)
-            .iter()
-            .flat_map(|b| b.to_le_bytes())
-            .collect();
-        let (rows, masks) = self.rollout.slot(0);
-        let n = self.envs.len();
-        let extra = &self.rollout.extra[..n * self.layout.extra_len()];
-        let envs = serde_json::to_vec(&(
-            self.rng.state(),
-            self.update,
-            self.frames,
-            self.envs.snapshot()?,
-        ))
-        .map_err(|e| bad(Path::new("<digest>"), e.to_string()))?;
-        Ok(StateDigest {
-            model: fnv1a(&[&model]),
-            observations: fnv1a(&[
-                &f32s(rows.spec),
-                &f32s(rows.visual),
-                &f32s(rows.pointgoal),
-                &f32s(rows.maps),
-                &f32s(extra),
-                &f32s(masks),
-            ]),
-            recurrent: fnv1a(&[&f32s(&self.rollout.hidden0), &f32s(&self.episode_return)]),
-            counters_and_envs: fnv1a(&[&envs]),
-        })
-    }
 }
