@@ -44,6 +44,18 @@ pub enum WorldData {
 /// before any is made.
 pub const MAX_EPISODES: usize = 1_000_000;
 
+/// `Ok` when `n` episodes are within [`MAX_EPISODES`], else an error naming `name`.
+pub(crate) fn check_episode_count(name: &'static str, n: usize) -> Result<()> {
+    if n > MAX_EPISODES {
+        return Err(invalid(
+            name,
+            n,
+            "at most 1 000 000 per scene or evaluation (MAX_EPISODES)",
+        ));
+    }
+    Ok(())
+}
+
 /// The world of a configuration: preset, data and impulse-response source.
 pub struct World {
     /// The world preset (for SoundSpaces data, the dataset's: its grid and audio rate).
@@ -147,13 +159,7 @@ impl World {
             WorldData::Embedded => {
                 // Made here, so bounded here (SoundSpaces' come from files, bounded by size).
                 for n in [Some(per_scene), limit].into_iter().flatten() {
-                    if n > MAX_EPISODES {
-                        return Err(invalid(
-                            "episodes",
-                            n,
-                            "at most 1 000 000 per scene or evaluation (MAX_EPISODES)",
-                        ));
-                    }
+                    check_episode_count("episodes", n)?;
                 }
                 let scene_set: SceneSet = set.parse()?;
                 let sound_set =

@@ -465,13 +465,7 @@ fn train_agent<A: RunAgent>(
                 cfg.eval.test_episodes,
             ),
         ] {
-            if n > build::MAX_EPISODES {
-                return Err(invalid(
-                    "eval.val_episodes / eval.test_episodes",
-                    n,
-                    "at most 1 000 000 (MAX_EPISODES)",
-                ));
-            }
+            build::check_episode_count("eval.val_episodes / eval.test_episodes", n)?;
             if n > 0 {
                 build::eval_episodes(&world, scenes, sounds, 1, 0)
                     .context_with(|| format!("{what}_scenes / {what}_sounds"))?;
