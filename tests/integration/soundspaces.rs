@@ -3,7 +3,7 @@
 
 use avn_core::testing::testdata;
 
-use crate::train::{avn, ok};
+use crate::train::{avn, ok, train_run};
 
 fn root() -> Option<String> {
     Some(testdata("soundspaces")?.to_str().unwrap().to_owned())
@@ -146,11 +146,7 @@ test_episodes = 3
 fn a_blind_agent_trains_and_tests_on_soundspaces_data() {
     let Some(root) = root() else { return };
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = tmp.path().join("blind.toml");
-    std::fs::write(&cfg, data_config(&root, "blind")).unwrap();
-    let run = tmp.path().join("run");
-    let (cfg_s, run_s) = (cfg.to_str().unwrap(), run.to_str().unwrap());
-    ok(&avn(&["train", "--config", cfg_s, "--out", run_s]));
+    let run = train_run(tmp.path(), "blind", &data_config(&root, "blind"));
     let test: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("test.json")).unwrap()).unwrap();
     assert_eq!(test["scenes"], "test_fixture");
@@ -191,17 +187,8 @@ fn a_blind_agent_trains_and_tests_on_soundspaces_data() {
 fn a_blind_av_wan_trains_on_soundspaces_data_with_an_acoustic_map_only() {
     let Some(root) = root() else { return };
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = tmp.path().join("wan.toml");
     let text = data_config(&root, "blind").replace("[model]\n", "[model]\nagent = \"av-wan\"\n");
-    std::fs::write(&cfg, text).unwrap();
-    let run = tmp.path().join("run");
-    ok(&avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    let run = train_run(tmp.path(), "wan", &text);
     let test: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("test.json")).unwrap()).unwrap();
     assert_eq!(test["results"]["episodes"], 3);
