@@ -23,12 +23,12 @@ use std::sync::Arc;
 use anyhow::Context;
 use avn::env::metrics::auroc;
 use avn::env::sensors::AudioSensor;
-use avn::env::{Heading, NodeHandle, Preset, SceneSet, sound_set_by_name};
+use avn::env::{Heading, Preset, SceneSet, sound_set_by_name};
 use avn::train::{RunConfig, World};
 use rayon::prelude::*;
 
-/// Hop distances compared with the goal.
-const HOPS: [u32; 3] = [1, 2, 3];
+/// The farthest ring of hops compared with the goal (rings 1, 2, 3).
+const MAX_HOPS: u32 = 3;
 
 struct Args {
     preset: String,
@@ -70,14 +70,6 @@ fn parse() -> anyhow::Result<Args> {
     Ok(a)
 }
 
-/// `n` items spread evenly over `items` (all of them when there are fewer).
-fn spread<T: Copy>(items: &[T], n: usize) -> Vec<T> {
-    if items.len() <= n {
-        return items.to_vec();
-    }
-    (0..n).map(|i| items[i * items.len() / n]).collect()
-}
-
 /// One scored observation.
 struct Obs {
     /// Index of the (scene, goal) pair.
@@ -107,21 +99,10 @@ fn main() -> anyhow::Result<()> {
         .enumerate()
         .map(|(si, scene)| -> anyhow::Result<Vec<Obs>> {
             let g = scene.graph();
-            let handles: Vec<NodeHandle> = g.handles().collect();
             let mut sensor = AudioSensor::new(world.rirs.clone(), 64 << 20)?;
             let mut out = Vec::new();
-            for (gi, goal) in spread(&handles, args.goals).into_iter().enumerate() {
-                let hops = g.hops_from(goal);
-                let mut receivers = vec![(goal, 0)];
-                for k in HOPS {
-                    let ring: Vec<NodeHandle> = handles
-                        .iter()
-                        .copied()
-                        .filter(|n| hops[n.index()] == k)
-                        .collect();
-                    receivers.extend(spread(&ring, args.ring).into_iter().map(|n| (n, k)));
-                }
-                for (receiver, k) in receivers {
+            for (gi, goal) in g.spread_nodes(args.goals).into_iter().enumerate() {
+                for (receiver, k) in g.rings_around(goal, args.ring, MAX_HOPS) {
                     for heading in Heading::ALL {
                         for (sound, signal) in signals.iter().enumerate() {
                             let spec = sensor.observe(scene, goal, receiver, heading, signal)?;
@@ -174,7 +155,7 @@ fn main() -> anyhow::Result<()> {
         "hops", "mean level", "pooled", "per sound (mean)", "per sound (min)", "same goal"
     )?;
     let mut rows = Vec::new();
-    for k in HOPS {
+    for k in 1..=MAX_HOPS {
         let away = levels(&|o| o.hops == k);
         let pooled = auroc(&on_goal, &away).context("no observations")?;
         let per_sound: Vec<f64> = (0..names.len())

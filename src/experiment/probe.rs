@@ -104,14 +104,6 @@ struct View {
     quadrant: usize,
 }
 
-/// `n` items spread evenly over `items` (all of them when there are fewer).
-fn spread<T: Copy>(items: &[T], n: usize) -> Vec<T> {
-    if items.len() <= n {
-        return items.to_vec();
-    }
-    (0..n).map(|i| items[i * items.len() / n]).collect()
-}
-
 /// The goal's quadrant as the agent faces: 0 front, 1 right, 2 back, 3 left (bearing within
 /// ±45° of the heading, clockwise).
 fn quadrant(from: avn_core::Vec3, to: avn_core::Vec3, heading: Heading) -> usize {
@@ -217,19 +209,8 @@ fn observations(world: &World, spec: &ProbeSpec) -> Result<Observed> {
     let mut views = Vec::new();
     for (si, scene) in scenes.iter().enumerate() {
         let g = scene.graph();
-        let handles: Vec<NodeHandle> = g.handles().collect();
-        for goal in spread(&handles, spec.goals_per_scene) {
-            let hops = g.hops_from(goal);
-            let mut receivers = vec![(goal, 0)];
-            for k in 1..=spec.max_hops {
-                let ring: Vec<NodeHandle> = handles
-                    .iter()
-                    .copied()
-                    .filter(|n| hops[n.index()] == k)
-                    .collect();
-                receivers.extend(spread(&ring, spec.ring).into_iter().map(|n| (n, k)));
-            }
-            for (receiver, k) in receivers {
+        for goal in g.spread_nodes(spec.goals_per_scene) {
+            for (receiver, k) in g.rings_around(goal, spec.ring, spec.max_hops) {
                 for heading in Heading::ALL {
                     views.push(View {
                         scene: si,

@@ -445,6 +445,30 @@ impl NavGraph {
         dist
     }
 
+    /// Up to `n` nodes spread evenly over handle order (all of them when there are fewer):
+    /// goals for probes and cue measurements that cover a whole scene.
+    pub fn spread_nodes(&self, n: usize) -> Vec<NodeHandle> {
+        let all: Vec<NodeHandle> = self.handles().collect();
+        spread(&all, n)
+    }
+
+    /// `goal` (at 0 hops), then up to `per_ring` nodes at each of 1..=`max_hops` hops from it,
+    /// each ring spread evenly over handle order, with their hop counts.
+    pub fn rings_around(
+        &self,
+        goal: NodeHandle,
+        per_ring: usize,
+        max_hops: u32,
+    ) -> Vec<(NodeHandle, u32)> {
+        let hops = self.hops_from(goal);
+        let mut out = vec![(goal, 0)];
+        for k in 1..=max_hops {
+            let ring: Vec<NodeHandle> = self.handles().filter(|n| hops[n.index()] == k).collect();
+            out.extend(spread(&ring, per_ring).into_iter().map(|n| (n, k)));
+        }
+        out
+    }
+
     /// Geodesic distance in metres: hops × grid (SoundSpaces' `geodesic_distance`).
     pub fn geodesic_m(&self, a: NodeHandle, b: NodeHandle) -> f64 {
         f64::from(self.hops_from(a)[b.index()]) * self.grid_m
@@ -477,4 +501,12 @@ impl NavGraph {
         }
         u32::MAX
     }
+}
+
+/// `n` items spread evenly over `items` (all of them when there are fewer).
+fn spread<T: Copy>(items: &[T], n: usize) -> Vec<T> {
+    if items.len() <= n {
+        return items.to_vec();
+    }
+    (0..n).map(|i| items[i * items.len() / n]).collect()
 }
