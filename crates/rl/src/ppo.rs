@@ -251,9 +251,10 @@ impl<A: Policy + 'static> Ppo<A> {
     /// `minibatches` groups of environments (shuffled with `rng`), each one optimiser step.
     ///
     /// # Errors
-    /// [`Error::Diverged`] when a loss, the gradient norm or, after a step, a parameter is not
-    /// finite. No step is taken from a non-finite loss or gradient; after a step that made a
-    /// parameter non-finite the learner is unusable, and the caller must not save it.
+    /// [`Error::Diverged`] when a loss, the gradient norm or, after the update's steps, a
+    /// parameter is not finite. No step is taken from a non-finite loss or gradient; after a
+    /// step that made a parameter non-finite the learner is unusable, and the caller must not
+    /// save it.
     pub fn update(
         &mut self,
         rollout: &Rollout,
@@ -319,6 +320,9 @@ impl<A: Policy + 'static> Ppo<A> {
         for s in &mut stats.aux {
             s.1 /= count;
         }
+        // Once per update: a parameter made non-finite by an earlier minibatch's step already
+        // makes the next minibatch's losses non-finite, which stops the update there.
+        ensure_finite_parameters(update, &self.model)?;
         Ok(stats)
     }
 
@@ -442,7 +446,6 @@ impl<A: Policy + 'static> Ppo<A> {
         ensure_finite(update, "the gradient norm", norm)?;
         let model = self.model.clone();
         self.model = self.optim.step(lr, model, grads);
-        ensure_finite_parameters(update, &self.model)?;
         Ok(([scalars[0], scalars[1], scalars[2], norm], aux_values))
     }
 }
