@@ -3,13 +3,14 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use avn_env::soundspaces::{Dataset, DatasetSummary, Layout};
+use avn_env::soundspaces::{Dataset, DatasetSummary, Layout, RirCheck};
 
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum Command {
     /// Read every scene's metadata and every split's episodes; count nodes, edges, episodes and
-    /// the binaural RIR files the episodes need that are missing. Exits with an error when
-    /// anything is missing or unreadable.
+    /// the binaural RIR files the episodes need that are missing, and decode every present one
+    /// (two channels, non-empty, finite samples). Exits with an error when anything is missing or
+    /// unreadable.
     Check {
         /// SoundSpaces' `data/` folder (holding metadata/, binaural_rirs/, datasets/, sounds/).
         root: PathBuf,
@@ -19,6 +20,10 @@ pub(crate) enum Command {
         /// Print the summary as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Only check that each RIR file exists, without decoding it (one `stat` per file
+        /// instead of reading all of them: minutes instead of hours on Matterport3D).
+        #[arg(long)]
+        exists_only: bool,
     },
 }
 
@@ -36,11 +41,17 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
         root,
         dataset,
         json,
+        exists_only,
     } = cmd;
+    let check = if *exists_only {
+        RirCheck::Exists
+    } else {
+        RirCheck::Decode
+    };
     let dataset: Dataset = dataset.parse()?;
     let layout = Layout::new(root, dataset)?;
     let bar = super::progress::spinner("reading");
-    let summary = DatasetSummary::scan(&layout, |step| bar.set_message(step.to_owned()))?;
+    let summary = DatasetSummary::scan(&layout, check, |step| bar.set_message(step.to_owned()))?;
     bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
     if *json {
@@ -83,25 +94,36 @@ fn print(out: &mut dyn Write, layout: &Layout, s: &DatasetSummary) -> std::io::R
     }
     writeln!(
         out,
-        "{:<28} {:>8} {:>6} {:>6} {:>10} {:>10} {:>12}",
-        "split", "episodes", "scenes", "sounds", "num_action", "geodesic≠", "RIRs missing"
+        "{:<28} {:>8} {:>6} {:>6} {:>10} {:>10} {:>12} {:>10}",
+        "split",
+        "episodes",
+        "scenes",
+        "sounds",
+        "num_action",
+        "geodesic≠",
+        "RIRs missing",
+        "unreadable"
     )?;
     for sp in &s.splits {
         match &sp.error {
             None => {
                 writeln!(
                     out,
-                    "{:<28} {:>8} {:>6} {:>6} {:>10} {:>10} {:>12}",
+                    "{:<28} {:>8} {:>6} {:>6} {:>10} {:>10} {:>12} {:>10}",
                     sp.split,
                     sp.episodes,
                     sp.scenes,
                     sp.sounds,
                     format!("{} null", sp.computed_num_action),
                     sp.geodesic_mismatches,
-                    format!("{} / {}", sp.rirs_missing, sp.rirs_needed)
+                    format!("{} / {}", sp.rirs_missing, sp.rirs_needed),
+                    sp.rirs_unreadable
                 )?;
                 for p in &sp.missing_examples {
                     writeln!(out, "    missing {}", p.display())?;
+                }
+                for (p, why) in &sp.unreadable_examples {
+                    writeln!(out, "    unreadable {}: {why}", p.display())?;
                 }
             }
             Some(e) => writeln!(out, "{:<28} error: {e}", sp.split)?,

@@ -9,6 +9,7 @@ use std::path::Path;
 
 use serde_pickle::{DeOptions, HashableValue, Value};
 
+use super::pickle_scan::{MAX_PICKLE_DEPTH, MAX_PICKLE_VALUES, scan_pickle};
 use crate::{Error, Result};
 
 /// A decoded graph: its nodes with their `point` attribute (habitat coordinates) where it is a
@@ -26,7 +27,8 @@ pub struct PickledGraph {
 ///
 /// # Errors
 /// [`Error::Io`] when the file cannot be read; [`Error::DataFile`] naming the file when it is
-/// not a complete pickle (e.g. truncated), is not a networkx graph, or has a node id that is not
+/// not a complete pickle (e.g. truncated), would decode to more than [`MAX_PICKLE_DEPTH`]
+/// levels or [`MAX_PICKLE_VALUES`] values (checked by a pre-scan before decoding), is not a networkx graph, or has a node id that is not
 /// a non-negative integer, or an edge to a node it does not list.
 pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
@@ -37,6 +39,18 @@ pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
         path: path.into(),
         reason,
     };
+    let shape = scan_pickle(&bytes).map_err(|e| {
+        bad(format!(
+            "not a readable pickle ({e}); is the file complete?"
+        ))
+    })?;
+    if shape.depth > MAX_PICKLE_DEPTH || shape.values > MAX_PICKLE_VALUES {
+        return Err(bad(format!(
+            "decodes to {} values nested {} deep; a graph.pkl stays within {MAX_PICKLE_VALUES} values \
+             and {MAX_PICKLE_DEPTH} levels (networkx graphs nest 5)",
+            shape.values, shape.depth
+        )));
+    }
     let value = serde_pickle::value_from_slice(
         &bytes,
         DeOptions::new()

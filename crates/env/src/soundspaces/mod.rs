@@ -26,6 +26,7 @@ mod data;
 mod dataset;
 mod episodes;
 mod graph_pickle;
+mod pickle_scan;
 mod points;
 mod rirs;
 mod scene;
@@ -37,9 +38,10 @@ pub use data::{LoadOptions, SoundSpacesData};
 pub use dataset::{Dataset, Layout};
 pub use episodes::{RawEpisode, RawGoal, RawInfo, read_episode_file, read_split_episodes};
 pub use graph_pickle::{PickledGraph, read_graph_pickle};
+pub use pickle_scan::{MAX_PICKLE_DEPTH, MAX_PICKLE_VALUES, PickleShape, scan_pickle};
 pub use points::{mesh_to_habitat, read_points};
 pub use rirs::SoundSpacesRirs;
 pub use scene::{
     DataScene, EdgeSource, habitat_to_plan, load_scene, plan_to_habitat, position_key,
 };
-pub use summary::{DatasetSummary, SceneSummary, SplitSummary};
+pub use summary::{DatasetSummary, RirCheck, SceneSummary, SplitSummary};

@@ -3,6 +3,9 @@
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
+use avn_acoustics::{ChannelRule, read_wav};
+use rayon::prelude::*;
+
 use super::dataset::Layout;
 use super::scene::{EdgeSource, load_scene};
 use super::{LoadOptions, SoundSpacesData};
@@ -46,6 +49,11 @@ pub struct SplitSummary {
     pub rirs_missing: usize,
     /// The first few missing files.
     pub missing_examples: Vec<PathBuf>,
+    /// Of the files present, how many could not be decoded as a finite, non-empty two-channel
+    /// WAV (0 when the scan ran with [`RirCheck::Exists`]).
+    pub rirs_unreadable: usize,
+    /// The first few of those, each with the reader's reason.
+    pub unreadable_examples: Vec<(PathBuf, String)>,
     /// Why the split could not be read, if it could not.
     pub error: Option<String>,
 }
@@ -64,14 +72,30 @@ pub struct DatasetSummary {
 /// How many missing files a summary lists by name.
 const EXAMPLES: usize = 5;
 
+/// How far [`DatasetSummary::scan`] checks each binaural RIR file an episode can need.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RirCheck {
+    /// That it exists (fast: one `stat` per file).
+    Exists,
+    /// That it exists and decodes as a finite, non-empty, two-channel WAV, as the simulator
+    /// reads it (reads every byte: hours for the full Matterport3D tree).
+    #[default]
+    Decode,
+}
+
 impl DatasetSummary {
-    /// Reads every scene's metadata and every split's episodes, and checks that each RIR file an
-    /// episode can need exists. A scene or split that cannot be read is recorded with its error
-    /// and the scan goes on. `progress` is called with a line before each step.
+    /// Reads every scene's metadata and every split's episodes, and checks each RIR file an
+    /// episode can need as far as `rirs` says (decoded in parallel on rayon's pool). A scene or
+    /// split that cannot be read is recorded with its error and the scan goes on. `progress` is
+    /// called with a line before each step (a scene, a split, each goal's files).
     ///
     /// # Errors
     /// [`crate::Error::Io`] when the metadata or episode folders cannot be listed.
-    pub fn scan(layout: &Layout, mut progress: impl FnMut(&str)) -> crate::Result<Self> {
+    pub fn scan(
+        layout: &Layout,
+        rirs: RirCheck,
+        mut progress: impl FnMut(&str),
+    ) -> crate::Result<Self> {
         let mut scenes = Vec::new();
         for name in layout.scenes()? {
             progress(&format!("scene {name}"));
@@ -100,7 +124,7 @@ impl DatasetSummary {
         let mut splits = Vec::new();
         for split in layout.splits()? {
             progress(&format!("split {split}"));
-            splits.push(split_summary(layout, &split));
+            splits.push(split_summary(layout, &split, rirs, &mut progress));
         }
         Ok(Self {
             dataset: layout.dataset().as_str().into(),
@@ -115,11 +139,16 @@ impl DatasetSummary {
             && self
                 .splits
                 .iter()
-                .all(|s| s.error.is_none() && s.rirs_missing == 0)
+                .all(|s| s.error.is_none() && s.rirs_missing == 0 && s.rirs_unreadable == 0)
     }
 }
 
-fn split_summary(layout: &Layout, split: &str) -> SplitSummary {
+fn split_summary(
+    layout: &Layout,
+    split: &str,
+    check: RirCheck,
+    progress: &mut impl FnMut(&str),
+) -> SplitSummary {
     let mut out = SplitSummary {
         split: split.into(),
         episodes: 0,
@@ -130,6 +159,8 @@ fn split_summary(layout: &Layout, split: &str) -> SplitSummary {
         rirs_needed: 0,
         rirs_missing: 0,
         missing_examples: Vec::new(),
+        rirs_unreadable: 0,
+        unreadable_examples: Vec::new(),
         error: None,
     };
     let data = match SoundSpacesData::load(layout, split, &LoadOptions::default()) {
@@ -154,19 +185,40 @@ fn split_summary(layout: &Layout, split: &str) -> SplitSummary {
         }
         // An episode can put the agent on any node that reaches its goal, facing any heading.
         let goals: BTreeSet<NodeHandle> = episodes.iter().map(|e| e.goal).collect();
-        for goal in goals {
+        for (k, &goal) in goals.iter().enumerate() {
+            progress(&format!(
+                "split {split}: scene {} goal {}/{}",
+                scene.id(),
+                k + 1,
+                goals.len()
+            ));
             let reach = g.hops_from(goal);
+            let mut present = Vec::new();
             for r in g.handles().filter(|r| reach[r.index()] != u32::MAX) {
                 for h in Heading::ALL {
                     out.rirs_needed += 1;
                     let path = rirs.path(&scene, goal, r, h);
-                    if !path.is_file() {
+                    if path.is_file() {
+                        present.push(path);
+                    } else {
                         out.rirs_missing += 1;
                         if out.missing_examples.len() < EXAMPLES {
                             out.missing_examples.push(path);
                         }
                     }
                 }
+            }
+            if check == RirCheck::Decode {
+                let bad: Vec<(PathBuf, String)> = present
+                    .into_par_iter()
+                    .filter_map(|path| {
+                        let reason = read_wav(&path, ChannelRule::Stereo).err()?.to_string();
+                        Some((path, reason))
+                    })
+                    .collect();
+                out.rirs_unreadable += bad.len();
+                let room = EXAMPLES.saturating_sub(out.unreadable_examples.len());
+                out.unreadable_examples.extend(bad.into_iter().take(room));
             }
         }
     }

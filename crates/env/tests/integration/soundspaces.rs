@@ -9,8 +9,8 @@ use avn_core::Vec3;
 use avn_core::testing::testdata;
 use avn_env::sensors::RirSource;
 use avn_env::soundspaces::{
-    Dataset, DatasetSummary, EdgeSource, Layout, LoadOptions, SoundSpacesData, load_scene,
-    read_graph_pickle, read_points,
+    Dataset, DatasetSummary, EdgeSource, Layout, LoadOptions, RirCheck, SoundSpacesData,
+    load_scene, read_graph_pickle, read_points,
 };
 use avn_env::task::{OracleAgent, evaluate};
 use avn_env::{AudioGoalConfig, AudioGoalEnv, Environment, Heading, NodeHandle};
@@ -220,8 +220,15 @@ fn the_oracle_succeeds_on_every_fixture_episode() {
 fn dataset_summary_of_the_fixture() {
     let Some(layout) = fixture() else { return };
     let mut lines = Vec::new();
-    let s = DatasetSummary::scan(&layout, |l| lines.push(l.to_owned())).unwrap();
-    assert_eq!(lines, ["scene fixtureScene", "split test_fixture"]);
+    let s = DatasetSummary::scan(&layout, RirCheck::Decode, |l| lines.push(l.to_owned())).unwrap();
+    assert_eq!(
+        lines,
+        [
+            "scene fixtureScene",
+            "split test_fixture",
+            "split test_fixture: scene fixtureScene goal 1/1"
+        ]
+    );
     assert_eq!(s.scenes.len(), 1);
     assert_eq!(
         (s.scenes[0].nodes, s.scenes[0].edges, s.scenes[0].components),
@@ -231,7 +238,10 @@ fn dataset_summary_of_the_fixture() {
     assert_eq!((sp.episodes, sp.scenes, sp.sounds), (3, 1, 1));
     assert_eq!((sp.geodesic_mismatches, sp.computed_num_action), (0, 3));
     // Every episode's goal is node 0: 11 receivers × 4 azimuths, all present.
-    assert_eq!((sp.rirs_needed, sp.rirs_missing), (44, 0));
+    assert_eq!(
+        (sp.rirs_needed, sp.rirs_missing, sp.rirs_unreadable),
+        (44, 0, 0)
+    );
     assert!(s.is_clean());
 }
 
@@ -285,6 +295,39 @@ fn a_truncated_graph_pickle_is_an_error_naming_it() {
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let e = load_err(&layout);
     assert!(e.contains("graph.pkl") && e.contains("pickle"), "{e}");
+}
+
+#[test]
+fn deeply_nested_or_exploding_graph_pickles_are_errors_not_crashes() {
+    let Some((_dir, layout)) = copy() else { return };
+    let path = layout.metadata_dir(SCENE).join("graph.pkl");
+    let real = std::fs::read(&path).unwrap();
+    let shape = avn_env::soundspaces::scan_pickle(&real).unwrap();
+    assert!(
+        shape.depth <= 8,
+        "the networkx graph nests {} deep",
+        shape.depth
+    );
+    // 20 000 nested lists (40 KB): serde-pickle's recursive decoding overflows the stack.
+    let mut nested = vec![0x80, 2];
+    nested.extend(std::iter::repeat_n(b'(', 20_000));
+    nested.extend(std::iter::repeat_n(b'l', 20_000));
+    nested.push(b'.');
+    std::fs::write(&path, &nested).unwrap();
+    let e = load_err(&layout);
+    assert!(e.contains("graph.pkl") && e.contains("20000 deep"), "{e}");
+    // 364 bytes whose memo references double at each of 40 levels: 2^41 − 1 values decoded.
+    let mut bomb = vec![b']', b'q', 0];
+    for i in 0..40_u8 {
+        bomb.extend([b'0', b'(', b'h', i, b'h', i, b'l', b'q', i + 1]);
+    }
+    bomb.push(b'.');
+    std::fs::write(&path, &bomb).unwrap();
+    let e = load_err(&layout);
+    assert!(
+        e.contains("graph.pkl") && e.contains("2199023255551 values"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -350,12 +393,65 @@ fn a_missing_rir_is_an_error_and_an_unreadable_one_is_silence_counted() {
         (rir.n_channels(), rir.n_frames(), rir.peak()),
         (2, 16_000, 0.0)
     );
-    assert_eq!(data.rirs.unreadable(), [broken]);
+    assert_eq!(data.rirs.unreadable(), [broken.clone()]);
 
-    // The summary reports the missing file.
-    let s = DatasetSummary::scan(&layout, |_| {}).unwrap();
+    // The summary reports the missing file, and the undecodable one unless it only checks
+    // that files exist.
+    let s = DatasetSummary::scan(&layout, RirCheck::Exists, |_| {}).unwrap();
     assert_eq!(s.splits[0].rirs_missing, 1);
+    assert_eq!(s.splits[0].missing_examples, [missing.clone()]);
+    assert_eq!(s.splits[0].rirs_unreadable, 0);
+    assert!(!s.is_clean());
+    let s = DatasetSummary::scan(&layout, RirCheck::Decode, |_| {}).unwrap();
     assert_eq!(s.splits[0].missing_examples, [missing]);
+    assert_eq!(s.splits[0].rirs_unreadable, 1);
+    assert_eq!(s.splits[0].unreadable_examples[0].0, broken);
+}
+
+#[test]
+fn dataset_check_decodes_every_rir_it_needs() {
+    let Some((_dir, layout)) = copy() else { return };
+    let write = |path: &Path, channels: usize, samples: &[f32]| {
+        let audio = avn_core::AudioBuffer::new(
+            avn_core::SampleRate(16_000),
+            vec![samples.to_vec(); channels],
+        )
+        .unwrap();
+        avn_acoustics::write_wav(path, &audio).unwrap();
+    };
+    let mono = layout.rir_path(SCENE, 0, 1, 0);
+    write(&mono, 1, &[0.5; 100]);
+    let three = layout.rir_path(SCENE, 90, 2, 0);
+    write(&three, 3, &[0.5; 33]);
+    let nan = layout.rir_path(SCENE, 180, 3, 0);
+    write(&nan, 2, &[0.5, f32::NAN, 0.1, 0.2]);
+    let truncated = layout.rir_path(SCENE, 270, 4, 0);
+    let bytes = std::fs::read(&truncated).unwrap();
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2 + 1]).unwrap();
+    let s = DatasetSummary::scan(&layout, RirCheck::Decode, |_| {}).unwrap();
+    let sp = &s.splits[0];
+    assert_eq!(
+        (sp.rirs_missing, sp.rirs_unreadable),
+        (0, 4),
+        "{:?}",
+        sp.unreadable_examples
+    );
+    let mut bad: Vec<_> = sp
+        .unreadable_examples
+        .iter()
+        .map(|(p, _)| p.clone())
+        .collect();
+    bad.sort();
+    let mut want = vec![mono, three, nan, truncated];
+    want.sort();
+    assert_eq!(bad, want);
+    assert!(
+        sp.unreadable_examples
+            .iter()
+            .any(|(_, why)| why.contains("NaN") || why.contains("finite")),
+        "{:?}",
+        sp.unreadable_examples
+    );
     assert!(!s.is_clean());
 }
 
