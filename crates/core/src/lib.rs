@@ -5,6 +5,7 @@ mod error;
 pub mod geometry;
 pub mod limits;
 pub mod seed;
+pub mod simd;
 #[cfg(feature = "testing")]
 pub mod testing;
 mod transform;

@@ -171,7 +171,7 @@ impl<'t> BandBuffers<'t> {
             let block_decay = decay.powi(BLOCK as i32);
             let fade = (0.001 * fs_b).max(1.0);
             let band_seed = avn_core::seed::derive(seed, b as u64);
-            let arch = pulp::Arch::new();
+            let arch = avn_core::simd::arch();
             let mut i = start;
             while i < n_b {
                 let len = BLOCK.min(n_b - i);
@@ -338,7 +338,7 @@ mod tests {
             };
             match simd {
                 Some(s) => s.vectorize(block),
-                None => pulp::Arch::new().dispatch(block),
+                None => avn_core::simd::arch().dispatch(block),
             }
             out
         };

@@ -42,7 +42,7 @@ pub(super) fn forward_rows(
         r0,
         relu,
     };
-    pulp::Arch::new().dispatch(Direct { ops, out });
+    avn_core::simd::arch().dispatch(Direct { ops, out });
 }
 
 /// [`forward_rows`]'s inputs.
@@ -169,7 +169,7 @@ pub(super) fn weight_grad_rows(
     let n = dy.len() / o.max(1);
     let starts: Vec<usize> = (0..n).map(|t| g.patch_start(r0 + t)).collect();
     let mut dw = vec![0.0; o * g.patch_len()];
-    pulp::Arch::new().dispatch(WeightGrad {
+    avn_core::simd::arch().dispatch(WeightGrad {
         g,
         x,
         dy,
@@ -295,7 +295,7 @@ pub(super) fn input_grad_rows(g: &ConvGeometry, dy: &[f32], w: &[f32], o: usize,
         dx.len() * g.positions() * o,
         "dy and dx hold the same images"
     );
-    pulp::Arch::new().dispatch(InputGrad { g, dy, w, o, dx });
+    avn_core::simd::arch().dispatch(InputGrad { g, dy, w, o, dx });
 }
 
 /// [`input_grad_rows`]'s call, a [`pulp::WithSimd`].
@@ -404,7 +404,7 @@ mod tests {
         if scalar {
             pulp::Scalar.vectorize(call);
         } else {
-            pulp::Arch::new().dispatch(call);
+            avn_core::simd::arch().dispatch(call);
         }
     }
 

@@ -75,7 +75,7 @@ pub(super) fn rows_times_matrix(a: &[f32], kk: usize, m: &[f32], cols: usize, ou
     let rows = out.len() / cols.max(1);
     assert_eq!(a.len(), rows * kk, "a is [rows, kk]");
     assert_eq!(m.len(), kk * cols, "m is [kk, cols]");
-    let arch = pulp::Arch::new();
+    let arch = avn_core::simd::arch();
     let run = |k: std::ops::Range<usize>, out: &mut [f32]| {
         arch.dispatch(AxpyBlock {
             a,
@@ -239,7 +239,7 @@ mod tests {
             };
             match simd {
                 Some(s) => s.vectorize(block),
-                None => pulp::Arch::new().dispatch(block),
+                None => avn_core::simd::arch().dispatch(block),
             }
             out
         };
