@@ -219,15 +219,16 @@ impl SpectrogramPlan {
         scratch: &mut SpectrogramScratch,
     ) {
         self.check_lengths(input, out);
+        let (input, k) = scaled_down(input);
         let SpectrogramScratch {
             stft,
             acc: [acc, _],
         } = scratch;
         acc.fill(0.0);
-        self.stft.for_each_magnitude_frame(input, stft, |t, mags| {
+        self.stft.for_each_magnitude_frame(&input, stft, |t, mags| {
             self.pool_frame(out, acc, t, mags);
         });
-        self.finish(out);
+        self.finish(out, k);
     }
 
     /// Computes two channels at once (one complex FFT per frame pair; see [`Stft`]'s design
@@ -245,6 +246,7 @@ impl SpectrogramPlan {
     ) {
         self.check_lengths(a, out_a);
         self.check_lengths(b, out_b);
+        let ((a, ka), (b, kb)) = (scaled_down(a), scaled_down(b));
         let SpectrogramScratch {
             stft,
             acc: [acc_a, acc_b],
@@ -252,12 +254,12 @@ impl SpectrogramPlan {
         acc_a.fill(0.0);
         acc_b.fill(0.0);
         self.stft
-            .for_each_magnitude_frame_pair(a, b, stft, |t, ma, mb| {
+            .for_each_magnitude_frame_pair(&a, &b, stft, |t, ma, mb| {
                 self.pool_frame(out_a, acc_a, t, ma);
                 self.pool_frame(out_b, acc_b, t, mb);
             });
-        self.finish(out_a);
-        self.finish(out_b);
+        self.finish(out_a, ka);
+        self.finish(out_b, kb);
     }
 
     /// Computes every channel of `channels` into `out`, two channels at a time.
@@ -316,13 +318,31 @@ impl SpectrogramPlan {
     /// Turns pooled sums into means (then `log1p`). Zero padding at the end of each axis counts
     /// in the mean, so every block divides by the full block size (skimage's `block_reduce`
     /// with `cval = 0`).
-    fn finish(&self, out: &mut [f32]) {
+    ///
+    /// `k > 0` when the input was scaled by `2^−k` ([`scaled_down`]): the means are `2^−k`
+    /// times the true ones, and `log1p(m) = ln(m·2^−k + 2^−k) + k·ln 2` gives the true value
+    /// without forming `m` (which need not fit an f32); without `log1p` the means are scaled
+    /// back and may be infinite.
+    fn finish(&self, out: &mut [f32], k: i32) {
         let scale = 1.0 / (self.config.pool_freq * self.config.pool_time) as f32;
         for v in out.iter_mut() {
             *v *= scale;
         }
-        if self.config.log1p {
-            crate::fast_log::ln_1p_in_place(out);
+        match (k, self.config.log1p) {
+            (0, true) => crate::fast_log::ln_1p_in_place(out),
+            (0, false) => {}
+            (k, true) => {
+                let (step, offset) = (2.0_f32.powi(-k), k as f32 * std::f32::consts::LN_2);
+                for v in out.iter_mut() {
+                    *v = (*v + step).ln() + offset;
+                }
+            }
+            (k, false) => {
+                let up = 2.0_f32.powi(k);
+                for v in out.iter_mut() {
+                    *v *= up;
+                }
+            }
         }
     }
 
@@ -337,9 +357,52 @@ impl SpectrogramPlan {
     }
 }
 
+/// The largest input magnitude the STFT takes as it is: its frame sums stay below
+/// `512 · 2^50 = 2^59`, so their squares (`re² + im²`, about `2^118`) stay finite in f32.
+const SAFE_INPUT_MAX: f32 = (1_u64 << 50) as f32;
+
+/// `input` as it is (`k = 0`, no copy), or, when a sample exceeds [`SAFE_INPUT_MAX`] in
+/// magnitude (no real recording does: full scale is 1), a copy scaled by `2^−k` to within it,
+/// so that any finite input gives a finite spectrogram.
+fn scaled_down(input: &[f32]) -> (std::borrow::Cow<'_, [f32]>, i32) {
+    let peak = input.iter().fold(0.0_f32, |m, v| m.max(v.abs()));
+    if peak <= SAFE_INPUT_MAX {
+        return (std::borrow::Cow::Borrowed(input), 0);
+    }
+    let k = (peak / SAFE_INPUT_MAX).log2().ceil() as i32;
+    let down = 2.0_f32.powi(-k);
+    (
+        std::borrow::Cow::Owned(input.iter().map(|v| v * down).collect()),
+        k,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn huge_inputs_give_the_scaled_spectrogram_not_nan() {
+        let plan = SpectrogramConfig::default().build(1_600).unwrap();
+        let x: Vec<f32> = (0..1_600).map(|i| (i as f32 * 0.3).sin()).collect();
+        let base = plan.process(&[&x]);
+        // log1p(c·m) ≈ ln c + ln m where c·m ≫ 1: a 2^100 gain shifts every loud cell by
+        // 100·ln 2.
+        let huge: Vec<f32> = x.iter().map(|v| v * 2.0_f32.powi(100)).collect();
+        let s = plan.process(&[&huge, &huge]);
+        assert!(s.as_slice().iter().all(|v| v.is_finite()));
+        for (h, b) in s.channel(0).iter().zip(base.as_slice()) {
+            let raw = b.exp_m1();
+            if raw > 1e-3 {
+                let want = raw.ln() + 100.0 * std::f32::consts::LN_2;
+                assert!((h - want).abs() < 1e-3 * want, "{h} vs {want}");
+            }
+        }
+        // The pair's two channels (one complex FFT) agree to rounding.
+        for (a, b) in s.channel(0).iter().zip(s.channel(1)) {
+            assert!((a - b).abs() < 1e-3 * a.abs().max(1.0), "{a} vs {b}");
+        }
+    }
 
     #[test]
     fn soundspaces_shapes() {

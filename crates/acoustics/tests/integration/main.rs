@@ -5,6 +5,7 @@
 
 mod convolution_oracle;
 mod determinism;
+mod properties;
 mod rir;
 mod sounds;
 mod spectrogram_parity;
