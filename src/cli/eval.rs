@@ -53,6 +53,21 @@ pub(crate) struct Args {
     /// Print one JSON object (means in [0, 1], distance in metres, with 95 % intervals).
     #[arg(long)]
     json: bool,
+    /// With `--checkpoint`: how the policy picks actions, `sample` (draw from it) or `argmax`
+    /// (its most likely action). Unset: the run's `eval.sample`, else as the agent was released
+    /// (AV-NAV samples, AV-WaN takes the argmax). Comparing the two measures AV-WaN's argmax
+    /// collapse (the stalled and repeated waypoint rates printed for waypoint agents).
+    #[arg(long, value_enum, requires = "checkpoint")]
+    actions: Option<Actions>,
+}
+
+/// How a trained policy picks its actions in `avn eval`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Actions {
+    /// Draw each action from the policy's distribution.
+    Sample,
+    /// Take the policy's most likely action.
+    Argmax,
 }
 
 /// The world asked for by `--data` / `--dataset`, if any.
@@ -79,8 +94,16 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         EMBEDDED_EPISODES
     });
     if let Some(ckpt) = &args.checkpoint {
-        let metrics =
-            avn::train::evaluate_checkpoint(ckpt, data.as_ref(), set, sounds, n, args.seed)?;
+        let sample = args.actions.map(|a| a == Actions::Sample);
+        let metrics = avn::train::evaluate_checkpoint(
+            ckpt,
+            data.as_ref(),
+            set,
+            sounds,
+            n,
+            args.seed,
+            sample,
+        )?;
         let world = match data {
             Some(w) => w,
             None => World::new(&avn::train::checkpoint_config(ckpt)?)?,
@@ -186,6 +209,8 @@ fn report(
             missed_goal: f64,
             mean_stop_hops: Option<f64>,
             stop_hops_histogram: &'a [usize],
+            stalled_waypoints: Option<f64>,
+            repeated_waypoints: Option<f64>,
             unreadable_rirs: usize,
             ci95: &'a Aggregate,
         }
@@ -205,6 +230,8 @@ fn report(
             missed_goal: agg.missed_goal.mean,
             mean_stop_hops: agg.mean_stop_hops(),
             stop_hops_histogram: &agg.stop_hops,
+            stalled_waypoints: some_number(agg.stalled_waypoints.mean),
+            repeated_waypoints: some_number(agg.repeated_waypoints.mean),
             unreadable_rirs: unreadable.len(),
             ci95: agg,
         };
@@ -247,7 +274,22 @@ pub(crate) fn print_ends(out: &mut dyn Write, agg: &Aggregate) -> std::io::Resul
             }
         })
         .collect();
-    writeln!(out, "hops from the goal at STOP  {}", bins.join("  "))
+    writeln!(out, "hops from the goal at STOP  {}", bins.join("  "))?;
+    if !agg.stalled_waypoints.mean.is_nan() {
+        let (s, r) = (&agg.stalled_waypoints, &agg.repeated_waypoints);
+        writeln!(
+            out,
+            "waypoints that left the agent in place {:.3} [{:.3}, {:.3}], repeated the one \
+             before {:.3} [{:.3}, {:.3}] (per decision, mean over episodes)",
+            s.mean, s.lo, s.hi, r.mean, r.lo, r.hi
+        )?;
+    }
+    Ok(())
+}
+
+/// `Some(x)` for a number, `None` for NaN (a statistic the agent has not).
+fn some_number(x: f64) -> Option<f64> {
+    (!x.is_nan()).then_some(x)
 }
 
 /// The metrics table: one row per metric, mean and 95 % interval.

@@ -127,8 +127,9 @@ pub fn run_experiment(
             };
             events(RunEvent::Evaluation { name: &e.name });
             let world = World::new(&checkpoint_config(&ckpt)?)?;
-            let m = evaluate_checkpoint(&ckpt, None, &e.scenes, &e.sounds, e.episodes, e.seed)
-                .context_with(|| format!("run {}", dir.display()))?;
+            let m =
+                evaluate_checkpoint(&ckpt, None, &e.scenes, &e.sounds, e.episodes, e.seed, None)
+                    .context_with(|| format!("run {}", dir.display()))?;
             EvalRecord::new(
                 &ckpt,
                 &e.scenes,

@@ -297,6 +297,9 @@ pub fn checkpoint_config(ckpt: &Path) -> Result<RunConfig> {
 /// (e.g. SoundSpaces data for an agent trained on the embedded world; the spectrograms must
 /// have the same shape).
 ///
+/// `sample` overrides the run's `eval.sample` (`None`: the run's setting, else the agent's
+/// release default).
+///
 /// # Errors
 /// As [`load_checkpoint_model`] and [`evaluate_model`]; a world whose spectrograms differ.
 pub fn evaluate_checkpoint(
@@ -306,13 +309,18 @@ pub fn evaluate_checkpoint(
     sounds: &str,
     n: usize,
     seed: u64,
+    sample: Option<bool>,
 ) -> Result<Vec<EpisodeMetrics>> {
     fn run<A: RunAgent>(
         ckpt: &Path,
         world: Option<&World>,
         (scenes, sounds, n, seed): (&str, &str, usize, u64),
+        sample: Option<bool>,
     ) -> Result<Vec<EpisodeMetrics>> {
-        let (cfg, own, model) = load_checkpoint_model::<A>(ckpt)?;
+        let (mut cfg, own, model) = load_checkpoint_model::<A>(ckpt)?;
+        if sample.is_some() {
+            cfg.eval.sample = sample;
+        }
         let world = match world {
             Some(w) => {
                 let (ours, theirs) = (
@@ -339,8 +347,8 @@ pub fn evaluate_checkpoint(
     }
     let what = (scenes, sounds, n, seed);
     match AgentKind::of(&checkpoint_config(ckpt)?)? {
-        AgentKind::AvNav => run::<AvNav>(ckpt, world, what),
-        AgentKind::AvWan => run::<AvWan>(ckpt, world, what),
+        AgentKind::AvNav => run::<AvNav>(ckpt, world, what, sample),
+        AgentKind::AvWan => run::<AvWan>(ckpt, world, what, sample),
     }
 }
 

@@ -44,8 +44,8 @@ fn av_wan_trains_resumes_bit_for_bit_and_is_evaluated() {
 
     // The checkpoint evaluates (argmax, as released) and the same call repeats exactly.
     let ckpt = a.join("best.avnckpt");
-    let eval = || {
-        ok(&avn(&[
+    let eval = |more: &[&str]| {
+        let mut args = vec![
             "eval",
             "--checkpoint",
             ckpt.to_str().unwrap(),
@@ -56,12 +56,23 @@ fn av_wan_trains_resumes_bit_for_bit_and_is_evaluated() {
             "--episodes",
             "3",
             "--json",
-        ]))
+        ];
+        args.extend_from_slice(more);
+        ok(&avn(&args))
     };
-    let first = eval();
-    assert_eq!(first, eval());
+    let first = eval(&[]);
+    assert_eq!(first, eval(&[]));
     let v: serde_json::Value = serde_json::from_str(first.trim()).unwrap();
     assert_eq!(v["episodes"], 3);
+    // The waypoint rates are reported, and `--actions argmax` is the release default.
+    for key in ["stalled_waypoints", "repeated_waypoints"] {
+        let r = v[key].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&r), "{key} {r}");
+    }
+    assert_eq!(eval(&["--actions", "argmax"]), first);
+    let sampled: serde_json::Value =
+        serde_json::from_str(eval(&["--actions", "sample"]).trim()).unwrap();
+    assert!(sampled["stalled_waypoints"].is_number());
 
     // render-episode draws the waypoints and the occupancy map.
     let png = tmp.path().join("wan.png");

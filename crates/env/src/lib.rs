@@ -18,7 +18,7 @@ pub use env::{
     AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, SamplerHooks, Step,
 };
 pub use error::{Error, Result};
-pub use metrics::{Aggregate, EpisodeMetrics, MeanCi};
+pub use metrics::{Aggregate, EpisodeMetrics, MeanCi, WaypointCounts};
 pub use multi_scene::{MultiSceneEnv, MultiSceneSnapshot, SceneEnvironment};
 pub use scene::{EdgeReport, Heading, NavGraph, NodeHandle, Preset, Scene, SceneSet};
 pub use sound_sets::sound_set_by_name;

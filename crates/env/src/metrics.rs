@@ -1,4 +1,4 @@
-//! Navigation metrics as SoundSpaces reports them (`reference/soundspaces.md` §5): free
+//! Navigation metrics as SoundSpaces reports them (`docs/reference/soundspaces.md` §5): free
 //! functions on plain numbers, a per-episode record and aggregates with bootstrap intervals.
 
 /// The area under the ROC curve of a score that should be higher for `positives` than for
@@ -84,6 +84,43 @@ pub struct EpisodeMetrics {
     /// included): a failed episode with this set passed over the goal without stopping on it.
     #[serde(default)]
     pub goal_visited: bool,
+    /// An AV-WaN episode's waypoint decisions; `None` for agents that act by primitive steps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<WaypointCounts>,
+}
+
+/// What a waypoint agent (AV-WaN) decided over one episode: how often, and how often to no
+/// effect. A policy collapsed onto one bad argmax repeats a waypoint that leaves it where it
+/// stands until the step limit, so both rates rise together.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct WaypointCounts {
+    /// Waypoint actions taken, STOP included.
+    pub decisions: u32,
+    /// Waypoints other than STOP after which the agent stood on the map cell it started from.
+    pub stalled: u32,
+    /// Waypoints other than STOP equal to the decision just before (the same cell of the
+    /// egocentric action map).
+    pub repeated: u32,
+}
+
+impl WaypointCounts {
+    /// `stalled / decisions` (0 for an episode without decisions).
+    pub fn stalled_rate(&self) -> f64 {
+        ratio(self.stalled, self.decisions)
+    }
+
+    /// `repeated / decisions` (0 for an episode without decisions).
+    pub fn repeated_rate(&self) -> f64 {
+        ratio(self.repeated, self.decisions)
+    }
+}
+
+fn ratio(k: u32, n: u32) -> f64 {
+    if n == 0 {
+        0.0
+    } else {
+        f64::from(k) / f64::from(n)
+    }
 }
 
 impl EpisodeMetrics {
@@ -110,6 +147,7 @@ impl EpisodeMetrics {
             num_actions: actions,
             stop_hops: None,
             goal_visited: false,
+            waypoints: None,
         }
     }
 
@@ -119,6 +157,13 @@ impl EpisodeMetrics {
     pub fn with_end(mut self, stop_hops: Option<u32>, goal_visited: bool) -> Self {
         self.stop_hops = stop_hops;
         self.goal_visited = goal_visited;
+        self
+    }
+
+    /// The same record with a waypoint agent's decision counts.
+    #[must_use]
+    pub fn with_waypoints(mut self, counts: WaypointCounts) -> Self {
+        self.waypoints = Some(counts);
         self
     }
 
@@ -136,11 +181,21 @@ pub const STOP_HOPS_BINS: usize = 11;
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MeanCi {
     /// The mean.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean: f64,
     /// 2.5th percentile of the bootstrap means.
+    #[serde(deserialize_with = "nan_if_null")]
     pub lo: f64,
     /// 97.5th percentile of the bootstrap means.
+    #[serde(deserialize_with = "nan_if_null")]
     pub hi: f64,
+}
+
+/// A number, or NaN where JSON holds `null` (serde_json writes NaN as `null`, so a statistic
+/// over no episodes reads back as what it was).
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    let v: Option<f64> = serde::Deserialize::deserialize(d)?;
+    Ok(v.unwrap_or(f64::NAN))
 }
 
 impl MeanCi {
@@ -226,6 +281,13 @@ pub struct Aggregate {
     /// not counted.
     #[serde(default)]
     pub stop_hops: [usize; STOP_HOPS_BINS],
+    /// Mean over waypoint episodes of [`WaypointCounts::stalled_rate`]; NaN for agents without
+    /// waypoints (and in records written before this field existed).
+    #[serde(default = "MeanCi::nan")]
+    pub stalled_waypoints: MeanCi,
+    /// Mean over waypoint episodes of [`WaypointCounts::repeated_rate`]; NaN as above.
+    #[serde(default = "MeanCi::nan")]
+    pub repeated_waypoints: MeanCi,
 }
 
 impl Aggregate {
@@ -245,6 +307,8 @@ impl Aggregate {
             goal_visited: pick(|e| f64::from(u8::from(e.goal_visited))),
             missed_goal: pick(|e| f64::from(u8::from(e.goal_visited && e.success < 0.5))),
             stop_hops: stop_hops_histogram(episodes),
+            stalled_waypoints: waypoint_rate(episodes, WaypointCounts::stalled_rate, seed),
+            repeated_waypoints: waypoint_rate(episodes, WaypointCounts::repeated_rate, seed),
         }
     }
 
@@ -257,6 +321,19 @@ impl Aggregate {
             total as f64 / n as f64
         })
     }
+}
+
+/// The mean and interval of `rate` over the episodes that have waypoint counts (NaN if none).
+fn waypoint_rate(
+    episodes: &[EpisodeMetrics],
+    rate: fn(&WaypointCounts) -> f64,
+    seed: u64,
+) -> MeanCi {
+    let values: Vec<f64> = episodes
+        .iter()
+        .filter_map(|e| e.waypoints.as_ref().map(rate))
+        .collect();
+    mean_ci(&values, seed)
 }
 
 /// The histogram of [`Aggregate::stop_hops`].

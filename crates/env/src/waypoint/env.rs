@@ -5,6 +5,7 @@ use avn_acoustics::{SoundId, Spectrogram};
 use super::ActionMap;
 use crate::env::{AudioGoalEnv, AudioGoalSnapshot, Environment, Observation, Resumable, Step};
 use crate::mapping::{AcousticMap, GeometricMap, MapConfig, MapPose, Planner, ego_map, ego_to_map};
+use crate::metrics::WaypointCounts;
 use crate::scene::{Heading, NodeHandle};
 use crate::sensors::{AudioKey, DepthConfig};
 use crate::task::{Action, EpisodeSpec};
@@ -63,6 +64,9 @@ pub struct WaypointStats {
     /// turn in place). A policy collapsed onto one bad argmax repeats these until the step limit.
     #[serde(default)]
     pub stalled: u32,
+    /// Waypoints other than STOP equal to the one just before.
+    #[serde(default)]
+    pub repeated: u32,
 }
 
 /// A [`WaypointEnv`]'s episode in progress: the inner episode's start (its RNG state at the
@@ -159,6 +163,15 @@ impl WaypointEnv {
         self.stats
     }
 
+    /// The current episode's decisions as its metrics report them.
+    fn counts(&self) -> WaypointCounts {
+        WaypointCounts {
+            decisions: self.stats.waypoints,
+            stalled: self.stats.stalled,
+            repeated: self.stats.repeated,
+        }
+    }
+
     /// The agent's pose on the internal map.
     pub fn pose(&self) -> MapPose {
         self.pose
@@ -245,10 +258,14 @@ impl Environment for WaypointEnv {
 
     fn step(&mut self, action: &usize) -> Result<Step<WaypointObservation>> {
         let target_offset = self.actions.target(*action)?;
+        let stop = self.actions.stop();
+        if *action != stop && self.taken.last() == Some(action) {
+            self.stats.repeated += 1;
+        }
         self.taken.push(*action);
         self.stats.waypoints += 1;
         let here = self.planner.node_of(self.pose);
-        let is_stop = *action == self.actions.stop();
+        let is_stop = *action == stop;
         let (dr, dc) = ego_to_map(
             self.pose.heading,
             target_offset.forward,
@@ -306,6 +323,7 @@ impl Environment for WaypointEnv {
             Some(s) => (s.terminated, s.truncated, s.success, s.metrics),
             None => (false, false, false, None),
         };
+        let metrics = metrics.map(|m| m.with_waypoints(self.counts()));
         Ok(Step {
             observation: out,
             reward,

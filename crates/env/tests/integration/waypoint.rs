@@ -175,6 +175,22 @@ fn an_unreachable_waypoint_ends_early_and_is_counted() {
     // The one random step turned in place or bumped the box: the agent is where it was.
     assert_eq!(s.stalled, 1);
     assert!(!step.terminated);
+    // The same cell again is a repeat; STOP is neither, and the episode's metrics carry the
+    // counts.
+    env.step(&into_box).unwrap();
+    let s = env.stats();
+    assert_eq!((s.waypoints, s.repeated), (2, 1));
+    let end = env.step(&m.stop()).unwrap();
+    assert!(end.terminated);
+    let counts = end.metrics.unwrap().waypoints.unwrap();
+    assert_eq!(
+        counts,
+        avn_env::WaypointCounts {
+            decisions: 3,
+            stalled: s.stalled,
+            repeated: 1
+        }
+    );
 }
 
 #[test]
