@@ -183,7 +183,7 @@ impl RunAgent for AvWan {
 
     fn task(cfg: &RunConfig) -> AudioGoalConfig {
         AudioGoalConfig {
-            // AV-WaN's train configs (`reference/avwan_afso.md` §1.6).
+            // AV-WaN's train configs (`docs/reference/av_wan_and_afso.md` §1.6).
             distance_reward_scale: 0.25,
             ..build::task(cfg)
         }

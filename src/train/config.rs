@@ -25,7 +25,7 @@ pub struct RunConfig {
     pub augment: AugmentSettings,
 }
 
-/// AFSO's contrastive term (Mao et al. 2022; `reference/avwan_afso.md` §2.2). On, the training
+/// AFSO's contrastive term (Mao et al. 2022; `docs/reference/av_wan_and_afso.md` §2.2). On, the training
 /// environments render an extra view per step and PPO adds `weight · InfoNCE`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -54,7 +54,7 @@ impl Default for AfsoSettings {
     }
 }
 
-/// Source-sound augmentation (`reference/avwan_afso.md` §2.1): each sampled source is one or
+/// Source-sound augmentation (`docs/reference/av_wan_and_afso.md` §2.1): each sampled source is one or
 /// two training sounds, each reversed with probability `reverse_p`, mixed with
 /// `λ ~ Beta(α, α)`. It makes AFSO's positives, and with `episode_sound` it also replaces the
 /// agent's own sound at each training reset (never at evaluation).

@@ -98,3 +98,64 @@ fn architecture_names_every_member() {
         );
     }
 }
+
+/// Markdown files of the repository (build outputs, the fuzz corpus and run folders left out).
+fn markdown_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let p = entry.path();
+        let name = entry.file_name();
+        let skip = ["target", "corpus", "artifacts", "runs", ".git"];
+        if p.is_dir() {
+            if !skip.iter().any(|s| name == *s) {
+                markdown_files(&p, out);
+            }
+        } else if p.extension().is_some_and(|e| e == "md") {
+            out.push(p);
+        }
+    }
+}
+
+/// The repository's docs stand on their own: no document, no item doc of library or example
+/// code and no config comment points outside it (the facts it needs are in `docs/reference/`).
+/// Tests and CI may read the shared test data; their sources are not checked.
+#[test]
+fn no_doc_links_outside_the_repository() {
+    let mut files = Vec::new();
+    markdown_files(&root(), &mut files);
+    for dir in source_dirs()
+        .into_iter()
+        .chain(["examples", "benches"].iter().map(|d| root().join(d)))
+    {
+        rust_files(&dir, &mut files);
+    }
+    if let Ok(entries) = std::fs::read_dir(root().join("configs")) {
+        files.extend(entries.flatten().map(|e| e.path()));
+    }
+    let mut bad = Vec::new();
+    for f in &files {
+        let Ok(text) = std::fs::read_to_string(f) else {
+            continue;
+        };
+        for (k, line) in text.lines().enumerate() {
+            let outside = line.contains("../shared")
+                || line
+                    .match_indices("reference/")
+                    .any(|(i, _)| !line[..i].ends_with("docs/"));
+            if outside {
+                bad.push(format!("{}:{}: {}", f.display(), k + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "links outside the repository:\n{}",
+        bad.join("\n")
+    );
+    // Every docs/reference file that the code cites exists.
+    for name in ["soundspaces.md", "av_wan_and_afso.md", "burn.md"] {
+        assert!(root().join("docs/reference").join(name).is_file(), "{name}");
+    }
+}

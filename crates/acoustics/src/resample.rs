@@ -16,7 +16,7 @@ use crate::{Error, Result};
 /// Nyquist frequency, 256× oversampled with cubic interpolation between the oversampled points
 /// (rubato's `Async::new_sinc`). With these settings a 44.1 kHz clip resampled to 16 kHz stays
 /// within about 6e-4 of librosa's `soxr_hq` in the SoundSpaces spectrogram; a cut-off of 0.90 does
-/// not (`reference/soundspaces.md` §2.2 and the SoundSpaces-data issue).
+/// not (`docs/reference/soundspaces.md` §2.2 and the SoundSpaces-data issue).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ResamplerConfig {
     /// Length of the sinc filter in taps.

@@ -6,7 +6,7 @@ use crate::{Error, Result};
 
 /// Settings of a [`SpectrogramPlan`]; the default is the SoundSpaces 1.0 recipe.
 ///
-/// SoundSpaces (`SpectrogramSensor.compute_spectrogram`, see `reference/soundspaces.md` §2.4):
+/// SoundSpaces (`SpectrogramSensor.compute_spectrogram`, see `docs/reference/soundspaces.md` §2.4):
 /// per channel `|librosa.stft(x, n_fft=512, hop_length=160, win_length=400)|`, then
 /// `skimage.measure.block_reduce(S, (4, 4), np.mean)` (each axis zero-padded at its end to a
 /// multiple of 4, the padded zeros counting in the mean), then `log1p`.

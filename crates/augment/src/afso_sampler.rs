@@ -7,7 +7,7 @@ use rand::{Rng, RngExt};
 use crate::{MixUp, Result, Reverse};
 
 /// Settings of an [`AfsoSampler`]; the default is the released AFSO code (`MIX: True`,
-/// reversal `p = 0.5`, `λ ~ Beta(1, 1)`; `reference/avwan_afso.md` §2.1).
+/// reversal `p = 0.5`, `λ ~ Beta(1, 1)`; `docs/reference/av_wan_and_afso.md` §2.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AfsoSamplerConfig {
     /// Probability of reversing each drawn clip (0 turns reversal off).

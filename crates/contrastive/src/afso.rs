@@ -1,5 +1,5 @@
 //! AFSO's auxiliary loss (Mao et al., "Towards Generalisable Audio Representations for
-//! Audio-Visual Navigation", CVPR 2022 workshop; `reference/avwan_afso.md` §2.2).
+//! Audio-Visual Navigation", CVPR 2022 workshop; `docs/reference/av_wan_and_afso.md` §2.2).
 
 use avn_models::{AudioEmbedder, AuxContext, AuxiliaryLoss};
 use burn::prelude::*;

@@ -1,6 +1,6 @@
 //! InfoNCE / NT-Xent (van den Oord et al. 2018, "Representation Learning with Contrastive
 //! Predictive Coding"; Chen et al. 2020, "SimCLR"), as AFSO's released `InfoNCELoss` computes it
-//! (`reference/avwan_afso.md` §2.2).
+//! (`docs/reference/av_wan_and_afso.md` §2.2).
 
 use burn::prelude::*;
 

@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-/// The environment variable that points at the shared reference vectors (`../shared/testdata`).
+/// The environment variable that points at the reference vectors made with librosa,
+/// pyroomacoustics and networkx (kept outside the repository; `.ci/run` sets it).
 pub const TESTDATA_VAR: &str = "AVN_TESTDATA";
 
 /// Locates a file or folder under the shared test-data folder.

@@ -219,7 +219,7 @@ impl AudioGoalEnv {
         })
     }
 
-    /// Turns on AFSO's hooks (`reference/avwan_afso.md` §2.1), each drawing a fresh source from
+    /// Turns on AFSO's hooks (`docs/reference/av_wan_and_afso.md` §2.1), each drawing a fresh source from
     /// `sampler` with the environment's seeded RNG: with `hooks.extra_view` every observation
     /// carries the same impulse response rendered with such a source (the positive view), and
     /// with `hooks.swap_sound_at_reset` (training only) each episode's own sound is replaced by

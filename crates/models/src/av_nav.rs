@@ -1,5 +1,5 @@
 //! AV-NAV (Chen et al., "SoundSpaces", ECCV 2020): audio and visual encoders, a masked GRU, an
-//! actor and a critic (`reference/soundspaces.md` §6).
+//! actor and a critic (`docs/reference/soundspaces.md` §6).
 
 use avn_core::seed::{SplitMixRng, derive};
 use burn::prelude::*;

@@ -1,5 +1,5 @@
 //! AV-WaN (Chen et al., "Learning to Set Waypoints for Audio-Visual Navigation", ICLR 2021) as
-//! SoundSpaces implements it (`reference/avwan_afso.md` §1.5): AudioCNN, MapCNNs for the
+//! SoundSpaces implements it (`docs/reference/av_wan_and_afso.md` §1.5): AudioCNN, MapCNNs for the
 //! geometric and acoustic maps, a masked GRU, a masked categorical actor over the waypoint
 //! cells, a critic. Depth is not encoded (as released: it only builds the maps).
 

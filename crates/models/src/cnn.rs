@@ -1,4 +1,4 @@
-//! SoundSpaces' two encoders (`reference/soundspaces.md` §6): the visual SimpleCNN and the
+//! SoundSpaces' two encoders (`docs/reference/soundspaces.md` §6): the visual SimpleCNN and the
 //! AudioCNN with its kernel rule for small spectrograms.
 
 use avn_core::seed::SplitMixRng;
@@ -208,7 +208,7 @@ pub fn audio_cnn(
     )
 }
 
-/// AV-WaN's AudioCNN (`reference/avwan_afso.md` §1.5): SoundSpaces' kernel rule with channels
+/// AV-WaN's AudioCNN (`docs/reference/av_wan_and_afso.md` §1.5): SoundSpaces' kernel rule with channels
 /// 32, 64, **32**, a linear layer to `out`, Kaiming-normal (ReLU gain) weights.
 ///
 /// # Errors
@@ -234,7 +234,7 @@ pub fn wan_audio_cnn(
 }
 
 /// The kernels and strides of AV-WaN's MapCNN for a square map of side `side`
-/// (`reference/avwan_afso.md` §1.5), channels 32, 64, 32: MP3D's 400-cell geometric crop
+/// (`docs/reference/av_wan_and_afso.md` §1.5), channels 32, 64, 32: MP3D's 400-cell geometric crop
 /// (and larger) 8/5, 4/4, 3/2; Replica's 200-cell crop (and sides down to 40) 8/4, 4/2, 3/1;
 /// the 20-cell acoustic crop (and smaller) 5/2, 3/1, 3/1.
 pub fn map_kernel_rule(side: usize) -> Stack {

@@ -1,5 +1,5 @@
 //! A single-layer GRU with per-step episode masks, as SoundSpaces' `RNNStateEncoder`
-//! (`reference/soundspaces.md` §6). burn's `nn::Gru` has no masks.
+//! (`docs/reference/soundspaces.md` §6). burn's `nn::Gru` has no masks.
 
 use avn_core::seed::SplitMixRng;
 use burn::prelude::*;

@@ -24,14 +24,14 @@ pub fn normal(n: usize, std: f32, rng: &mut SplitMixRng) -> Vec<f32> {
 
 /// SoundSpaces' `layer_init`: `nn.init.kaiming_normal_(w, a=√2)` with PyTorch's defaults
 /// (fan-in mode, leaky-ReLU gain `√(2/(1+a²))`), i.e. std `√(2/3)/√fan_in`
-/// (`reference/soundspaces.md` §6; not standard He init).
+/// (`docs/reference/soundspaces.md` §6; not standard He init).
 pub fn kaiming_normal_a_sqrt2(n: usize, fan_in: usize, rng: &mut SplitMixRng) -> Vec<f32> {
     let std = (2.0f32 / 3.0).sqrt() / (fan_in as f32).sqrt();
     normal(n, std, rng)
 }
 
 /// `nn.init.kaiming_normal_(w, nonlinearity="relu")`, fan-in mode: std `√2/√fan_in` (He init;
-/// AV-WaN's encoders, `reference/avwan_afso.md` §1.5).
+/// AV-WaN's encoders, `docs/reference/av_wan_and_afso.md` §1.5).
 pub fn kaiming_normal_relu(n: usize, fan_in: usize, rng: &mut SplitMixRng) -> Vec<f32> {
     let std = 2.0f32.sqrt() / (fan_in as f32).sqrt();
     normal(n, std, rng)

@@ -1,6 +1,6 @@
 //! Generalised advantage estimation (Schulman et al., "High-Dimensional Continuous Control Using
 //! Generalized Advantage Estimation", 2015) as SoundSpaces' rollout storage computes it
-//! (`reference/soundspaces.md` §7), on plain slices.
+//! (`docs/reference/soundspaces.md` §7), on plain slices.
 
 /// Advantages and returns for a rollout of `steps × n_envs` (time-major: index `t·n + i`).
 ///

@@ -1,6 +1,6 @@
 //! Gradient clipping by the global norm over all parameters, PyTorch's `clip_grad_norm_`
 //! semantics. burn's built-in `GradientClipping::Norm` clips each tensor by its own norm,
-//! which is not what PPO implementations do (`reference/burn_0_22.md` §2).
+//! which is not what PPO implementations do (`docs/reference/burn.md` §2).
 
 use burn::module::{ModuleVisitor, Param};
 use burn::optim::GradientsParams;

@@ -1,4 +1,4 @@
-//! PPO as SoundSpaces runs it (`reference/soundspaces.md` §7): GAE, normalised advantages,
+//! PPO as SoundSpaces runs it (`docs/reference/soundspaces.md` §7): GAE, normalised advantages,
 //! epochs over recurrent minibatches split by environment, clipped losses, global-norm
 //! clipping, Adam, linear decay of the learning rate and the clip.
 

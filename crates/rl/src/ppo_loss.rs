@@ -1,5 +1,5 @@
 //! The clipped PPO objective (Schulman et al., "Proximal Policy Optimization Algorithms", 2017)
-//! with SoundSpaces' clipped value loss (`reference/soundspaces.md` §7).
+//! with SoundSpaces' clipped value loss (`docs/reference/soundspaces.md` §7).
 
 use burn::prelude::*;
 

@@ -1,6 +1,6 @@
 //! Rollout storage: `steps + 1` observation slots per environment, with the actions, rewards,
 //! masks, values and log-probabilities of `steps` steps, on the host (SoundSpaces'
-//! `RolloutStorage`, `reference/soundspaces.md` §7).
+//! `RolloutStorage`, `docs/reference/soundspaces.md` §7).
 
 use crate::Result;
 use crate::input::PolicyInput;

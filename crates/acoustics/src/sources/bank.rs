@@ -13,7 +13,7 @@ use crate::{ChannelRule, Error, Result, read_wav, resample};
 /// Each `{name}.wav` becomes the sound `name`: read (any bit depth), averaged to mono when it
 /// has several channels (as `librosa.load` does by default), resampled to the requested rate
 /// (see [`crate::resample`]), and cut or zero-padded to exactly one second, the clip length
-/// SoundSpaces assumes (`reference/soundspaces.md` §2.3).
+/// SoundSpaces assumes (`docs/reference/soundspaces.md` §2.3).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SoundBank;
 

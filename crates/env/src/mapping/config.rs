@@ -3,7 +3,7 @@
 use crate::{Error, Result};
 
 /// Sizes and resolutions of the maps, SoundSpaces' AV-WaN values by preset
-/// (`reference/avwan_afso.md` §1.3–1.4).
+/// (`docs/reference/av_wan_and_afso.md` §1.3–1.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MapConfig {
     /// Side of a geometric-map cell, metres (0.1 in SoundSpaces).

@@ -1,5 +1,5 @@
 //! AV-WaN's memory (Chen et al., ICLR 2021, as SoundSpaces implements it;
-//! `reference/avwan_afso.md` §1.2–1.4): an egocentric occupancy patch from depth, an allocentric
+//! `docs/reference/av_wan_and_afso.md` §1.2–1.4): an egocentric occupancy patch from depth, an allocentric
 //! geometric map with rotated crops, the acoustic intensity map, dead-reckoned pose, and the
 //! shortest-path planner over the mapped grid.
 //!

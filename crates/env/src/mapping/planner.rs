@@ -1,5 +1,5 @@
 //! AV-WaN's low-level planner: breadth-first search on the mapped grid (SoundSpaces'
-//! `models/planner.py`; `reference/avwan_afso.md` §1.2).
+//! `models/planner.py`; `docs/reference/av_wan_and_afso.md` §1.2).
 
 use std::collections::VecDeque;
 

@@ -476,7 +476,7 @@ impl NavGraph {
 
     /// The fewest actions from `(start, heading)` to stand on `goal` and stop: a breadth-first
     /// search over (node, heading) with FORWARD, LEFT and RIGHT at cost 1, plus 1 for STOP
-    /// (`reference/soundspaces.md` §1.4: SoundSpaces' `num_action`).
+    /// (`docs/reference/soundspaces.md` §1.4: SoundSpaces' `num_action`).
     pub fn num_actions(&self, start: NodeHandle, heading: Heading, goal: NodeHandle) -> u32 {
         let state = |n: NodeHandle, h: Heading| n.index() * 4 + h.index();
         let mut dist = vec![u32::MAX; self.nodes.len() * 4];

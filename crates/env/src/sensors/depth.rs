@@ -6,7 +6,7 @@ use avn_core::geometry::WallAxis;
 use crate::scene::{Heading, NodeHandle, Scene};
 use crate::{Error, Result};
 
-/// Settings of the depth camera; the defaults are habitat's (`reference/soundspaces.md` §3).
+/// Settings of the depth camera; the defaults are habitat's (`docs/reference/soundspaces.md` §3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DepthConfig {
     /// Image width and height in pixels (square images).

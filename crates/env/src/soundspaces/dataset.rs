@@ -26,7 +26,7 @@ impl Dataset {
     }
 
     /// The height `points.txt` adds above the floor, metres (`load_metadata`: 1.5 for MP3D,
-    /// 1.5528907 for Replica; `reference/soundspaces.md` §1.3).
+    /// 1.5528907 for Replica; `docs/reference/soundspaces.md` §1.3).
     pub fn points_height_m(self) -> f64 {
         match self {
             Self::Mp3d => 1.5,

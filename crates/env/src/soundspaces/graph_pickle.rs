@@ -29,7 +29,7 @@ pub struct PickledGraph {
 /// [`Error::Io`] when the file cannot be read; [`Error::DataFile`] naming the file when it is
 /// not a complete pickle (e.g. truncated), would decode to more than [`MAX_PICKLE_DEPTH`]
 /// levels or [`MAX_PICKLE_VALUES`] values (checked by a pre-scan before decoding), is not a networkx graph, or has a node id that is not
-/// a non-negative integer, or an edge to a node it does not list.
+/// a non-negative integer, or an adjacency entry or edge of a node it does not list.
 pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.into(),
@@ -98,7 +98,9 @@ pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
     let known: std::collections::HashSet<u32> = nodes.iter().map(|n| n.0).collect();
     let mut edges = std::collections::BTreeSet::new();
     for (k, nbrs) in adj {
-        let a = id_of(k).ok_or_else(|| bad(format!("adjacency key {k:?} is not a node id")))?;
+        let a = id_of(k)
+            .filter(|a| known.contains(a))
+            .ok_or_else(|| bad(format!("adjacency key {k:?} is not a node id")))?;
         let Value::Dict(nbrs) = nbrs else {
             return Err(bad(format!(
                 "the adjacency of node {a} is not a dictionary"

@@ -1,6 +1,6 @@
 //! Readers for the real SoundSpaces 1.0 data (Replica and Matterport3D), no Python involved.
 //!
-//! The on-disk layout is SoundSpaces' `data/` folder (`reference/soundspaces.md` §1.3–1.6,
+//! The on-disk layout is SoundSpaces' `data/` folder (`docs/reference/soundspaces.md` §1.3–1.6,
 //! §2.1–2.3), the `ROOT` of a [`Layout`]:
 //!
 //! ```text

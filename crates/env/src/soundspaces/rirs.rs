@@ -13,7 +13,7 @@ use crate::sensors::RirSource;
 use crate::{Error, Result};
 
 /// Reads `binaural_rirs/{dataset}/{scene}/{azimuth}/{receiver}_{source}.wav` on demand
-/// (`reference/soundspaces.md` §2.1): azimuth = the heading clockwise from north, receiver and
+/// (`docs/reference/soundspaces.md` §2.1): azimuth = the heading clockwise from north, receiver and
 /// source = the nodes' SoundSpaces ids. Files are float32 stereo at the dataset's rate; as in
 /// SoundSpaces, the header's rate is not checked.
 ///

@@ -5,7 +5,7 @@ use crate::scene::{Heading, NodeHandle, Scene};
 use crate::task::EpisodeSpec;
 use crate::{Error, Result};
 
-/// The four discrete actions, with SoundSpaces' indices (`reference/soundspaces.md` §1.1).
+/// The four discrete actions, with SoundSpaces' indices (`docs/reference/soundspaces.md` §1.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Action {
     /// 0: end the episode here.

@@ -28,7 +28,7 @@ pub struct EpisodeSpec {
     pub num_action: u32,
 }
 
-/// How episodes are drawn (SoundSpaces' filters, `reference/soundspaces.md` §1.4).
+/// How episodes are drawn (SoundSpaces' filters, `docs/reference/soundspaces.md` §1.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EpisodeSampling {
     /// Smallest start–goal geodesic, in grid steps (SoundSpaces: 4).

@@ -1,4 +1,4 @@
-//! AV-WaN's waypoint environment (`reference/avwan_afso.md` §1.1): each action is a cell of an
+//! AV-WaN's waypoint environment (`docs/reference/av_wan_and_afso.md` §1.1): each action is a cell of an
 //! egocentric 9×9 map around the agent, reached by the planner in up to 10 primitive steps.
 
 mod action_map;

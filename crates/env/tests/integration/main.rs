@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod audio_env;
+mod fuzz_regressions;
 mod mapping;
 mod metrics_tables;
 mod nav_graph;

@@ -22,7 +22,7 @@
 //!
 //! This replaces burn's default backward (the weight gradient as a convolution with batch and
 //! channels swapped, the input gradient as a transposed convolution), which flex does not
-//! specialise (`reference/burn_0_22.md` §3).
+//! specialise (`docs/reference/burn.md` §3).
 
 use burn::backend::flex::FlexTensor;
 use burn::tensor::Shape;

@@ -6,7 +6,7 @@ use burn::prelude::*;
 #[test]
 fn paper_parameter_counts_match_soundspaces() {
     let dev = Device::flex();
-    // reference/soundspaces.md §6; Replica's count is the one SoundSpaces' own log prints.
+    // docs/reference/soundspaces.md §6; Replica's count is the one SoundSpaces' own log prints.
     let mp3d = AvNavConfig::paper([65, 26]).init(0, &dev).unwrap();
     assert_eq!(mp3d.num_params(), 4_952_453);
     let replica = AvNavConfig::paper([65, 69]).init(0, &dev).unwrap();
