@@ -1,0 +1,19 @@
+//! The run configuration (`config.toml`) on arbitrary text: an error, or a config whose cheap
+//! checks run without a panic and that survives a round trip through its own TOML.
+#![no_main]
+
+use avn::train::{AgentKind, RunConfig};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(cfg) = toml::from_str::<RunConfig>(text) else {
+        return;
+    };
+    let _ = AgentKind::of(&cfg);
+    let _ = cfg.model.kernels();
+    let again: RunConfig = toml::from_str(&cfg.to_toml()).expect("its own TOML reads back");
+    assert_eq!(again.to_toml(), cfg.to_toml());
+});
