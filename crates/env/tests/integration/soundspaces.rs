@@ -393,13 +393,13 @@ fn a_missing_rir_is_an_error_and_an_unreadable_one_is_silence_counted() {
         (rir.n_channels(), rir.n_frames(), rir.peak()),
         (2, 16_000, 0.0)
     );
-    assert_eq!(data.rirs.unreadable(), [broken.clone()]);
+    assert_eq!(data.rirs.unreadable(), std::slice::from_ref(&broken));
 
     // The summary reports the missing file, and the undecodable one unless it only checks
     // that files exist.
     let s = DatasetSummary::scan(&layout, RirCheck::Exists, |_| {}).unwrap();
     assert_eq!(s.splits[0].rirs_missing, 1);
-    assert_eq!(s.splits[0].missing_examples, [missing.clone()]);
+    assert_eq!(s.splits[0].missing_examples, std::slice::from_ref(&missing));
     assert_eq!(s.splits[0].rirs_unreadable, 0);
     assert!(!s.is_clean());
     let s = DatasetSummary::scan(&layout, RirCheck::Decode, |_| {}).unwrap();
