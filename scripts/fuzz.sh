@@ -42,10 +42,17 @@ if [ -n "${AVN_TESTDATA:-}" ] && [ -d "$AVN_TESTDATA/soundspaces" ]; then
   [ -n "$rir" ] && cp "$rir" "$corpus/wav/rir.wav"
 fi
 
+# A crash stops that target only (libFuzzer exits at its first crash); the others still run.
 for t in "${targets[@]}"; do
   echo "=== $t: ${secs} s"
-  (cd fuzz && cargo +nightly fuzz run -s none -O "$t" "corpus/$t" -- \
-      -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 -print_final_stats=1 2>&1 \
-      | grep -E "stat::number_of_executed_units|stat::peak_rss_mb|cov:.*DONE|Done [0-9]+ runs|SUMMARY|panicked|ERROR" \
-      | tail -8)
+  if (cd fuzz && cargo +nightly fuzz run -s none -O "$t" "corpus/$t" -- \
+      -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 -print_final_stats=1) \
+      > "fuzz/last-$t.log" 2>&1; then
+    status=ok
+  else
+    status="CRASH (input in fuzz/artifacts/$t/)"
+  fi
+  grep -E "stat::number_of_executed_units|stat::peak_rss_mb|^#[0-9]+.*DONE|panicked|SUMMARY" \
+    "fuzz/last-$t.log" | tail -6
+  echo "$t: $status"
 done
