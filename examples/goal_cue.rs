@@ -83,9 +83,9 @@ struct Obs {
 fn main() -> anyhow::Result<()> {
     let args = parse()?;
     let mut cfg = RunConfig::default();
-    cfg.world.preset.clone_from(&args.preset);
-    let world = World::new(&cfg)?;
     let preset: Preset = args.preset.parse()?;
+    cfg.world.preset = preset;
+    let world = World::new(&cfg)?;
     let scenes = args.scenes.parse::<SceneSet>()?.scenes(preset)?;
     let sounds = sound_set_by_name(&args.sounds, preset.params().sample_rate)?;
     let names = sounds.names().to_vec();

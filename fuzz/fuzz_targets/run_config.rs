@@ -1,8 +1,9 @@
 //! The run configuration (`config.toml`) on arbitrary text: an error, or a config whose cheap
-//! checks run without a panic and that survives a round trip through its own TOML.
+//! checks (PPO's ranges) run without a panic and that survives a round trip through its own
+//! TOML.
 #![no_main]
 
-use avn::train::{AgentKind, RunConfig};
+use avn::train::RunConfig;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -12,8 +13,8 @@ fuzz_target!(|data: &[u8]| {
     let Ok(cfg) = toml::from_str::<RunConfig>(text) else {
         return;
     };
-    let _ = AgentKind::of(&cfg);
     let _ = cfg.model.kernels();
+    let _ = cfg.ppo.validate();
     let again: RunConfig = toml::from_str(&cfg.to_toml()).expect("its own TOML reads back");
     assert_eq!(again.to_toml(), cfg.to_toml());
 });

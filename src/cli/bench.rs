@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use avn::train::{RunConfig, TrainBench, bench_train};
+use avn::train::{KernelChoice, ModelPreset, RunConfig, TrainBench, bench_train, choice_name};
 
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum Command {
@@ -14,9 +14,9 @@ pub(crate) enum Command {
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct TrainArgs {
-    /// The network: `cpu` or `paper`.
-    #[arg(long, default_value = "cpu")]
-    preset: String,
+    /// The network.
+    #[arg(long, value_enum, default_value = "cpu")]
+    preset: ModelPreset,
     /// The loop's configuration (environments, rollout length, epochs).
     #[arg(long, default_value = "configs/av_nav_cpu.toml")]
     config: PathBuf,
@@ -35,21 +35,21 @@ pub(crate) struct TrainArgs {
     json: bool,
     /// The kernels, `avn` or `burn` (overrides `model.kernels`; compare the two with one run
     /// each).
-    #[arg(long)]
-    kernels: Option<String>,
+    #[arg(long, value_enum)]
+    kernels: Option<KernelChoice>,
 }
 
 pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
     match cmd {
         Command::Train(a) => {
             let mut cfg = RunConfig::from_file(&a.config)?;
-            if let Some(k) = &a.kernels {
-                cfg.model.kernels.clone_from(k);
+            if let Some(k) = a.kernels {
+                cfg.model.kernels = k;
             }
-            let kernels = format!(", {} kernels", cfg.model.kernels);
+            let kernels = format!(", {} kernels", choice_name(cfg.model.kernels));
             let mut out = std::io::stdout().lock();
             if !a.afso {
-                let b = bench_train(&a.preset, cfg, a.repeats)?;
+                let b = bench_train(a.preset, cfg, a.repeats)?;
                 if a.json {
                     serde_json::to_writer(&mut out, &b)?;
                     writeln!(out)?;
@@ -67,8 +67,8 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
                 on.afso.samples = n;
             }
             let samples = on.afso.samples;
-            let b_off = bench_train(&a.preset, off, a.repeats)?;
-            let b_on = bench_train(&a.preset, on, a.repeats)?;
+            let b_off = bench_train(a.preset, off, a.repeats)?;
+            let b_on = bench_train(a.preset, on, a.repeats)?;
             if a.json {
                 serde_json::to_writer(&mut out, &serde_json::json!({"off": b_off, "on": b_on}))?;
                 writeln!(out)?;
@@ -102,7 +102,8 @@ fn print_bench(
     writeln!(
         out,
         "preset {}{label} ({threads} threads), medians of {}:",
-        a.preset, a.repeats
+        choice_name(a.preset),
+        a.repeats
     )?;
     writeln!(
         out,

@@ -122,7 +122,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         Some(w) => w,
         None => {
             let mut cfg = RunConfig::default();
-            cfg.world.preset.clone_from(&args.preset);
+            cfg.world.preset = args.preset.parse()?;
             World::new(&cfg)?
         }
     };
@@ -230,8 +230,8 @@ fn report(
             missed_goal: agg.missed_goal.mean,
             mean_stop_hops: agg.mean_stop_hops(),
             stop_hops_histogram: &agg.stop_hops,
-            stalled_waypoints: some_number(agg.stalled_waypoints.mean),
-            repeated_waypoints: some_number(agg.repeated_waypoints.mean),
+            stalled_waypoints: agg.stalled_waypoints.map(|m| m.mean),
+            repeated_waypoints: agg.repeated_waypoints.map(|m| m.mean),
             unreadable_rirs: unreadable.len(),
             ci95: agg,
         };
@@ -275,8 +275,7 @@ pub(crate) fn print_ends(out: &mut dyn Write, agg: &Aggregate) -> std::io::Resul
         })
         .collect();
     writeln!(out, "hops from the goal at STOP  {}", bins.join("  "))?;
-    if !agg.stalled_waypoints.mean.is_nan() {
-        let (s, r) = (&agg.stalled_waypoints, &agg.repeated_waypoints);
+    if let (Some(s), Some(r)) = (&agg.stalled_waypoints, &agg.repeated_waypoints) {
         writeln!(
             out,
             "waypoints that left the agent in place {:.3} [{:.3}, {:.3}], repeated the one \
@@ -285,11 +284,6 @@ pub(crate) fn print_ends(out: &mut dyn Write, agg: &Aggregate) -> std::io::Resul
         )?;
     }
     Ok(())
-}
-
-/// `Some(x)` for a number, `None` for NaN (a statistic the agent has not).
-fn some_number(x: f64) -> Option<f64> {
-    (!x.is_nan()).then_some(x)
 }
 
 /// The metrics table: one row per metric, mean and 95 % interval.

@@ -54,12 +54,10 @@ pub(crate) struct Args {
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     use avn::train::load_checkpoint_model as load;
     let trained = match &args.checkpoint {
-        Some(ckpt) => Some(
-            match AgentKind::of(&avn::train::checkpoint_config(ckpt)?)? {
-                AgentKind::AvNav => Trained::AvNav(Box::new(load::<avn_models::AvNav>(ckpt)?)),
-                AgentKind::AvWan => Trained::AvWan(Box::new(load::<avn_models::AvWan>(ckpt)?)),
-            },
-        ),
+        Some(ckpt) => Some(match avn::train::checkpoint_config(ckpt)?.model.agent {
+            AgentKind::AvNav => Trained::AvNav(Box::new(load::<avn_models::AvNav>(ckpt)?)),
+            AgentKind::AvWan => Trained::AvWan(Box::new(load::<avn_models::AvWan>(ckpt)?)),
+        }),
         None => None,
     };
     let data = match &args.data {

@@ -124,7 +124,7 @@ pub fn probe_checkpoint(
     untrained: bool,
 ) -> Result<Vec<ProbeReport>> {
     let cfg = checkpoint_config(ckpt)?;
-    match AgentKind::of(&cfg)? {
+    match cfg.model.agent {
         AgentKind::AvNav => probe_agent::<AvNav>(ckpt, spec, untrained),
         AgentKind::AvWan => probe_agent::<AvWan>(ckpt, spec, untrained),
     }

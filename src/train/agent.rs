@@ -13,31 +13,9 @@ use avn_rl::{MapLayout, ObsLayout, PolicyAction, PolicyInput};
 use burn::prelude::*;
 
 use super::build::{self, World};
+use super::choices::{ModelPreset, VisualInput};
 use super::config::RunConfig;
-use super::error::{Result, invalid};
-
-/// Which agent a configuration trains (`model.agent`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AgentKind {
-    /// AV-NAV: four primitive actions, end to end.
-    AvNav,
-    /// AV-WaN: 81 waypoints on the 9×9 action map.
-    AvWan,
-}
-
-impl AgentKind {
-    /// The agent of `cfg`.
-    ///
-    /// # Errors
-    /// An unknown `model.agent`.
-    pub fn of(cfg: &RunConfig) -> Result<Self> {
-        match cfg.model.agent.as_str() {
-            "av-nav" => Ok(Self::AvNav),
-            "av-wan" => Ok(Self::AvWan),
-            other => Err(invalid("model.agent", other, "use av-nav or av-wan")),
-        }
-    }
-}
+use super::error::Result;
 
 /// What the facade needs of an agent to train and evaluate it.
 pub trait RunAgent: Policy + AudioEmbedder + Clone + Send + 'static {
@@ -113,18 +91,17 @@ impl RunAgent for AvNav {
 /// AV-WaN's network settings for `cfg`.
 ///
 /// # Errors
-/// An unknown model preset.
+/// Maps or spectrograms the preset cannot give.
 pub fn wan_config(cfg: &RunConfig, preset: Preset) -> Result<AvWanConfig> {
     let spec = build::spectrogram_shape(preset)?;
     let maps = map_config(cfg, preset)?;
-    let mut m = match cfg.model.preset.as_str() {
-        "cpu" => AvWanConfig::cpu(spec),
-        "paper" => AvWanConfig::paper(spec, maps.crop_size),
-        other => return Err(invalid("model.preset", other, "use cpu or paper")),
+    let mut m = match cfg.model.preset {
+        ModelPreset::Cpu => AvWanConfig::cpu(spec),
+        ModelPreset::Paper => AvWanConfig::paper(spec, maps.crop_size),
     };
     m.geometric = maps.crop_size;
     m.acoustic = maps.acoustic_crop;
-    m.kernels = cfg.model.kernels()?;
+    m.kernels = cfg.model.kernels();
     if cfg.afso.projection > 0 {
         m.projection = Some(cfg.afso.projection);
     }
@@ -135,25 +112,27 @@ pub fn wan_config(cfg: &RunConfig, preset: Preset) -> Result<AvWanConfig> {
 /// Replica's on 0.5 m), the laptop-sized ones for cpu (cells of a fifth of the grid).
 ///
 /// # Errors
-/// An unknown model preset.
+/// None today (the signature leaves room for presets that can fail).
 pub fn map_config(cfg: &RunConfig, preset: Preset) -> Result<MapConfig> {
     let grid = preset.params().grid_m;
-    Ok(match (cfg.model.preset.as_str(), preset) {
-        ("paper", Preset::ReplicaLike) => MapConfig::replica(),
-        ("paper", _) => MapConfig::mp3d(),
-        ("cpu", _) => MapConfig {
+    Ok(match (cfg.model.preset, preset) {
+        (ModelPreset::Paper, Preset::ReplicaLike) => MapConfig::replica(),
+        (ModelPreset::Paper, _) => MapConfig::mp3d(),
+        (ModelPreset::Cpu, _) => MapConfig {
             grid_m: grid,
             cell_m: grid / 5.0,
             ..MapConfig::cpu()
         },
-        (other, _) => return Err(invalid("model.preset", other, "use cpu or paper")),
     })
 }
 
 /// The depth camera AV-WaN maps with: 64 px for the cpu preset, 128 for paper.
 fn wan_camera(cfg: &RunConfig) -> DepthConfig {
     DepthConfig {
-        size: if cfg.model.preset == "paper" { 128 } else { 64 },
+        size: match cfg.model.preset {
+            ModelPreset::Paper => 128,
+            ModelPreset::Cpu => 64,
+        },
         ..DepthConfig::default()
     }
 }
@@ -190,7 +169,7 @@ impl RunAgent for AvWan {
     }
 
     fn with_sensors(cfg: &RunConfig, _: &World, env: AudioGoalEnv) -> Result<AudioGoalEnv> {
-        if cfg.model.visual == "blind" {
+        if cfg.model.visual == VisualInput::Blind {
             return Ok(env);
         }
         // Fail here, not at the first reset: a scene read from data has no geometry to image.

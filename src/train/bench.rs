@@ -15,6 +15,7 @@ use avn_rl::policy_step;
 use burn::prelude::*;
 
 use super::build::{self, World};
+use super::choices::ModelPreset;
 use super::config::RunConfig;
 use super::error::Result;
 use super::run::build_trainer;
@@ -37,15 +38,19 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Measures `preset` (`cpu` or `paper`) with `loop_config` as the loop's configuration;
+/// Measures `preset` with `loop_config` as the loop's configuration;
 /// `repeats` samples per figure.
 ///
 /// # Errors
 /// Configuration and environment errors.
-pub fn bench_train(preset: &str, loop_config: RunConfig, repeats: usize) -> Result<TrainBench> {
+pub fn bench_train(
+    preset: ModelPreset,
+    loop_config: RunConfig,
+    repeats: usize,
+) -> Result<TrainBench> {
     let repeats = repeats.max(1);
     let mut learner_cfg = loop_config.clone();
-    learner_cfg.model.preset = preset.to_owned();
+    learner_cfg.model.preset = preset;
     learner_cfg.train.n_envs = 5;
     learner_cfg.train.num_steps = 150;
     learner_cfg.ppo.epochs = 1;
@@ -91,7 +96,7 @@ pub fn bench_train(preset: &str, loop_config: RunConfig, repeats: usize) -> Resu
     drop(t);
     // The whole loop of the given configuration with this preset's network.
     let mut loop_cfg = loop_config;
-    loop_cfg.model.preset = preset.to_owned();
+    loop_cfg.model.preset = preset;
     let mut t = build_trainer::<avn_models::AvNav>(&loop_cfg, &world)?;
     t.update()?;
     let mut fps = Vec::new();

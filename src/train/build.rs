@@ -16,6 +16,7 @@ use avn_models::{AvNavConfig, Visual};
 use avn_rl::ObsLayout;
 
 use super::agent::{RunAgent, agent_scene_env};
+use super::choices::{DataSource, ModelPreset};
 use super::config::RunConfig;
 use super::error::{Context, Result, invalid};
 
@@ -72,10 +73,10 @@ impl World {
     /// `replica`).
     ///
     /// # Errors
-    /// An unknown preset or data source, a SoundSpaces root that is not a folder, or the
-    /// `compact` preset with SoundSpaces data.
+    /// A SoundSpaces root that is not a folder, the `compact` preset with SoundSpaces data, or
+    /// `world.max_steps = 0`.
     pub fn new(cfg: &RunConfig) -> Result<Self> {
-        let preset: Preset = cfg.world.preset.parse()?;
+        let preset = cfg.world.preset;
         if cfg.world.max_steps == 0 {
             return Err(invalid(
                 "world.max_steps",
@@ -83,23 +84,19 @@ impl World {
                 "must be at least 1 (SoundSpaces: 500)",
             ));
         }
-        if cfg.world.data == "embedded" {
-            let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
-                sample_rate: preset.params().sample_rate,
-                ..RirConfig::default()
-            })?);
-            return Ok(Self {
-                preset,
-                rirs,
-                data: WorldData::Embedded,
-            });
-        }
-        let Some(root) = cfg.world.data.strip_prefix("soundspaces:") else {
-            return Err(invalid(
-                "world.data",
-                &cfg.world.data,
-                "use embedded or soundspaces:ROOT (SoundSpaces' data folder)",
-            ));
+        let root = match &cfg.world.data {
+            DataSource::SoundSpaces(root) => root,
+            DataSource::Embedded => {
+                let rirs: Arc<dyn RirSource> = Arc::new(RenderedRirs::new(RirConfig {
+                    sample_rate: preset.params().sample_rate,
+                    ..RirConfig::default()
+                })?);
+                return Ok(Self {
+                    preset,
+                    rirs,
+                    data: WorldData::Embedded,
+                });
+            }
         };
         let dataset = match preset {
             Preset::MpLike => Dataset::Mp3d,
@@ -112,7 +109,7 @@ impl World {
                 ));
             }
         };
-        Self::soundspaces(root, dataset)
+        Self::soundspaces(root.clone(), dataset)
     }
 
     /// The world of SoundSpaces data under `root` (SoundSpaces' `data/` folder).
@@ -215,31 +212,18 @@ pub fn spectrogram_shape(preset: Preset) -> Result<[usize; 2]> {
 /// The network of `cfg` for the preset's spectrogram.
 ///
 /// # Errors
-/// An unknown model preset or visual input.
+/// A preset whose spectrogram cannot be planned.
 pub fn model_config(cfg: &RunConfig, preset: Preset) -> Result<AvNavConfig> {
     let spec = spectrogram_shape(preset)?;
-    let mut m = match cfg.model.preset.as_str() {
-        "cpu" => AvNavConfig::cpu(spec),
-        "paper" => AvNavConfig::paper(spec),
-        other => return Err(invalid("model.preset", other, "use cpu or paper")),
+    let mut m = match cfg.model.preset {
+        ModelPreset::Cpu => AvNavConfig::cpu(spec),
+        ModelPreset::Paper => AvNavConfig::paper(spec),
     };
-    m.visual = match cfg.model.visual.as_str() {
-        "depth" => Visual::Depth,
-        "rgb" => Visual::Rgb,
-        "rgb-depth" => Visual::RgbDepth,
-        "blind" => Visual::Blind,
-        other => {
-            return Err(invalid(
-                "model.visual",
-                other,
-                "use depth, rgb, rgb-depth or blind",
-            ));
-        }
-    };
+    m.visual = cfg.model.visual.into();
     if cfg.afso.projection > 0 {
         m.projection = Some(cfg.afso.projection);
     }
-    m.kernels = cfg.model.kernels()?;
+    m.kernels = cfg.model.kernels();
     Ok(m)
 }
 

@@ -3,7 +3,10 @@
 
 use std::path::Path;
 
+use avn_env::Preset;
 use avn_rl::PpoConfig;
+
+use super::choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
 
 /// A whole training run.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -101,10 +104,10 @@ pub struct WorldConfig {
     /// `embedded` (the procedural homes) or `soundspaces:ROOT`, SoundSpaces' `data/` folder
     /// (the real data: audio-only agents, scene sets are split names, the episode files give
     /// the sounds).
-    pub data: String,
+    pub data: DataSource,
     /// `mp3d-like`, `replica-like` or `compact`; with SoundSpaces data, the dataset
     /// (`mp3d-like`: Matterport3D, `replica-like`: Replica).
-    pub preset: String,
+    pub preset: Preset,
     /// The training scene set (`train`, `val`, `test`; a split such as `train_telephone` on
     /// SoundSpaces data).
     pub scenes: String,
@@ -120,8 +123,8 @@ pub struct WorldConfig {
 impl Default for WorldConfig {
     fn default() -> Self {
         Self {
-            data: "embedded".into(),
-            preset: "mp3d-like".into(),
+            data: DataSource::Embedded,
+            preset: Preset::MpLike,
             scenes: "train".into(),
             sounds: "heard".into(),
             episodes_per_scene: 200,
@@ -136,46 +139,35 @@ impl Default for WorldConfig {
 pub struct ModelConfig {
     /// `av-nav` (SoundSpaces' end-to-end agent) or `av-wan` (waypoints on a 9×9 map with
     /// geometric and acoustic memory and a planner).
-    pub agent: String,
+    pub agent: AgentKind,
     /// `cpu` (AV-NAV: 64×64 depth, hidden 128; AV-WaN: 100-cell map crops at 0.2 m, hidden
     /// 128) or `paper` (AV-NAV: 128×128, hidden 512; AV-WaN: SoundSpaces' maps, hidden 512).
-    pub preset: String,
+    pub preset: ModelPreset,
     /// AV-NAV's image input: `depth`, `rgb`, `rgb-depth` or `blind`. AV-WaN encodes no image
     /// (as released): `blind` there means no depth camera, so no geometric map.
-    pub visual: String,
+    pub visual: VisualInput,
     /// Which implementation runs the convolutions and the GRU: `avn` (avn's kernels on
     /// burn-flex: im2col + GEMM convolutions, a fused GRU, forward and backward; the fast one)
     /// or `burn` (burn's `conv2d` and tensor operations, for comparison). Both compute the same
     /// function and gradients (to 1e-4 relative).
-    pub kernels: String,
+    pub kernels: KernelChoice,
 }
 
 impl Default for ModelConfig {
     fn default() -> Self {
         Self {
-            agent: "av-nav".into(),
-            preset: "cpu".into(),
-            visual: "depth".into(),
-            kernels: "avn".into(),
+            agent: AgentKind::AvNav,
+            preset: ModelPreset::Cpu,
+            visual: VisualInput::Depth,
+            kernels: KernelChoice::Avn,
         }
     }
 }
 
 impl ModelConfig {
     /// The implementation `kernels` names.
-    ///
-    /// # Errors
-    /// A name other than `avn` or `burn`.
-    pub fn kernels(&self) -> super::error::Result<avn_models::Kernels> {
-        match self.kernels.as_str() {
-            "avn" => Ok(avn_models::Kernels::Avn),
-            "burn" => Ok(avn_models::Kernels::Burn),
-            other => Err(super::error::invalid(
-                "model.kernels",
-                other,
-                "use avn or burn",
-            )),
-        }
+    pub fn kernels(&self) -> avn_models::Kernels {
+        self.kernels.into()
     }
 }
 

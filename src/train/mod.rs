@@ -5,19 +5,21 @@
 mod agent;
 mod bench;
 mod build;
+mod choices;
 mod config;
 mod curves;
 mod error;
 mod run;
 mod trace;
 
-pub use agent::{AgentKind, RunAgent, agent_scene_env, map_config, wan_config};
+pub use agent::{RunAgent, agent_scene_env, map_config, wan_config};
 pub use bench::{TrainBench, bench_train};
 pub use build::{
     EvalEnvs, MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes,
     layout, model_config, primitive_env, scene_env, source_sampler, spectrogram_shape, task,
     training_envs, with_cameras,
 };
+pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput, choice_name};
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,
     WorldConfig,

@@ -11,8 +11,9 @@ use avn_models::{AvNav, AvWan};
 use avn_rl::{EvalConfig, Ppo, Trainer, TrainerConfig, UpdateReport, evaluate_policy};
 use burn::prelude::*;
 
-use super::agent::{AgentKind, RunAgent};
+use super::agent::RunAgent;
 use super::build::{self, World};
+use super::choices::AgentKind;
 use super::config::RunConfig;
 use super::curves::draw_curves;
 use super::error::{Context, Result, invalid, io};
@@ -346,7 +347,7 @@ pub fn evaluate_checkpoint(
         evaluate_model(&cfg, world, &model, scenes, sounds, n, seed)
     }
     let what = (scenes, sounds, n, seed);
-    match AgentKind::of(&checkpoint_config(ckpt)?)? {
+    match checkpoint_config(ckpt)?.model.agent {
         AgentKind::AvNav => run::<AvNav>(ckpt, world, what, sample),
         AgentKind::AvWan => run::<AvWan>(ckpt, world, what, sample),
     }
@@ -412,10 +413,9 @@ pub fn train(
                 "must be at least 1 (leave it out to keep every checkpoint)",
             ));
         }
-        AgentKind::of(&cfg)?;
         cfg
     };
-    match AgentKind::of(&cfg)? {
+    match cfg.model.agent {
         AgentKind::AvNav => train_agent::<AvNav>(cfg, opts, progress),
         AgentKind::AvWan => train_agent::<AvWan>(cfg, opts, progress),
     }

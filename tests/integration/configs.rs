@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use avn::experiment::{CheckpointPick, ExperimentSpec};
-use avn::train::RunConfig;
+use avn::train::{AgentKind, RunConfig};
 
 /// The unheard-sound experiment compares its arms at equal frames within each agent, on its
 /// last checkpoints, with the decays on one horizon per agent; its arms differ only in what
@@ -24,9 +24,9 @@ fn the_unheard_experiment_compares_like_with_like() {
         .iter()
         .map(|p| RunConfig::from_file(p).unwrap())
         .collect();
-    for agent in ["av-nav", "av-wan"] {
+    for agent in [AgentKind::AvNav, AgentKind::AvWan] {
         let arms: Vec<&RunConfig> = runs.iter().filter(|c| c.model.agent == agent).collect();
-        assert!(arms.len() >= 2, "{agent}");
+        assert!(arms.len() >= 2, "{agent:?}");
         let strip = |c: &RunConfig| {
             let mut c = c.clone();
             c.afso = Default::default();

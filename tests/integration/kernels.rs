@@ -1,14 +1,14 @@
 //! avn's kernels (im2col convolutions, fused GRU) against burn's: the same seed trains the same
 //! run, AV-NAV and AV-WaN, to 1e-4 over 10 updates.
 
-use avn::train::{RunAgent, RunConfig, World, build_trainer};
+use avn::train::{KernelChoice, RunAgent, RunConfig, World, build_trainer};
 
 use super::train::TINY;
 
 /// PPO's losses and gradient norm of the first `updates` updates of `cfg` with `kernels`.
-fn losses<A: RunAgent>(cfg: &RunConfig, kernels: &str, updates: u64) -> Vec<[f32; 4]> {
+fn losses<A: RunAgent>(cfg: &RunConfig, kernels: KernelChoice, updates: u64) -> Vec<[f32; 4]> {
     let mut cfg = cfg.clone();
-    cfg.model.kernels = kernels.into();
+    cfg.model.kernels = kernels;
     let world = World::new(&cfg).unwrap();
     let mut t = build_trainer::<A>(&cfg, &world).unwrap();
     (0..updates)
@@ -23,7 +23,10 @@ fn assert_same_run<A: RunAgent>(toml_text: &str) {
     let mut cfg: RunConfig = toml::from_str(toml_text).unwrap();
     cfg.train.num_updates = 10;
     cfg.eval.interval = 0;
-    let (ours, theirs) = (losses::<A>(&cfg, "avn", 10), losses::<A>(&cfg, "burn", 10));
+    let (ours, theirs) = (
+        losses::<A>(&cfg, KernelChoice::Avn, 10),
+        losses::<A>(&cfg, KernelChoice::Burn, 10),
+    );
     for (u, (a, b)) in ours.iter().zip(&theirs).enumerate() {
         for (what, x, y) in ["policy loss", "value loss", "entropy", "gradient norm"]
             .iter()

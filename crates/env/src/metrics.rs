@@ -281,13 +281,13 @@ pub struct Aggregate {
     /// not counted.
     #[serde(default)]
     pub stop_hops: [usize; STOP_HOPS_BINS],
-    /// Mean over waypoint episodes of [`WaypointCounts::stalled_rate`]; NaN for agents without
-    /// waypoints (and in records written before this field existed).
-    #[serde(default = "MeanCi::nan")]
-    pub stalled_waypoints: MeanCi,
-    /// Mean over waypoint episodes of [`WaypointCounts::repeated_rate`]; NaN as above.
-    #[serde(default = "MeanCi::nan")]
-    pub repeated_waypoints: MeanCi,
+    /// Mean over waypoint episodes of [`WaypointCounts::stalled_rate`]; `None` for agents
+    /// without waypoints (and in records written before this field existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stalled_waypoints: Option<MeanCi>,
+    /// Mean over waypoint episodes of [`WaypointCounts::repeated_rate`]; `None` as above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repeated_waypoints: Option<MeanCi>,
 }
 
 impl Aggregate {
@@ -323,17 +323,18 @@ impl Aggregate {
     }
 }
 
-/// The mean and interval of `rate` over the episodes that have waypoint counts (NaN if none).
+/// The mean and interval of `rate` over the episodes that have waypoint counts (`None` if none
+/// has).
 fn waypoint_rate(
     episodes: &[EpisodeMetrics],
     rate: fn(&WaypointCounts) -> f64,
     seed: u64,
-) -> MeanCi {
+) -> Option<MeanCi> {
     let values: Vec<f64> = episodes
         .iter()
         .filter_map(|e| e.waypoints.as_ref().map(rate))
         .collect();
-    mean_ci(&values, seed)
+    (!values.is_empty()).then(|| mean_ci(&values, seed))
 }
 
 /// The histogram of [`Aggregate::stop_hops`].

@@ -7,6 +7,7 @@ use avn_core::SampleRate;
 #[serde(rename_all = "kebab-case")]
 pub enum Preset {
     /// Matterport3D-like: 1 m grid, 16 kHz audio, larger homes. The CPU default.
+    #[serde(rename = "mp3d-like")]
     MpLike,
     /// Replica-like: 0.5 m grid, 44.1 kHz audio, smaller homes.
     ReplicaLike,

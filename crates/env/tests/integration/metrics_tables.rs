@@ -85,10 +85,11 @@ fn episode_record_and_aggregate() {
     let back: Aggregate = serde_json::from_value(old).unwrap();
     assert!(back.stopped.mean.is_nan());
     // Waypoint rates: means over the episodes that have counts; NaN when none has.
-    assert!(agg.stalled_waypoints.mean.is_nan() && agg.repeated_waypoints.mean.is_nan());
-    // NaN is written as null and read back as NaN.
-    let back: Aggregate = serde_json::from_str(&serde_json::to_string(&agg).unwrap()).unwrap();
-    assert!(back.stalled_waypoints.mean.is_nan() && back.stalled_waypoints.hi.is_nan());
+    assert!(agg.stalled_waypoints.is_none() && agg.repeated_waypoints.is_none());
+    // NaN (a statistic over no episodes) is written as null and read back as NaN.
+    let nan = Aggregate::new(&[], 1);
+    let back: Aggregate = serde_json::from_str(&serde_json::to_string(&nan).unwrap()).unwrap();
+    assert!(back.success.mean.is_nan() && back.spl.hi.is_nan());
     let w = |decisions, stalled, repeated| {
         f.with_waypoints(avn_env::WaypointCounts {
             decisions,
@@ -97,8 +98,8 @@ fn episode_record_and_aggregate() {
         })
     };
     let agg = Aggregate::new(&[w(10, 5, 2), w(4, 0, 0), w(0, 0, 0)], 1);
-    check(agg.stalled_waypoints.mean, 0.5 / 3.0);
-    check(agg.repeated_waypoints.mean, 0.2 / 3.0);
+    check(agg.stalled_waypoints.unwrap().mean, 0.5 / 3.0);
+    check(agg.repeated_waypoints.unwrap().mean, 0.2 / 3.0);
     let json = serde_json::to_string(&w(3, 1, 1)).unwrap();
     assert!(json.contains("\"stalled\":1"), "{json}");
     assert!(!serde_json::to_string(&f).unwrap().contains("waypoints"));
