@@ -14,7 +14,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let _ = cfg.model.kernels();
-    let _ = cfg.ppo.validate();
+    let _ = cfg.ppo.validate(cfg.train.n_envs);
     let again: RunConfig = toml::from_str(&cfg.to_toml()).expect("its own TOML reads back");
     assert_eq!(again.to_toml(), cfg.to_toml());
 });
