@@ -42,17 +42,20 @@ if [ -n "${AVN_TESTDATA:-}" ] && [ -d "$AVN_TESTDATA/soundspaces" ]; then
   [ -n "$rir" ] && cp "$rir" "$corpus/wav/rir.wav"
 fi
 
-# A crash stops that target only (libFuzzer exits at its first crash); the others still run.
+# Build once, then run the binaries directly (a later edit of the tree does not rebuild them
+# mid-campaign). A crash stops that target only (libFuzzer exits at its first crash).
+(cd fuzz && cargo +nightly fuzz build -s none -O)
+bin=fuzz/target/x86_64-unknown-linux-gnu/release
 for t in "${targets[@]}"; do
   echo "=== $t: ${secs} s"
-  if (cd fuzz && cargo +nightly fuzz run -s none -O "$t" "corpus/$t" -- \
-      -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 -print_final_stats=1) \
-      > "fuzz/last-$t.log" 2>&1; then
+  mkdir -p "fuzz/artifacts/$t"
+  if "$bin/$t" -artifact_prefix="fuzz/artifacts/$t/" -max_total_time="$secs" -max_len=65536 \
+      -rss_limit_mb=4096 -print_final_stats=1 "$corpus/$t" > "fuzz/last-$t.log" 2>&1; then
     status=ok
   else
     status="CRASH (input in fuzz/artifacts/$t/)"
   fi
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb|^#[0-9]+.*DONE|panicked|SUMMARY" \
-    "fuzz/last-$t.log" | tail -6
+    "fuzz/last-$t.log" | tail -6 || true
   echo "$t: $status"
 done
