@@ -16,7 +16,7 @@ fn fresh() -> &'static Model {
     static MODEL: OnceLock<Model> = OnceLock::new();
     MODEL.get_or_init(|| {
         let mut cfg = RunConfig::default();
-        cfg.world.preset = "compact".into();
+        cfg.world.preset = avn::env::Preset::Compact;
         let world = World::new(&cfg).expect("the compact world");
         <Model as RunAgent>::init(&cfg, &world, 0, &Device::flex()).expect("a model")
     })
