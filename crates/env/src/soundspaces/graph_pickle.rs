@@ -19,7 +19,7 @@ pub struct PickledGraph {
     /// `(id, point)`, sorted by id; `point` is `None` when the attribute is missing or not three
     /// plain numbers (e.g. a pickled NumPy array).
     pub nodes: Vec<(u32, Option<[f64; 3]>)>,
-    /// `(a, b)` with `a < b`, sorted.
+    /// `(a, b)` with `a < b`, sorted; self-loops are left out.
     pub edges: Vec<(u32, u32)>,
 }
 
@@ -110,7 +110,10 @@ pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
             let b = id_of(n)
                 .filter(|b| known.contains(b))
                 .ok_or_else(|| bad(format!("node {a} has an edge to {n:?}, not a node")))?;
-            edges.insert((a.min(b), a.max(b)));
+            // A self-loop (networkx allows them) is no move: left out.
+            if a != b {
+                edges.insert((a.min(b), a.max(b)));
+            }
         }
     }
     if !known.is_empty() && adj.len() > known.len() {

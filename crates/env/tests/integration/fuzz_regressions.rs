@@ -59,3 +59,16 @@ fn an_adjacency_entry_of_an_unlisted_node_is_an_error() {
         "{e}"
     );
 }
+
+/// The second: a node adjacent to itself gave the edge `(a, a)`; self-loops are left out.
+#[test]
+fn a_self_loop_is_left_out() {
+    let f = regressions()
+        .into_iter()
+        .find(|f| f.to_string_lossy().contains("self-loop"))
+        .unwrap();
+    match read_graph_pickle(&f) {
+        Ok(g) => assert!(g.edges.iter().all(|(a, b)| a < b), "{:?}", g.edges),
+        Err(e) => panic!("the file is a readable graph with a self-loop: {e}"),
+    }
+}
