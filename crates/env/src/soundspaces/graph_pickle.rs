@@ -51,17 +51,35 @@ pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
             shape.values, shape.depth
         )));
     }
-    let value = serde_pickle::value_from_slice(
-        &bytes,
-        DeOptions::new()
-            .replace_unresolved_globals()
-            .decode_strings(),
-    )
-    .map_err(|e| {
-        bad(format!(
-            "not a readable pickle ({e}); is the file complete?"
-        ))
-    })?;
+    // serde-pickle 1.2 can panic on hostile input: its `HashableValue` order is not total
+    // (NaN, and integers beyond 2^53 against floats), and building a set or dictionary sorts by
+    // it, which Rust ≥ 1.81 checks. A panic inside the decoder becomes this file's error.
+    let decoded = std::panic::catch_unwind(|| {
+        serde_pickle::value_from_slice(
+            &bytes,
+            DeOptions::new()
+                .replace_unresolved_globals()
+                .decode_strings(),
+        )
+    });
+    let value = match decoded {
+        Ok(Ok(value)) => value,
+        Ok(Err(e)) => {
+            return Err(bad(format!(
+                "not a readable pickle ({e}); is the file complete?"
+            )));
+        }
+        Err(panic) => {
+            let why = panic
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "no message".into());
+            return Err(bad(format!(
+                "not a readable graph pickle (the decoder failed: {why})"
+            )));
+        }
+    };
     let Value::Dict(state) = value else {
         return Err(bad(
             "not a pickled networkx Graph (no attribute dictionary)".into(),

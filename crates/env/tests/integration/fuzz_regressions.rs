@@ -72,3 +72,22 @@ fn a_self_loop_is_left_out() {
         Err(e) => panic!("the file is a readable graph with a self-loop: {e}"),
     }
 }
+
+/// The third: a frozenset mixing NaN with numbers made serde-pickle's sort panic (its order is
+/// not total); the panic is now this file's error.
+#[test]
+fn a_panic_inside_the_pickle_decoder_is_an_error() {
+    let f = regressions()
+        .into_iter()
+        .find(|f| f.to_string_lossy().contains("nan-in-a-frozenset"))
+        .unwrap();
+    let e = read_graph_pickle(&f).unwrap_err().to_string();
+    assert!(
+        e.contains("graph.pkl") || e.contains("nan-in-a-frozenset"),
+        "{e}"
+    );
+    assert!(
+        e.contains("decoder failed") || e.contains("not a readable"),
+        "{e}"
+    );
+}
