@@ -22,10 +22,12 @@ use std::collections::HashMap;
 /// once per level, so 100 levels stay far inside a 2 MiB thread stack.
 pub const MAX_PICKLE_DEPTH: u32 = 100;
 
-/// The most values a decoded pickle may expand to (memo references counted at each use). The
-/// largest Matterport3D graph expands to about 10⁵ values; at ~48 bytes per value this bound
-/// keeps decoding under ~200 MiB.
-pub const MAX_PICKLE_VALUES: u64 = 4_000_000;
+/// The most values a decoded pickle may expand to (memo references counted at each use). A
+/// networkx graph takes about 17 values per node (its `point` tuple, its adjacency entries), so
+/// this admits graphs of ~60 000 nodes, far above Matterport3D's (a few thousand), and keeps
+/// serde-pickle's decoding to a few hundred MiB (the fuzzer saw 3 GiB of resident memory with
+/// a bound of 4 M).
+pub const MAX_PICKLE_VALUES: u64 = 1_000_000;
 
 /// What the scan measured: the decoded value's nesting depth (a scalar is 1) and its number of
 /// values with memo references expanded.
