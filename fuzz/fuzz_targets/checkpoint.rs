@@ -22,18 +22,6 @@ fn fresh() -> &'static Model {
     })
 }
 
-/// FNV-1a 64 over the parts, as the checkpoint header stores it.
-fn fnv1a(parts: &[&[u8]]) -> u64 {
-    let mut h: u64 = 0xCBF2_9CE4_8422_2325;
-    for p in parts {
-        for &b in *p {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01B3);
-        }
-    }
-    h
-}
-
 fuzz_target!(|data: &[u8]| {
     let Some((&mode, rest)) = data.split_first() else {
         return;
@@ -45,13 +33,7 @@ fuzz_target!(|data: &[u8]| {
         let a = usize::from(lens[0]).min(body.len());
         let b = (a + usize::from(lens[1]) * 64).min(body.len());
         let (json, model, opt) = (&body[..a], &body[a..b], &body[b..]);
-        let mut file = b"AVNCKPT1".to_vec();
-        for n in [json.len(), model.len(), opt.len()] {
-            file.extend_from_slice(&(n as u64).to_le_bytes());
-        }
-        file.extend_from_slice(&fnv1a(&[json, model, opt]).to_le_bytes());
-        file.extend_from_slice(body);
-        file
+        avn::rl::frame_checkpoint(json, model, opt)
     };
     let path = avn_fuzz::scratch_file("fuzz.avnckpt", &bytes);
     let _ = avn::rl::load_model(&path, fresh().clone());

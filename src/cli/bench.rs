@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use avn::train::{KernelChoice, ModelPreset, RunConfig, TrainBench, bench_train, choice_name};
+use avn::train::{KernelChoice, ModelPreset, RunConfig, TrainBench, bench_train};
 
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum Command {
@@ -46,7 +46,7 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
             if let Some(k) = a.kernels {
                 cfg.model.kernels = k;
             }
-            let kernels = format!(", {} kernels", choice_name(cfg.model.kernels));
+            let kernels = format!(", {} kernels", cfg.model.kernels);
             let mut out = std::io::stdout().lock();
             if !a.afso {
                 let b = bench_train(a.preset, cfg, a.repeats)?;
@@ -102,8 +102,7 @@ fn print_bench(
     writeln!(
         out,
         "preset {}{label} ({threads} threads), medians of {}:",
-        choice_name(a.preset),
-        a.repeats
+        a.preset, a.repeats
     )?;
     writeln!(
         out,

@@ -174,7 +174,7 @@ impl fmt::Display for DataSource {
 }
 
 /// The name a choice has in the TOML file (`av-nav`, `rgb-depth`, …).
-pub fn choice_name<T: clap::ValueEnum>(v: T) -> String {
+fn choice_name<T: clap::ValueEnum>(v: T) -> String {
     v.to_possible_value()
         .map(|p| p.get_name().to_owned())
         .unwrap_or_default()

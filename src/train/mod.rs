@@ -19,7 +19,7 @@ pub use build::{
     layout, model_config, primitive_env, scene_env, source_sampler, spectrogram_shape, task,
     training_envs, with_cameras,
 };
-pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput, choice_name};
+pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,
     WorldConfig,

@@ -46,6 +46,21 @@ struct State<S> {
     extra: serde_json::Value,
 }
 
+/// A checkpoint file's bytes from its three parts: the magic, the lengths and checksum, then
+/// the JSON state, the model's and the optimizer's burnpack bytes (the module docs' layout).
+pub fn frame_checkpoint(json: &[u8], model: &[u8], optim: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(HEADER + json.len() + model.len() + optim.len());
+    out.extend_from_slice(MAGIC);
+    for l in [json.len(), model.len(), optim.len()] {
+        out.extend_from_slice(&(l as u64).to_le_bytes());
+    }
+    out.extend_from_slice(&fnv1a(&[json, model, optim]).to_le_bytes());
+    out.extend_from_slice(json);
+    out.extend_from_slice(model);
+    out.extend_from_slice(optim);
+    out
+}
+
 fn fnv1a(parts: &[&[u8]]) -> u64 {
     let mut h: u64 = 0xCBF2_9CE4_8422_2325;
     for p in parts {
@@ -180,16 +195,7 @@ where
             .optim
             .into_bytes()
             .map_err(|e| bad(path, format!("optimizer: {e}")))?;
-        let mut out = Vec::with_capacity(HEADER + json.len() + model.len() + optim.len());
-        out.extend_from_slice(MAGIC);
-        for l in [json.len(), model.len(), optim.len()] {
-            out.extend_from_slice(&(l as u64).to_le_bytes());
-        }
-        out.extend_from_slice(&fnv1a(&[&json, &model, &optim]).to_le_bytes());
-        out.extend_from_slice(&json);
-        out.extend_from_slice(&model);
-        out.extend_from_slice(&optim);
-        write_atomic(path, &out)
+        write_atomic(path, &frame_checkpoint(&json, &model, &optim))
     }
 
     /// Continues the run saved in `path`: the model, the optimizer, the RNG, the counters, the

@@ -175,6 +175,17 @@ impl Scan<'_> {
         }
     }
 
+    /// The memo index of a PUT/GET opcode: a decimal line (`p`, `g`), one byte (`q`, `h`),
+    /// four little-endian bytes (`r`, `j`), or the next free index (MEMOIZE).
+    fn memo_index(&mut self, op: u8) -> Result<u64, String> {
+        match op {
+            b'p' | b'g' => self.decimal_line(),
+            b'q' | b'h' => self.le(1),
+            b'r' | b'j' => self.le(4),
+            _ => Ok(self.memo.len() as u64),
+        }
+    }
+
     fn decimal_line(&mut self) -> Result<u64, String> {
         let line = self.line()?;
         match std::str::from_utf8(line)
@@ -208,29 +219,12 @@ impl Scan<'_> {
                     self.stack.push(Some(top));
                     self.push_new(copy);
                 }
-                b'p' => {
-                    let id = self.decimal_line()?;
+                b'p' | b'q' | b'r' | 0x94 => {
+                    let id = self.memo_index(op)?;
                     self.memo_put(id)?;
                 }
-                b'q' => {
-                    let id = self.le(1)?;
-                    self.memo_put(id)?;
-                }
-                b'r' => {
-                    let id = self.le(4)?;
-                    self.memo_put(id)?;
-                }
-                0x94 => self.memo_put(self.memo.len() as u64)?,
-                b'g' => {
-                    let id = self.decimal_line()?;
-                    self.memo_get(id)?;
-                }
-                b'h' => {
-                    let id = self.le(1)?;
-                    self.memo_get(id)?;
-                }
-                b'j' => {
-                    let id = self.le(4)?;
+                b'g' | b'h' | b'j' => {
+                    let id = self.memo_index(op)?;
                     self.memo_get(id)?;
                 }
                 // Scalars.

@@ -16,6 +16,14 @@ fn regressions() -> Vec<PathBuf> {
     files
 }
 
+/// The regression file whose name contains `name`.
+fn regression(name: &str) -> PathBuf {
+    regressions()
+        .into_iter()
+        .find(|f| f.to_string_lossy().contains(name))
+        .unwrap()
+}
+
 #[test]
 fn every_fuzz_crash_is_now_an_error_or_a_valid_result() {
     let files = regressions();
@@ -49,10 +57,7 @@ fn every_fuzz_crash_is_now_an_error_or_a_valid_result() {
 /// The first crash: an adjacency entry of a node the graph does not list became an edge.
 #[test]
 fn an_adjacency_entry_of_an_unlisted_node_is_an_error() {
-    let f = regressions()
-        .into_iter()
-        .find(|f| f.to_string_lossy().contains("adjacency-of-unlisted-node"))
-        .unwrap();
+    let f = regression("adjacency-of-unlisted-node");
     let e = read_graph_pickle(&f).unwrap_err().to_string();
     assert!(
         e.contains("adjacency key") && e.contains("not a node id"),
@@ -63,10 +68,7 @@ fn an_adjacency_entry_of_an_unlisted_node_is_an_error() {
 /// The second: a node adjacent to itself gave the edge `(a, a)`; self-loops are left out.
 #[test]
 fn a_self_loop_is_left_out() {
-    let f = regressions()
-        .into_iter()
-        .find(|f| f.to_string_lossy().contains("self-loop"))
-        .unwrap();
+    let f = regression("self-loop");
     match read_graph_pickle(&f) {
         Ok(g) => assert!(g.edges.iter().all(|(a, b)| a < b), "{:?}", g.edges),
         Err(e) => panic!("the file is a readable graph with a self-loop: {e}"),
@@ -77,10 +79,7 @@ fn a_self_loop_is_left_out() {
 /// not total); the panic is now this file's error.
 #[test]
 fn a_panic_inside_the_pickle_decoder_is_an_error() {
-    let f = regressions()
-        .into_iter()
-        .find(|f| f.to_string_lossy().contains("nan-in-a-frozenset"))
-        .unwrap();
+    let f = regression("nan-in-a-frozenset");
     let e = read_graph_pickle(&f).unwrap_err().to_string();
     assert!(
         e.contains("graph.pkl") || e.contains("nan-in-a-frozenset"),
