@@ -9,7 +9,7 @@ use std::path::Path;
 
 use serde_pickle::{DeOptions, HashableValue, Value};
 
-use super::pickle_scan::{MAX_PICKLE_DEPTH, MAX_PICKLE_VALUES, scan_pickle};
+use super::pickle_scan::{MAX_PICKLE_DEPTH, MAX_PICKLE_VALUES, PickleScanError, scan_pickle};
 use crate::{Error, Result};
 
 /// A decoded graph: its nodes with their `point` attribute (habitat coordinates) where it is a
@@ -28,8 +28,10 @@ pub struct PickledGraph {
 /// # Errors
 /// [`Error::Io`] when the file cannot be read; [`Error::DataFile`] naming the file when it is
 /// not a complete pickle (e.g. truncated), would decode to more than [`MAX_PICKLE_DEPTH`]
-/// levels or [`MAX_PICKLE_VALUES`] values (checked by a pre-scan before decoding), is not a networkx graph, or has a node id that is not
-/// a non-negative integer, or an adjacency entry or edge of a node it does not list.
+/// levels or [`MAX_PICKLE_VALUES`] values, or would copy more than [`MAX_PICKLE_VALUES`] values
+/// while decoding (checked by a pre-scan before decoding), is not a networkx graph, or has a
+/// node id that is not a non-negative integer, or an adjacency entry or edge of a node it does
+/// not list.
 pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.into(),
@@ -39,10 +41,13 @@ pub fn read_graph_pickle(path: &Path) -> Result<PickledGraph> {
         path: path.into(),
         reason,
     };
-    let shape = scan_pickle(&bytes).map_err(|e| {
-        bad(format!(
+    let shape = scan_pickle(&bytes).map_err(|e| match e {
+        PickleScanError::Malformed { .. } => bad(format!(
             "not a readable pickle ({e}); is the file complete?"
-        ))
+        )),
+        PickleScanError::TooManyCopies { .. } => bad(format!(
+            "not a graph pickle: {e}; a graph.pkl copies a few values at most"
+        )),
     })?;
     if shape.depth > MAX_PICKLE_DEPTH || shape.values > MAX_PICKLE_VALUES {
         return Err(bad(format!(

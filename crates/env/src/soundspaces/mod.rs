@@ -38,7 +38,9 @@ pub use data::{LoadOptions, SoundSpacesData};
 pub use dataset::{Dataset, Layout};
 pub use episodes::{RawEpisode, RawGoal, RawInfo, read_episode_file, read_split_episodes};
 pub use graph_pickle::{PickledGraph, read_graph_pickle};
-pub use pickle_scan::{MAX_PICKLE_DEPTH, MAX_PICKLE_VALUES, PickleShape, scan_pickle};
+pub use pickle_scan::{
+    MAX_PICKLE_DEPTH, MAX_PICKLE_VALUES, PickleScanError, PickleShape, scan_pickle,
+};
 pub use points::{mesh_to_habitat, read_points};
 pub use rirs::SoundSpacesRirs;
 pub use scene::{

@@ -22,58 +22,129 @@ use std::collections::HashMap;
 /// once per level, so 100 levels stay far inside a 2 MiB thread stack.
 pub const MAX_PICKLE_DEPTH: u32 = 100;
 
-/// The most values a decoded pickle may expand to (memo references counted at each use). A
-/// networkx graph takes about 17 values per node (its `point` tuple, its adjacency entries), so
-/// this admits graphs of ~60 000 nodes, far above Matterport3D's (a few thousand), and keeps
+/// The most values a decoded pickle may expand to (memo references counted at each use), and
+/// the most values its decoding may copy on the way (see [`PickleShape::copied`]). A networkx
+/// graph takes about 17 values per node (its `point` tuple, its adjacency entries), so this
+/// admits graphs of ~60 000 nodes, far above Matterport3D's (a few thousand), and keeps
 /// serde-pickle's decoding to a few hundred MiB (the fuzzer saw 3 GiB of resident memory with
-/// a bound of 4 M).
+/// a bound of 4 M on the expansion, and 4 GiB from a 4 KB file of repeated DUPs before copies
+/// were bounded).
 pub const MAX_PICKLE_VALUES: u64 = 1_000_000;
 
-/// What the scan measured: the decoded value's nesting depth (a scalar is 1) and its number of
-/// values with memo references expanded.
+/// Bytes of string or byte payload that count as one more value: a `serde_pickle::Value` is
+/// 32 bytes, so a value count bounds memory only if long strings weigh by their length.
+const PAYLOAD_BYTES_PER_VALUE: u64 = 32;
+
+/// What the scan measured: the decoded value's nesting depth (a scalar is 1), its number of
+/// values with memo references expanded, and the values copied while the stream was decoded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PickleShape {
     /// Longest chain of containers from the root to a leaf, the leaf included.
     pub depth: u32,
-    /// Values in the decoded tree, saturating at `u64::MAX`.
+    /// Values in the decoded tree, saturating at `u64::MAX`; a string or bytes value counts
+    /// one more per 32 bytes of payload.
     pub values: u64,
+    /// Values `serde-pickle` copies before the tree is built: `DUP` copies the top of the
+    /// stack, and memoising a memo reference or resolving one for `REDUCE`/`STACK_GLOBAL`
+    /// copies the memo's value (its memo references stay references). The copies need not end
+    /// up in the result (they can stay on the stack), so [`PickleShape::values`] misses them.
+    pub copied: u64,
 }
 
-/// A node of the shape graph: the values directly inside one value.
-type Children = Vec<u32>;
+/// Why a pickle was not scanned to its end.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PickleScanError {
+    /// The opcode stream cannot be followed; decoding would fail too.
+    #[error("byte {at}: {what}")]
+    Malformed {
+        /// Byte offset just past the opcode that could not be followed.
+        at: usize,
+        /// What went wrong there.
+        what: String,
+    },
+    /// Decoding would copy more than `limit` values (the scan stops there, so that scanning
+    /// itself stays bounded).
+    #[error(
+        "decoding copies more than {limit} values by byte {at} (DUP or memo references \
+         copied over and over)"
+    )]
+    TooManyCopies {
+        /// Byte offset where the copy budget ran out.
+        at: usize,
+        /// The budget, [`MAX_PICKLE_VALUES`].
+        limit: u64,
+    },
+}
 
-/// The scanner's state: the shape graph, the stack (`None` is a MARK) and the memo.
+/// A value on the stack or inside a container: its node, and whether it is held through a
+/// memo reference (serde-pickle's `Value::MemoRef`, which stays one value until the end).
+#[derive(Clone, Copy, Debug)]
+struct Item {
+    node: u32,
+    by_ref: bool,
+}
+
+/// A node of the shape graph: the values directly inside one value, and its size as
+/// serde-pickle holds it during decoding (memo references inside count one each).
+#[derive(Clone, Debug)]
+struct Node {
+    children: Vec<Item>,
+    /// This value's own weight: 1, plus its payload for a string or bytes value.
+    own: u64,
+    shallow: u64,
+}
+
+/// The scanner's state: the shape graph, the stack (`None` is a MARK), the memo and the
+/// values copied so far.
 struct Scan<'a> {
     bytes: &'a [u8],
     pos: usize,
-    nodes: Vec<Children>,
-    stack: Vec<Option<u32>>,
+    nodes: Vec<Node>,
+    stack: Vec<Option<Item>>,
     memo: HashMap<u64, u32>,
+    copied: u64,
 }
+
+type Step<T> = Result<T, PickleScanError>;
 
 /// Replays `bytes`' opcodes and returns the shape of the value they decode to.
 ///
 /// # Errors
-/// A message naming the byte offset where the stream cannot be followed, or saying that the
-/// structure contains itself (decoding refuses recursive structures too).
-pub fn scan_pickle(bytes: &[u8]) -> Result<PickleShape, String> {
+/// [`PickleScanError::Malformed`] naming the byte offset where the stream cannot be followed,
+/// or saying that the structure contains itself (decoding refuses recursive structures too);
+/// [`PickleScanError::TooManyCopies`] when decoding would copy more than
+/// [`MAX_PICKLE_VALUES`] values.
+pub fn scan_pickle(bytes: &[u8]) -> Result<PickleShape, PickleScanError> {
     let mut scan = Scan {
         bytes,
         pos: 0,
         nodes: Vec::new(),
         stack: Vec::new(),
         memo: HashMap::new(),
+        copied: 0,
     };
     let root = scan.run()?;
-    shape_of(&scan.nodes, root)
+    let (depth, values) =
+        shape_of(&scan.nodes, root.node).map_err(|what| PickleScanError::Malformed {
+            at: scan.pos,
+            what: what.into(),
+        })?;
+    Ok(PickleShape {
+        depth,
+        values,
+        copied: scan.copied,
+    })
 }
 
 impl Scan<'_> {
-    fn fail<T>(&self, what: &str) -> Result<T, String> {
-        Err(format!("byte {}: {what}", self.pos))
+    fn fail<T>(&self, what: &str) -> Step<T> {
+        Err(PickleScanError::Malformed {
+            at: self.pos,
+            what: what.into(),
+        })
     }
 
-    fn take(&mut self, n: u64) -> Result<&[u8], String> {
+    fn take(&mut self, n: u64) -> Step<&[u8]> {
         let n = usize::try_from(n)
             .ok()
             .filter(|&n| n <= self.bytes.len() - self.pos);
@@ -85,7 +156,7 @@ impl Scan<'_> {
         Ok(slice)
     }
 
-    fn le(&mut self, n: u64) -> Result<u64, String> {
+    fn le(&mut self, n: u64) -> Step<u64> {
         Ok(self
             .take(n)?
             .iter()
@@ -93,7 +164,7 @@ impl Scan<'_> {
             .fold(0_u64, |acc, &b| (acc << 8) | u64::from(b)))
     }
 
-    fn line(&mut self) -> Result<&[u8], String> {
+    fn line(&mut self) -> Step<&[u8]> {
         let rest = &self.bytes[self.pos..];
         let Some(end) = rest.iter().position(|&b| b == b'\n') else {
             return self.fail("line argument without a newline");
@@ -102,35 +173,94 @@ impl Scan<'_> {
         Ok(&rest[..end])
     }
 
-    /// A length-prefixed argument: `n` bytes of little-endian length, then the data. A 4-byte
-    /// length is signed where `signed` (BINSTRING, LONG4).
-    fn counted(&mut self, n: u64, signed: bool) -> Result<(), String> {
+    /// A length-prefixed argument: `n` bytes of little-endian length, then the data; returns
+    /// the data's length. A 4-byte length is signed where `signed` (BINSTRING, LONG4).
+    fn counted(&mut self, n: u64, signed: bool) -> Step<u64> {
         let len = self.le(n)?;
         if signed && len >= 1 << 31 {
             return self.fail("negative length");
         }
-        self.take(len).map(|_| ())
+        self.take(len).map(|_| len)
     }
 
-    fn node(&mut self, children: Children) -> u32 {
-        self.nodes.push(children);
-        (self.nodes.len() - 1) as u32
+    /// What `item` adds to the size of a container holding it.
+    fn cost(&self, item: Item) -> u64 {
+        if item.by_ref {
+            1
+        } else {
+            self.nodes[item.node as usize].shallow
+        }
     }
 
-    fn push_new(&mut self, children: Children) {
-        let id = self.node(children);
-        self.stack.push(Some(id));
+    fn push_node(&mut self, children: Vec<Item>, own: u64) {
+        let shallow = children
+            .iter()
+            .fold(own, |acc, &c| acc.saturating_add(self.cost(c)));
+        self.nodes.push(Node {
+            children,
+            own,
+            shallow,
+        });
+        let node = (self.nodes.len() - 1) as u32;
+        self.stack.push(Some(Item {
+            node,
+            by_ref: false,
+        }));
     }
 
-    fn pop(&mut self) -> Result<u32, String> {
+    fn push_new(&mut self, children: Vec<Item>) {
+        self.push_node(children, 1);
+    }
+
+    /// A string, bytes or number whose argument was `payload` bytes long.
+    fn push_scalar(&mut self, payload: u64) {
+        self.push_node(Vec::new(), 1 + payload / PAYLOAD_BYTES_PER_VALUE);
+    }
+
+    /// Charges a copy of `node`'s value (memo references inside stay references).
+    fn charge_copy(&mut self, node: u32) -> Step<()> {
+        self.copied = self
+            .copied
+            .saturating_add(self.nodes[node as usize].shallow);
+        if self.copied > MAX_PICKLE_VALUES {
+            return Err(PickleScanError::TooManyCopies {
+                at: self.pos,
+                limit: MAX_PICKLE_VALUES,
+            });
+        }
+        Ok(())
+    }
+
+    /// A new node holding a copy of `node`'s value, charged.
+    fn copy(&mut self, node: u32) -> Step<u32> {
+        self.charge_copy(node)?;
+        let copy = self.nodes[node as usize].clone();
+        self.nodes.push(copy);
+        Ok((self.nodes.len() - 1) as u32)
+    }
+
+    fn pop(&mut self) -> Step<Item> {
         match self.stack.pop() {
-            Some(Some(id)) => Ok(id),
+            Some(Some(item)) => Ok(item),
             Some(None) => self.fail("a MARK where a value was expected"),
             None => self.fail("stack underflow"),
         }
     }
 
-    fn pop_mark(&mut self) -> Result<Children, String> {
+    /// Pops a value and, where it is a memo reference, resolves it: serde-pickle copies the
+    /// memo's value.
+    fn pop_resolve(&mut self) -> Step<Item> {
+        let item = self.pop()?;
+        if item.by_ref {
+            self.charge_copy(item.node)?;
+        }
+        Ok(Item {
+            node: item.node,
+            by_ref: false,
+        })
+    }
+
+    fn pop_mark(&mut self) -> Step<Vec<Item>> {
         let Some(mark) = self.stack.iter().rposition(Option::is_none) else {
             return self.fail("no MARK on the stack");
         };
@@ -144,31 +274,45 @@ impl Scan<'_> {
         Ok(items)
     }
 
-    /// Adds `items` to the container on top of the stack.
-    fn extend_top(&mut self, items: Children) -> Result<(), String> {
+    fn top(&self) -> Step<Item> {
         match self.stack.last() {
-            Some(Some(top)) => {
-                self.nodes[*top as usize].extend(items);
-                Ok(())
-            }
-            _ => self.fail("no container on the stack to add to"),
+            Some(Some(item)) => Ok(*item),
+            _ => self.fail("no value on top of the stack"),
         }
     }
 
-    fn memo_put(&mut self, id: u64) -> Result<(), String> {
-        match self.stack.last() {
-            Some(Some(top)) => {
-                self.memo.insert(id, *top);
-                Ok(())
-            }
-            _ => self.fail("nothing on the stack to memoise"),
-        }
+    /// Adds `items` to the container on top of the stack (the memo's value where the top is a
+    /// reference to it).
+    fn extend_top(&mut self, items: Vec<Item>) -> Step<()> {
+        let top = self.top()?.node as usize;
+        let added = items
+            .iter()
+            .fold(0_u64, |acc, &c| acc.saturating_add(self.cost(c)));
+        let node = &mut self.nodes[top];
+        node.shallow = node.shallow.saturating_add(added);
+        node.children.extend(items);
+        Ok(())
     }
 
-    fn memo_get(&mut self, id: u64) -> Result<(), String> {
+    /// PUT: the top moves into the memo and a reference to it takes its place; a reference on
+    /// top is copied into the new entry.
+    fn memo_put(&mut self, id: u64) -> Step<()> {
+        let top = self.top()?;
+        let node = if top.by_ref {
+            self.copy(top.node)?
+        } else {
+            top.node
+        };
+        self.memo.insert(id, node);
+        self.stack.pop();
+        self.stack.push(Some(Item { node, by_ref: true }));
+        Ok(())
+    }
+
+    fn memo_get(&mut self, id: u64) -> Step<()> {
         match self.memo.get(&id) {
             Some(&node) => {
-                self.stack.push(Some(node));
+                self.stack.push(Some(Item { node, by_ref: true }));
                 Ok(())
             }
             None => self.fail(&format!("memo entry {id} is missing")),
@@ -177,7 +321,7 @@ impl Scan<'_> {
 
     /// The memo index of a PUT/GET opcode: a decimal line (`p`, `g`), one byte (`q`, `h`),
     /// four little-endian bytes (`r`, `j`), or the next free index (MEMOIZE).
-    fn memo_index(&mut self, op: u8) -> Result<u64, String> {
+    fn memo_index(&mut self, op: u8) -> Step<u64> {
         match op {
             b'p' | b'g' => self.decimal_line(),
             b'q' | b'h' => self.le(1),
@@ -186,7 +330,7 @@ impl Scan<'_> {
         }
     }
 
-    fn decimal_line(&mut self) -> Result<u64, String> {
+    fn decimal_line(&mut self) -> Step<u64> {
         let line = self.line()?;
         match std::str::from_utf8(line)
             .ok()
@@ -197,8 +341,8 @@ impl Scan<'_> {
         }
     }
 
-    /// Replays opcodes up to STOP; returns the root's node.
-    fn run(&mut self) -> Result<u32, String> {
+    /// Replays opcodes up to STOP; returns the root.
+    fn run(&mut self) -> Step<Item> {
         loop {
             let Some(&op) = self.bytes.get(self.pos) else {
                 return self.fail("no STOP opcode (is the file complete?)");
@@ -213,11 +357,15 @@ impl Scan<'_> {
                     self.stack.pop();
                 }
                 b'1' => self.pop_mark().map(|_| ())?,
+                // DUP: serde-pickle pushes a copy of the top (of the memo's value where the
+                // top is a reference).
                 b'2' => {
-                    let top = self.pop()?;
-                    let copy = self.nodes[top as usize].clone();
-                    self.stack.push(Some(top));
-                    self.push_new(copy);
+                    let top = self.top()?;
+                    let node = self.copy(top.node)?;
+                    self.stack.push(Some(Item {
+                        node,
+                        by_ref: false,
+                    }));
                 }
                 b'p' | b'q' | b'r' | 0x94 => {
                     let id = self.memo_index(op)?;
@@ -228,53 +376,52 @@ impl Scan<'_> {
                     self.memo_get(id)?;
                 }
                 // Scalars.
-                b'N' | 0x88 | 0x89 => self.push_new(Vec::new()),
+                b'N' | 0x88 | 0x89 => self.push_scalar(0),
                 b'I' | b'L' | b'F' | b'S' | b'V' => {
-                    self.line()?;
-                    self.push_new(Vec::new());
+                    let len = self.line()?.len() as u64;
+                    self.push_scalar(len);
                 }
                 b'G' => {
                     self.take(8)?;
-                    self.push_new(Vec::new());
+                    self.push_scalar(0);
                 }
                 b'J' => {
                     self.take(4)?;
-                    self.push_new(Vec::new());
+                    self.push_scalar(0);
                 }
                 b'K' => {
                     self.take(1)?;
-                    self.push_new(Vec::new());
+                    self.push_scalar(0);
                 }
                 b'M' => {
                     self.take(2)?;
-                    self.push_new(Vec::new());
+                    self.push_scalar(0);
                 }
                 0x8a | b'C' | b'U' | 0x8c => {
-                    self.counted(1, false)?;
-                    self.push_new(Vec::new());
+                    let len = self.counted(1, false)?;
+                    self.push_scalar(len);
                 }
                 0x8b | b'T' => {
-                    self.counted(4, true)?;
-                    self.push_new(Vec::new());
+                    let len = self.counted(4, true)?;
+                    self.push_scalar(len);
                 }
                 b'B' | b'X' => {
-                    self.counted(4, false)?;
-                    self.push_new(Vec::new());
+                    let len = self.counted(4, false)?;
+                    self.push_scalar(len);
                 }
                 0x8d | 0x8e | 0x96 => {
-                    self.counted(8, false)?;
-                    self.push_new(Vec::new());
+                    let len = self.counted(8, false)?;
+                    self.push_scalar(len);
                 }
                 b'c' => {
-                    self.line()?;
-                    self.line()?;
-                    self.push_new(Vec::new());
+                    let len = self.line()?.len() + self.line()?.len();
+                    self.push_scalar(len as u64);
                 }
                 // Containers built from the stack.
                 b')' | b']' | b'}' | 0x8f => self.push_new(Vec::new()),
                 0x85..=0x87 => {
                     let n = usize::from(op - 0x84);
-                    let mut items = (0..n).map(|_| self.pop()).collect::<Result<Vec<_>, _>>()?;
+                    let mut items = (0..n).map(|_| self.pop()).collect::<Step<Vec<_>>>()?;
                     items.reverse();
                     self.push_new(items);
                 }
@@ -301,8 +448,14 @@ impl Scan<'_> {
                     let items = self.pop_mark()?;
                     self.extend_top(items)?;
                 }
-                // Objects: their parts become children (an over-estimate of what decoding keeps).
-                0x93 | b'R' | 0x81 => {
+                // Objects: their parts become children (an over-estimate of what decoding
+                // keeps). STACK_GLOBAL and REDUCE resolve (copy) memo references first.
+                0x93 | b'R' => {
+                    let b = self.pop_resolve()?;
+                    let a = self.pop_resolve()?;
+                    self.push_new(vec![a, b]);
+                }
+                0x81 => {
                     let b = self.pop()?;
                     let a = self.pop()?;
                     self.push_new(vec![a, b]);
@@ -325,7 +478,7 @@ impl Scan<'_> {
 }
 
 /// Depth and expanded size below `root`, by an explicit-stack post-order walk.
-fn shape_of(nodes: &[Children], root: u32) -> Result<PickleShape, String> {
+fn shape_of(nodes: &[Node], root: u32) -> Result<(u32, u64), &'static str> {
     const UNSEEN: u8 = 0;
     const OPEN: u8 = 1;
     const DONE: u8 = 2;
@@ -338,25 +491,26 @@ fn shape_of(nodes: &[Children], root: u32) -> Result<PickleShape, String> {
         match state[vi] {
             UNSEEN => {
                 state[vi] = OPEN;
-                for &c in &nodes[vi] {
-                    match state[c as usize] {
-                        OPEN => return Err("the structure contains itself".into()),
-                        UNSEEN => walk.push(c),
+                for c in &nodes[vi].children {
+                    match state[c.node as usize] {
+                        OPEN => return Err("the structure contains itself"),
+                        UNSEEN => walk.push(c.node),
                         _ => {}
                     }
                 }
             }
             OPEN => {
                 walk.pop();
-                let children = &nodes[vi];
-                depth[vi] = 1 + children
+                let node = &nodes[vi];
+                depth[vi] = 1 + node
+                    .children
                     .iter()
-                    .map(|&c| depth[c as usize])
+                    .map(|c| depth[c.node as usize])
                     .max()
                     .unwrap_or(0);
-                values[vi] = children
-                    .iter()
-                    .fold(1_u64, |acc, &c| acc.saturating_add(values[c as usize]));
+                values[vi] = node.children.iter().fold(node.own, |acc, c| {
+                    acc.saturating_add(values[c.node as usize])
+                });
                 state[vi] = DONE;
             }
             _ => {
@@ -364,10 +518,7 @@ fn shape_of(nodes: &[Children], root: u32) -> Result<PickleShape, String> {
             }
         }
     }
-    Ok(PickleShape {
-        depth: depth[root as usize],
-        values: values[root as usize],
-    })
+    Ok((depth[root as usize], values[root as usize]))
 }
 
 #[cfg(test)]
@@ -382,14 +533,16 @@ mod tests {
             scan_pickle(&p),
             Ok(PickleShape {
                 depth: 3,
-                values: 4
+                values: 4,
+                copied: 0
             })
         );
         assert_eq!(
             scan_pickle(b"N."),
             Ok(PickleShape {
                 depth: 1,
-                values: 1
+                values: 1,
+                copied: 0
             })
         );
     }
@@ -421,21 +574,81 @@ mod tests {
     fn a_list_that_contains_itself_is_refused() {
         // EMPTY_LIST, BINPUT 0, BINGET 0, APPEND, STOP
         let p = [b']', b'q', 0, b'h', 0, b'a', b'.'];
-        assert!(scan_pickle(&p).unwrap_err().contains("contains itself"));
+        let e = scan_pickle(&p).unwrap_err().to_string();
+        assert!(e.contains("contains itself"), "{e}");
         // DUP copies: appending the copy is not a cycle.
         assert!(scan_pickle(b"]2a.").is_ok());
     }
 
     #[test]
     fn broken_streams_name_the_byte() {
-        assert!(scan_pickle(b"]").unwrap_err().contains("no STOP"));
-        assert!(scan_pickle(b"a.").unwrap_err().contains("underflow"));
-        assert!(scan_pickle(b"h\x05.").unwrap_err().contains("memo entry 5"));
-        assert!(
-            scan_pickle(b"X\xff\xff\xff\x00abc.")
-                .unwrap_err()
-                .contains("past the end")
+        let e = |p: &[u8]| scan_pickle(p).unwrap_err().to_string();
+        assert!(e(b"]").contains("no STOP"));
+        assert!(e(b"a.").contains("underflow"));
+        assert!(e(b"h\x05.").contains("memo entry 5"));
+        assert!(e(b"X\xff\xff\xff\x00abc.").contains("past the end"));
+        assert!(e(b"\x97.").contains("0x97"));
+        assert!(e(b"2.").contains("byte 1"));
+    }
+
+    /// A list of `n` small integers: `] ( K0 K0 … e`.
+    fn list_of(n: usize) -> Vec<u8> {
+        let mut p = vec![b']', b'('];
+        for _ in 0..n {
+            p.extend([b'K', 0]);
+        }
+        p.push(b'e');
+        p
+    }
+
+    #[test]
+    fn dup_copies_are_counted_though_they_stay_on_the_stack() {
+        // The root is the last copy; the other 9 copies stay on the stack, as in the fuzz
+        // finding that held 4 GiB for a 4 KB file.
+        let mut p = list_of(99);
+        p.extend([b'2'; 10]);
+        p.push(b'.');
+        let shape = scan_pickle(&p).unwrap();
+        assert_eq!(shape.values, 100);
+        assert_eq!(shape.copied, 10 * 100);
+        let mut p = list_of(999);
+        p.extend(std::iter::repeat_n(b'2', 1001));
+        p.push(b'.');
+        assert_eq!(
+            scan_pickle(&p),
+            Err(PickleScanError::TooManyCopies {
+                at: p.len() - 1,
+                limit: MAX_PICKLE_VALUES
+            })
         );
-        assert!(scan_pickle(b"\x97.").unwrap_err().contains("0x97"));
+    }
+
+    #[test]
+    fn memoising_or_resolving_a_reference_copies_the_value_but_not_its_references() {
+        // x = list of 99; memo 0 = x; memo 1 = copy of x (PUT of a reference).
+        let mut p = list_of(99);
+        p.extend([b'q', 0, b'q', 1]);
+        // A list holding both references: references inside a copy are not copied again.
+        p.extend([
+            b']', b'q', 2, b'h', 0, b'a', b'h', 1, b'a', b'h', 2, b'q', 3, b'.',
+        ]);
+        let shape = scan_pickle(&p).unwrap();
+        assert_eq!(shape.copied, 100 + 3);
+        assert_eq!(shape.values, 201);
+        // REDUCE resolves both of its arguments: GET 0 (a 100-value list), GET 1.
+        let mut p = list_of(99);
+        p.extend([b'q', 0, b'h', 0, b'R', b'.']);
+        assert_eq!(scan_pickle(&p).unwrap().copied, 2 * 100);
+    }
+
+    #[test]
+    fn long_strings_weigh_by_their_length() {
+        let mut p = vec![b'X'];
+        p.extend(3200_u32.to_le_bytes());
+        p.extend([b'a'; 3200]);
+        p.extend([b'2', b'.']);
+        let shape = scan_pickle(&p).unwrap();
+        assert_eq!(shape.values, 101);
+        assert_eq!(shape.copied, 101);
     }
 }

@@ -90,3 +90,18 @@ fn a_panic_inside_the_pickle_decoder_is_an_error() {
         "{e}"
     );
 }
+
+/// The fourth: 4 KB of nested frozensets copied by 410 DUPs passed the pre-scan (the result it
+/// leaves is small) while serde-pickle held 4.2 GB of copies on its stack; the scan now
+/// counts copies, and the file is refused before decoding.
+#[test]
+fn a_pickle_that_copies_without_bound_is_refused_before_decoding() {
+    let f = regression("dup-copies");
+    let bytes = std::fs::read(&f).unwrap();
+    assert!(matches!(
+        avn_env::soundspaces::scan_pickle(&bytes),
+        Err(avn_env::soundspaces::PickleScanError::TooManyCopies { .. })
+    ));
+    let e = read_graph_pickle(&f).unwrap_err().to_string();
+    assert!(e.contains("copies more than"), "{e}");
+}

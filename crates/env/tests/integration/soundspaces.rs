@@ -308,6 +308,11 @@ fn deeply_nested_or_exploding_graph_pickles_are_errors_not_crashes() {
         "the networkx graph nests {} deep",
         shape.depth
     );
+    assert!(
+        shape.copied < 1000,
+        "decoding the networkx graph copies {} values",
+        shape.copied
+    );
     // 20 000 nested lists (40 KB): serde-pickle's recursive decoding overflows the stack.
     let mut nested = vec![0x80, 2];
     nested.extend(std::iter::repeat_n(b'(', 20_000));
