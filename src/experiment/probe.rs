@@ -18,11 +18,10 @@ use avn_core::seed::{SplitMixRng, derive};
 use avn_env::metrics::auroc;
 use avn_env::sensors::AudioSensor;
 use avn_env::{Heading, NodeHandle, SceneSet, sound_set_by_name};
-use avn_models::{AvNav, AvWan};
 use burn::prelude::*;
 
 use crate::train::{
-    AgentKind, Context, Result, RunAgent, World, checkpoint_config, invalid, load_checkpoint_model,
+    Context, ForAgent, Result, RunAgent, World, checkpoint_config, invalid, load_checkpoint_model,
 };
 
 /// What a probe measures on.
@@ -123,11 +122,22 @@ pub fn probe_checkpoint(
     spec: &ProbeSpec,
     untrained: bool,
 ) -> Result<Vec<ProbeReport>> {
-    let cfg = checkpoint_config(ckpt)?;
-    match cfg.model.agent {
-        AgentKind::AvNav => probe_agent::<AvNav>(ckpt, spec, untrained),
-        AgentKind::AvWan => probe_agent::<AvWan>(ckpt, spec, untrained),
+    struct Work<'a> {
+        ckpt: &'a Path,
+        spec: &'a ProbeSpec,
+        untrained: bool,
     }
+    impl ForAgent for Work<'_> {
+        type Output = Result<Vec<ProbeReport>>;
+        fn run<A: RunAgent>(self) -> Self::Output {
+            probe_agent::<A>(self.ckpt, self.spec, self.untrained)
+        }
+    }
+    checkpoint_config(ckpt)?.model.agent.dispatch(Work {
+        ckpt,
+        spec,
+        untrained,
+    })
 }
 
 fn probe_agent<A: RunAgent>(

@@ -14,11 +14,12 @@ use std::time::Instant;
 use avn_rl::policy_step;
 use burn::prelude::*;
 
-use super::build::{self, World};
+use super::agents::{layout, model_config};
 use super::choices::ModelPreset;
 use super::config::RunConfig;
 use super::error::Result;
-use super::run::build_trainer;
+use super::trainer::build_trainer;
+use super::world::World;
 
 /// The measured figures (milliseconds and steps per second; medians).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
@@ -65,9 +66,9 @@ pub fn bench_train(
     }
     // Inference on the plain device.
     let model = t.inference_model();
-    let m = build::model_config(&learner_cfg, world.preset)?;
+    let m = model_config(&learner_cfg, world.preset)?;
     let dev = Device::flex();
-    let layout = build::layout(&m, false);
+    let layout = layout(&m, false);
     let infer = |b: usize| -> f64 {
         // Zero observations: the cost does not depend on the values.
         let spec = vec![0.0; b * layout.spec_len()];

@@ -2,23 +2,26 @@
 //! composition of environments and model, the run directory and its curves. The CLI's
 //! `avn train` and `examples/av_nav.rs` are thin callers of [`train`].
 
-mod agent;
+mod agents;
 mod bench;
-mod build;
 mod choices;
 mod config;
 mod curves;
+mod envs;
 mod error;
+mod evaluate;
+mod record;
 mod run;
+mod run_dir;
 mod trace;
+mod trainer;
+mod world;
 
-pub use agent::{RunAgent, agent_scene_env, map_config, wan_config};
-pub use bench::{TrainBench, bench_train};
-pub use build::{
-    EvalEnvs, MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, eval_envs, eval_episodes,
-    layout, model_config, primitive_env, scene_env, source_sampler, spectrogram_shape, task,
-    training_envs, with_cameras,
+pub use agents::{
+    ForAgent, RunAgent, agent_scene_env, layout, map_config, model_config, scene_env, wan_config,
+    with_cameras,
 };
+pub use bench::{TrainBench, bench_train};
 pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,
@@ -26,11 +29,17 @@ pub use config::{
 };
 pub use curves::draw_curves;
 pub(crate) use curves::{aux_loss_keys, metric_rows};
+pub use envs::{EvalEnvs, eval_envs, eval_episodes, source_sampler, training_envs};
 pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
-pub use run::{
-    AgentTrainer, EvalRecord, Progress, RunOptions, RunSummary, build_trainer, check_unheard,
-    checkpoint_config, checkpoints, evaluate_checkpoint, evaluate_model, load_checkpoint_model,
-    tested_checkpoint, train,
+pub use evaluate::{
+    check_unheard, checkpoint_config, evaluate_checkpoint, evaluate_model, load_checkpoint_model,
 };
+pub use record::EvalRecord;
+pub use run::{Progress, RunOptions, RunSummary, train};
+pub use run_dir::{checkpoints, tested_checkpoint};
 pub use trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};
+pub use trainer::{AgentTrainer, build_trainer};
+pub use world::{
+    MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,
+};

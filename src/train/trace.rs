@@ -11,10 +11,10 @@ use avn_models::AvWan;
 use avn_rl::PolicyAgent;
 use burn::prelude::*;
 
-use super::agent::{RunAgent, agent_scene_env};
-use super::build::World;
+use super::agents::{RunAgent, agent_scene_env};
 use super::config::RunConfig;
 use super::error::Result;
+use super::world::World;
 
 /// What [`trace_waypoint_episode`] recorded, in plan coordinates (metres).
 #[derive(Clone, Debug)]

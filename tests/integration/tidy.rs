@@ -159,3 +159,139 @@ fn no_doc_links_outside_the_repository() {
         assert!(root().join("docs/reference").join(name).is_file(), "{name}");
     }
 }
+
+/// The top-level modules of the facade's `src/train/` (a folder module is one), each with the
+/// files it is made of.
+fn train_modules() -> Vec<(String, Vec<PathBuf>)> {
+    let dir = root().join("src/train");
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap().flatten() {
+        let p = entry.path();
+        let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+        if p.is_dir() {
+            let mut files = Vec::new();
+            rust_files(&p, &mut files);
+            out.push((name, files));
+        } else if name != "mod" && p.extension().is_some_and(|e| e == "rs") {
+            out.push((name, vec![p]));
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn no_file_of_the_training_module_is_over_400_lines() {
+    let modules = train_modules();
+    assert!(modules.len() > 5, "{modules:?}");
+    for (_, files) in modules {
+        for f in files {
+            let n = std::fs::read_to_string(&f).unwrap().lines().count();
+            assert!(n <= 400, "{} has {n} lines (at most 400)", f.display());
+        }
+    }
+}
+
+/// The modules of `src/train/` that `text` (a file of module `own`) names: `super::m` in a
+/// top-level file, `crate::train::m` anywhere.
+fn train_imports(text: &str, own: &str, top_level: bool) -> Vec<String> {
+    let mut out = Vec::new();
+    let prefixes: &[&str] = if top_level {
+        &["super::", "crate::train::"]
+    } else {
+        &["crate::train::"]
+    };
+    for prefix in prefixes {
+        for (i, _) in text.match_indices(prefix) {
+            // `use super::{a, b}` names several.
+            let rest = &text[i + prefix.len()..];
+            let names: Vec<&str> = if let Some(list) = rest.strip_prefix('{') {
+                list[..list.find('}').unwrap_or(0)]
+                    .split(',')
+                    .map(|n| n.trim().split("::").next().unwrap_or(""))
+                    .collect()
+            } else {
+                vec![
+                    rest.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                        .next()
+                        .unwrap_or(""),
+                ]
+            };
+            for n in names {
+                if !n.is_empty() && n != own && !out.iter().any(|o| o == n) {
+                    out.push(n.to_owned());
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_training_modules_import_each_other_without_a_cycle() {
+    let modules = train_modules();
+    let names: Vec<&str> = modules.iter().map(|(n, _)| n.as_str()).collect();
+    let edges: Vec<Vec<usize>> = modules
+        .iter()
+        .map(|(own, files)| {
+            let mut to = Vec::new();
+            for f in files {
+                let text = std::fs::read_to_string(f).unwrap();
+                let top_level = f.parent() == Some(&root().join("src/train"));
+                for m in train_imports(&text, own, top_level) {
+                    // Items re-exported by `train/mod.rs` (`crate::train::Result`) are not modules.
+                    if let Some(k) = names.iter().position(|n| *n == m) {
+                        to.push(k);
+                    }
+                }
+            }
+            to
+        })
+        .collect();
+    // Depth-first search; a module met again while it is open closes a cycle.
+    fn visit(
+        v: usize,
+        edges: &[Vec<usize>],
+        state: &mut [u8],
+        path: &mut Vec<usize>,
+    ) -> Option<Vec<usize>> {
+        state[v] = 1;
+        path.push(v);
+        for &w in &edges[v] {
+            if state[w] == 1 {
+                let start = path.iter().position(|&p| p == w).unwrap_or(0);
+                let mut cycle = path[start..].to_vec();
+                cycle.push(w);
+                return Some(cycle);
+            }
+            if state[w] == 0
+                && let Some(c) = visit(w, edges, state, path)
+            {
+                return Some(c);
+            }
+        }
+        path.pop();
+        state[v] = 2;
+        None
+    }
+    let mut state = vec![0_u8; modules.len()];
+    for v in 0..modules.len() {
+        if state[v] == 0
+            && let Some(cycle) = visit(v, &edges, &mut state, &mut Vec::new())
+        {
+            let cycle: Vec<&str> = cycle.iter().map(|&k| names[k]).collect();
+            panic!("src/train imports in a circle: {}", cycle.join(" → "));
+        }
+    }
+    // The test sees the imports it is meant to see.
+    let k = |n: &str| names.iter().position(|m| *m == n).unwrap();
+    assert!(edges[k("trainer")].contains(&k("envs")), "{edges:?}");
+    assert!(edges[k("envs")].contains(&k("agents")), "{edges:?}");
+}
+
+#[test]
+fn the_import_scan_finds_lists_and_paths() {
+    let text = "use super::{a::X, b};\nuse super::c::Y;\nlet z = crate::train::d::f();";
+    assert_eq!(train_imports(text, "own", true), ["a", "b", "c", "d"]);
+    assert_eq!(train_imports(text, "own", false), ["d"]);
+}

@@ -1,0 +1,170 @@
+//! The environments of a run: the training set (scenes split across parallel environments,
+//! with the augmentation's source sampler) and the evaluation sets.
+
+use std::sync::Arc;
+
+use avn_acoustics::SourceSampler;
+use avn_acoustics::sources::SoundSet;
+use avn_augment::{AfsoSampler, AfsoSamplerConfig};
+use avn_core::seed::derive_named;
+use avn_env::{EpisodeIter, EpisodeSpec, MultiSceneEnv, SamplerHooks, Scene, SceneSet, VecEnv};
+
+use super::agents::{RunAgent, agent_scene_env};
+use super::config::RunConfig;
+use super::error::{Context, Result, invalid};
+use super::world::{SceneEpisodes, World, WorldData};
+
+/// Evaluation environments (one per scene) and each one's episodes.
+pub type EvalEnvs<E> = (Vec<E>, Vec<Vec<EpisodeSpec>>);
+
+/// The source sampler of `cfg`'s augmentation over the training `sounds` (AFSO's positives and
+/// the episode-sound swap).
+///
+/// # Errors
+/// A reversal probability outside `[0, 1]` or a negative α.
+pub fn source_sampler(cfg: &RunConfig, sounds: SoundSet) -> Result<AfsoSampler> {
+    let a = cfg.augment;
+    if a.mixup_alpha < 0.0 {
+        return Err(invalid(
+            "augment.mixup_alpha",
+            a.mixup_alpha,
+            "must be positive (or 0 to turn mix-up off)",
+        ));
+    }
+    AfsoSamplerConfig {
+        reverse_p: a.reverse_p,
+        mixup_alpha: (a.mixup_alpha > 0.0).then_some(a.mixup_alpha),
+    }
+    .build(sounds)
+    .context_with(|| {
+        format!(
+            "augment.reverse_p = {}, augment.mixup_alpha = {}",
+            a.reverse_p, a.mixup_alpha
+        )
+    })
+}
+
+/// The training environments of agent `A`: the scene set split across `n_envs` environments
+/// (environment `i` gets scenes `i, i + n, …`, as habitat splits scenes across processes), each
+/// cycling through its scenes' episodes in a seeded shuffled order.
+pub fn training_envs<A: RunAgent>(
+    cfg: &RunConfig,
+    world: &World,
+) -> Result<VecEnv<MultiSceneEnv<A::SceneEnv>>> {
+    let n = cfg.train.n_envs;
+    if n == 0 {
+        return Err(invalid("train.n_envs", 0, "must be at least 1"));
+    }
+    let seed = cfg.train.seed;
+    let (scenes, sounds) = world
+        .scene_episodes(
+            &cfg.world.scenes,
+            &cfg.world.sounds,
+            cfg.world.episodes_per_scene,
+            None,
+            seed,
+            "train",
+        )
+        .context_with(|| format!("world.scenes = {:?}", cfg.world.scenes))?;
+    if scenes.len() < n {
+        return Err(invalid(
+            "train.n_envs",
+            n,
+            format!(
+                "exceeds the {} scenes of world.scenes = {:?}",
+                scenes.len(),
+                cfg.world.scenes
+            ),
+        ));
+    }
+    let sampler: Option<Arc<dyn SourceSampler>> = if cfg.uses_sampler() {
+        Some(Arc::new(source_sampler(cfg, sounds.clone())?))
+    } else {
+        None
+    };
+    let hooks = SamplerHooks {
+        extra_view: cfg.afso.enabled,
+        swap_sound_at_reset: cfg.augment.episode_sound,
+    };
+    let mut groups: Vec<SceneEpisodes> = (0..n).map(|_| Vec::new()).collect();
+    for (k, s) in scenes.into_iter().enumerate() {
+        groups[k % n].push(s);
+    }
+    let mut envs = Vec::with_capacity(n);
+    let mut iters = Vec::with_capacity(n);
+    for (i, group) in groups.into_iter().enumerate() {
+        let eps: Vec<EpisodeSpec> = group.iter().flat_map(|(_, e)| e.iter().cloned()).collect();
+        iters.push(EpisodeIter::new(
+            eps,
+            avn_core::seed::derive(seed, 1000 + i as u64),
+        )?);
+        let per_scene = group
+            .into_iter()
+            .map(|(s, _)| {
+                let env_seed = derive_named(seed, &format!("env-{i}-{}", s.id()));
+                agent_scene_env::<A>(
+                    cfg,
+                    world,
+                    Arc::new(s),
+                    sounds.clone(),
+                    sampler.as_ref().map(|sp| (Arc::clone(sp), hooks)),
+                    env_seed,
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
+        envs.push(MultiSceneEnv::new(per_scene)?);
+    }
+    Ok(VecEnv::new(envs, iters)?)
+}
+
+/// An evaluation set: embedded, `n_episodes` spread evenly over the scene set's scenes (the
+/// first scenes get `⌈n / scenes⌉` each until `n` are drawn), sounds from `sounds`, seeded by
+/// `seed`; SoundSpaces, the first `n_episodes` of the split `scene_set` (see
+/// [`World::scene_episodes`]). Every agent, learned or not, is evaluated on these same episodes.
+///
+/// # Errors
+/// An unknown scene set, split or sound set, or `n_episodes = 0`.
+pub fn eval_episodes(
+    world: &World,
+    scene_set: &str,
+    sounds: &str,
+    n_episodes: usize,
+    seed: u64,
+) -> Result<(Vec<Scene>, Vec<Vec<EpisodeSpec>>, SoundSet)> {
+    if n_episodes == 0 {
+        return Err(invalid(
+            "episodes",
+            0,
+            "an evaluation needs at least one episode",
+        ));
+    }
+    let per_scene = match &world.data {
+        WorldData::Embedded => n_episodes.div_ceil(scene_set.parse::<SceneSet>()?.seeds().count()),
+        WorldData::SoundSpaces(_) => 0,
+    };
+    let (pairs, sound_set) =
+        world.scene_episodes(scene_set, sounds, per_scene, Some(n_episodes), seed, "eval")?;
+    let (scenes, lists) = pairs.into_iter().unzip();
+    Ok((scenes, lists, sound_set))
+}
+
+/// Agent `A`'s evaluation environments (one per scene) for [`eval_episodes`]' set, with the
+/// episodes; no sampler (evaluation never augments).
+///
+/// # Errors
+/// As [`eval_episodes`]; environment errors.
+pub fn eval_envs<A: RunAgent>(
+    cfg: &RunConfig,
+    world: &World,
+    scene_set: &str,
+    sounds: &str,
+    n_episodes: usize,
+    seed: u64,
+) -> Result<EvalEnvs<A::SceneEnv>> {
+    let (scenes, lists, sound_set) = eval_episodes(world, scene_set, sounds, n_episodes, seed)?;
+    let envs = scenes
+        .into_iter()
+        .map(|s| agent_scene_env::<A>(cfg, world, Arc::new(s), sound_set.clone(), None, seed))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((envs, lists))
+}

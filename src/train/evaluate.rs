@@ -1,0 +1,168 @@
+//! Evaluating a model or a run's checkpoint on an evaluation set: the same episodes for every
+//! agent, no augmentation, and a refusal of "unheard" sounds the run trained on.
+
+use std::path::Path;
+
+use avn_env::EpisodeMetrics;
+use avn_rl::{EvalConfig, evaluate_policy};
+use burn::prelude::*;
+
+use super::agents::{ForAgent, RunAgent};
+use super::config::RunConfig;
+use super::envs::eval_envs;
+use super::error::{Context, Result, invalid};
+use super::world::{World, WorldData, spectrogram_shape};
+
+/// Refuses an evaluation on an unheard split (`val`, `test`) that contains a sound the run
+/// trained on, as AFSO's released code exits when a training sound appears at evaluation. On
+/// SoundSpaces data the episode files' splits decide the sounds, and nothing is checked.
+///
+/// # Errors
+/// [`super::TrainError::Invalid`] naming the sound.
+pub fn check_unheard(cfg: &RunConfig, world: &World, sounds: &str) -> Result<()> {
+    if !matches!(sounds, "val" | "test") || world.data != WorldData::Embedded {
+        return Ok(());
+    }
+    let rate = world.preset.params().sample_rate;
+    let trained = avn_env::sound_set_by_name(&cfg.world.sounds, rate)?;
+    let eval = avn_env::sound_set_by_name(sounds, rate)?;
+    match eval.names().iter().find(|n| trained.names().contains(n)) {
+        Some(name) => Err(invalid(
+            "evaluation sounds",
+            sounds,
+            format!(
+                "the unheard split contains {name:?}, a sound the run trained on \
+                 (world.sounds = {:?}); evaluate it as heard sounds instead",
+                cfg.world.sounds
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Evaluates `model` (plain device) on `n` episodes of `scenes` × `sounds`, with no
+/// augmentation (evaluation environments have no sampler); actions are sampled or the argmax
+/// as `eval.sample` says (unset: as the agent was released).
+///
+/// # Errors
+/// As [`check_unheard`]; environment errors.
+pub fn evaluate_model<A: RunAgent>(
+    cfg: &RunConfig,
+    world: &World,
+    model: &A,
+    scenes: &str,
+    sounds: &str,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<EpisodeMetrics>> {
+    check_unheard(cfg, world, sounds)?;
+    let (mut envs, lists) = eval_envs::<A>(cfg, world, scenes, sounds, n, seed)?;
+    let sample = cfg.eval.sample.unwrap_or_else(A::samples_at_eval);
+    Ok(evaluate_policy(
+        model,
+        A::layout(cfg, world, false)?,
+        &mut envs,
+        &lists,
+        EvalConfig { sample, seed },
+        &Device::flex(),
+    )?)
+}
+
+/// Loads agent `A`'s model from a checkpoint in a run directory (its `config.toml` beside it).
+///
+/// # Errors
+/// A missing or unreadable config or checkpoint; a checkpoint of another network.
+pub fn load_checkpoint_model<A: RunAgent>(ckpt: &Path) -> Result<(RunConfig, World, A)> {
+    let cfg = checkpoint_config(ckpt)?;
+    let world = World::new(&cfg)?;
+    let fresh = A::init(&cfg, &world, cfg.train.seed, &Device::flex())?;
+    let (model, _) = avn_rl::load_model(ckpt, fresh)?;
+    Ok((cfg, world, model))
+}
+
+/// The run configuration beside a checkpoint.
+///
+/// # Errors
+/// A missing or malformed `config.toml`.
+pub fn checkpoint_config(ckpt: &Path) -> Result<RunConfig> {
+    let dir = ckpt.parent().unwrap_or(Path::new("."));
+    RunConfig::from_file(&dir.join("config.toml"))
+        .context_with(|| format!("the run configuration beside {}", ckpt.display()))
+}
+
+/// Evaluates a run's checkpoint, whichever agent it trained, in its own world or in `world`
+/// (e.g. SoundSpaces data for an agent trained on the embedded world; the spectrograms must
+/// have the same shape).
+///
+/// `sample` overrides the run's `eval.sample` (`None`: the run's setting, else the agent's
+/// release default).
+///
+/// # Errors
+/// As [`load_checkpoint_model`] and [`evaluate_model`]; a world whose spectrograms differ.
+pub fn evaluate_checkpoint(
+    ckpt: &Path,
+    world: Option<&World>,
+    scenes: &str,
+    sounds: &str,
+    n: usize,
+    seed: u64,
+    sample: Option<bool>,
+) -> Result<Vec<EpisodeMetrics>> {
+    struct Work<'a> {
+        ckpt: &'a Path,
+        world: Option<&'a World>,
+        scenes: &'a str,
+        sounds: &'a str,
+        n: usize,
+        seed: u64,
+        sample: Option<bool>,
+    }
+    impl ForAgent for Work<'_> {
+        type Output = Result<Vec<EpisodeMetrics>>;
+        fn run<A: RunAgent>(self) -> Self::Output {
+            let Work {
+                ckpt,
+                world,
+                scenes,
+                sounds,
+                n,
+                seed,
+                sample,
+            } = self;
+            let (mut cfg, own, model) = load_checkpoint_model::<A>(ckpt)?;
+            if sample.is_some() {
+                cfg.eval.sample = sample;
+            }
+            let world = match world {
+                Some(w) => {
+                    let (ours, theirs) =
+                        (spectrogram_shape(own.preset)?, spectrogram_shape(w.preset)?);
+                    if ours != theirs {
+                        return Err(invalid(
+                            "evaluation world",
+                            w.preset.as_str(),
+                            format!(
+                                "{} was trained on {ours:?} spectrograms ({}), this world gives \
+                             {theirs:?}",
+                                ckpt.display(),
+                                own.preset.as_str()
+                            ),
+                        ));
+                    }
+                    w
+                }
+                None => &own,
+            };
+            evaluate_model(&cfg, world, &model, scenes, sounds, n, seed)
+        }
+    }
+    checkpoint_config(ckpt)?.model.agent.dispatch(Work {
+        ckpt,
+        world,
+        scenes,
+        sounds,
+        n,
+        seed,
+        sample,
+    })
+}

@@ -1,0 +1,87 @@
+//! The record of an evaluation, as a run directory keeps it (`test.json`, an experiment's
+//! `eval-<name>.json`): means with intervals, and every episode's metrics.
+
+use std::path::Path;
+
+use avn_env::EpisodeMetrics;
+use avn_env::metrics::Aggregate;
+
+use super::error::{Context, Result, io};
+
+/// An evaluation of a run's checkpoint, as written to the run directory (`test.json`, and an
+/// experiment's `eval-<name>.json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EvalRecord {
+    /// The checkpoint's file name in the run directory.
+    pub checkpoint: Option<String>,
+    /// The scene set.
+    pub scenes: String,
+    /// The sound set.
+    pub sounds: String,
+    /// Means with 95 % bootstrap intervals.
+    pub results: Aggregate,
+    /// Every episode's metrics, in the episode set's order (the same order for every agent
+    /// evaluated on the same set and seed, so that two records pair episode by episode); empty
+    /// in records written before this field existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub episodes: Vec<EpisodeMetrics>,
+}
+
+impl EvalRecord {
+    /// The record of evaluating `checkpoint` on `scenes` × `sounds`.
+    pub fn new(checkpoint: &Path, scenes: &str, sounds: &str, results: Aggregate) -> Self {
+        Self {
+            checkpoint: checkpoint
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned()),
+            scenes: scenes.to_owned(),
+            sounds: sounds.to_owned(),
+            results,
+            episodes: Vec::new(),
+        }
+    }
+
+    /// The same record holding every episode's metrics.
+    #[must_use]
+    pub fn with_episodes(mut self, episodes: Vec<EpisodeMetrics>) -> Self {
+        self.episodes = episodes;
+        self
+    }
+
+    /// Reads a record.
+    ///
+    /// # Errors
+    /// An unreadable or malformed file, naming it.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(io(path))?;
+        serde_json::from_str(&text).context_with(|| format!("reading {}", path.display()))
+    }
+
+    /// Writes the record atomically: indented, except that each episode takes one line.
+    ///
+    /// # Errors
+    /// A file error.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let head = Self {
+            episodes: Vec::new(),
+            ..self.clone()
+        };
+        let mut text = serde_json::to_string_pretty(&head)?;
+        if !self.episodes.is_empty() {
+            // Drop the closing brace (and the newline before it), then append the episodes.
+            let body_end = text.trim_end().trim_end_matches('}').trim_end().len();
+            text.truncate(body_end);
+            text.push_str(",\n  \"episodes\": [\n");
+            let lines = self
+                .episodes
+                .iter()
+                .map(|e| Ok(format!("    {}", serde_json::to_string(e)?)))
+                .collect::<Result<Vec<_>>>()?;
+            text.push_str(&lines.join(",\n"));
+            text.push_str("\n  ]\n}");
+        }
+        text.push('\n');
+        avn_rl::write_atomic(path, text.as_bytes())?;
+        Ok(())
+    }
+}
