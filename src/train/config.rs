@@ -90,11 +90,6 @@ impl RunConfig {
         self.afso.enabled = true;
         self.augment.episode_sound = true;
     }
-
-    /// Whether the training environments need a source sampler.
-    pub fn uses_sampler(&self) -> bool {
-        self.afso.enabled || self.augment.episode_sound
-    }
 }
 
 /// The world and the task.

@@ -8,6 +8,7 @@ use avn_acoustics::sources::SoundSet;
 use avn_augment::{AfsoSampler, AfsoSamplerConfig};
 use avn_core::seed::derive_named;
 use avn_env::{EpisodeIter, EpisodeSpec, MultiSceneEnv, SamplerHooks, Scene, SceneSet, VecEnv};
+use avn_models::AuxNeeds;
 
 use super::agents::{RunAgent, agent_scene_env};
 use super::config::RunConfig;
@@ -46,10 +47,17 @@ pub fn source_sampler(cfg: &RunConfig, sounds: SoundSet) -> Result<AfsoSampler> 
 
 /// The training environments of agent `A`: the scene set split across `n_envs` environments
 /// (environment `i` gets scenes `i, i + n, …`, as habitat splits scenes across processes), each
-/// cycling through its scenes' episodes in a seeded shuffled order.
+/// cycling through its scenes' episodes in a seeded shuffled order. The environments have a
+/// source sampler when the auxiliary losses need extra views (`needs`, which it then renders)
+/// or `augment.episode_sound` swaps each episode's sound.
+///
+/// # Errors
+/// `train.n_envs` of 0 or above the scene count; unknown scenes or sounds; invalid
+/// augmentation settings; environment errors.
 pub fn training_envs<A: RunAgent>(
     cfg: &RunConfig,
     world: &World,
+    needs: AuxNeeds,
 ) -> Result<VecEnv<MultiSceneEnv<A::SceneEnv>>> {
     let n = cfg.train.n_envs;
     if n == 0 {
@@ -77,14 +85,14 @@ pub fn training_envs<A: RunAgent>(
             ),
         ));
     }
-    let sampler: Option<Arc<dyn SourceSampler>> = if cfg.uses_sampler() {
+    let hooks = SamplerHooks {
+        extra_view: needs.extra_views,
+        swap_sound_at_reset: cfg.augment.episode_sound,
+    };
+    let sampler: Option<Arc<dyn SourceSampler>> = if hooks.extra_view || hooks.swap_sound_at_reset {
         Some(Arc::new(source_sampler(cfg, sounds.clone())?))
     } else {
         None
-    };
-    let hooks = SamplerHooks {
-        extra_view: cfg.afso.enabled,
-        swap_sound_at_reset: cfg.augment.episode_sound,
     };
     let mut groups: Vec<SceneEpisodes> = (0..n).map(|_| Vec::new()).collect();
     for (k, s) in scenes.into_iter().enumerate() {

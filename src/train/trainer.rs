@@ -1,9 +1,14 @@
-//! A trainer for a run: the agent's network, PPO (with AFSO when the config asks for it), the
-//! training environments and the observation layout, on the devices training runs on.
+//! A trainer for a run: the agent's network, PPO with the auxiliary losses the config asks for,
+//! the training environments and the observation layout, on the devices training runs on.
+//!
+//! The auxiliary losses are built first and declare what they need
+//! ([`avn_models::AuxiliaryLoss::needs`]); the environments' sampler and the layout's extra
+//! views follow from that one declaration, so that they cannot disagree.
 
 use avn_contrastive::AfsoConfig;
 use avn_env::MultiSceneEnv;
-use avn_rl::{Ppo, Trainer, TrainerConfig};
+use avn_models::AuxNeeds;
+use avn_rl::{Ppo, Trainer, TrainerConfig, WeightedAux};
 use burn::prelude::*;
 
 use super::agents::RunAgent;
@@ -22,13 +27,37 @@ pub type AgentTrainer<A> = Trainer<A, MultiSceneEnv<<A as RunAgent>::SceneEnv>>;
 pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<AgentTrainer<A>> {
     let dev = Device::flex().autodiff();
     let model = A::init(cfg, world, cfg.train.seed, &dev)?;
-    let envs = training_envs::<A>(cfg, world)?;
+    let aux = aux_losses::<A>(cfg)?;
+    let needs = aux
+        .iter()
+        .fold(AuxNeeds::default(), |acc, (_, l)| acc.union(l.needs()));
+    let envs = training_envs::<A>(cfg, world, needs)?;
     let trainer_cfg = TrainerConfig {
         ppo: cfg.ppo,
         num_steps: cfg.train.num_steps,
         num_updates: cfg.train.num_updates,
     };
-    let mut ppo = Ppo::new(cfg.ppo, model, dev);
+    let ppo = aux
+        .into_iter()
+        .fold(Ppo::new(cfg.ppo, model, dev), |ppo, (w, l)| {
+            ppo.with_aux(w, l)
+        });
+    Ok(Trainer::new(
+        trainer_cfg,
+        ppo,
+        envs,
+        A::layout(cfg, world, needs.extra_views)?,
+        cfg.train.seed,
+    )?)
+}
+
+/// The auxiliary losses of `cfg` with their weights: AFSO's contrastive term when
+/// `afso.enabled`.
+///
+/// # Errors
+/// A weight that is negative or not finite; invalid AFSO settings.
+pub fn aux_losses<A: RunAgent>(cfg: &RunConfig) -> Result<Vec<WeightedAux<A>>> {
+    let mut out: Vec<WeightedAux<A>> = Vec::new();
     if cfg.afso.enabled {
         let w = cfg.afso.weight;
         if !(w.is_finite() && w >= 0.0) {
@@ -39,13 +68,7 @@ pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<Agen
             samples: cfg.afso.samples,
         }
         .build()?;
-        ppo = ppo.with_aux(cfg.afso.weight, Box::new(afso));
+        out.push((w, Box::new(afso)));
     }
-    Ok(Trainer::new(
-        trainer_cfg,
-        ppo,
-        envs,
-        A::layout(cfg, world, cfg.afso.enabled)?,
-        cfg.train.seed,
-    )?)
+    Ok(out)
 }

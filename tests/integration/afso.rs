@@ -36,7 +36,10 @@ fn positives_share_the_anchor_rir_differ_in_source_and_repeat_with_the_seed() {
     let sounds = avn_env::sound_set_by_name("train", world.preset.params().sample_rate).unwrap();
     let mut sensor = AudioSensor::new(Arc::clone(&world.rirs), 64 << 20).unwrap();
     let observe = |cfg: &RunConfig| {
-        let mut envs = training_envs::<avn::models::AvNav>(cfg, &world).unwrap();
+        let needs = avn::models::AuxNeeds {
+            extra_views: cfg.afso.enabled,
+        };
+        let mut envs = training_envs::<avn::models::AvNav>(cfg, &world, needs).unwrap();
         let first = envs.reset().unwrap();
         let acts = vec![avn_env::Action::Left; envs.len()];
         let second: Vec<_> = envs

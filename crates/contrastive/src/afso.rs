@@ -1,7 +1,7 @@
 //! AFSO's auxiliary loss (Mao et al., "Towards Generalisable Audio Representations for
 //! Audio-Visual Navigation", CVPR 2022 workshop; `docs/reference/av_wan_and_afso.md` §2.2).
 
-use avn_models::{AudioEmbedder, AuxContext, AuxiliaryLoss};
+use avn_models::{AudioEmbedder, AuxContext, AuxNeeds, AuxiliaryLoss};
 use burn::prelude::*;
 use rand_core::Rng;
 
@@ -89,9 +89,14 @@ impl<A: AudioEmbedder> AuxiliaryLoss<A> for Afso {
         "afso"
     }
 
+    /// The positives are extra views of each observation's audio.
+    fn needs(&self) -> AuxNeeds {
+        AuxNeeds { extra_views: true }
+    }
+
     /// # Panics
-    /// If the minibatch has no extra views: the environments must be built with a sampler
-    /// (the facade does so whenever AFSO is on).
+    /// If the minibatch has no extra views, which the trainer rules out: it refuses a layout
+    /// without them for a loss that [`needs`](AuxiliaryLoss::needs) them.
     fn loss(&self, agent: &A, ctx: AuxContext<'_>, rng: &mut dyn Rng) -> Tensor<1> {
         let views = ctx
             .extra_views

@@ -22,6 +22,6 @@ pub use gru::MaskedGru;
 pub use layers::{Conv, Dense, Kernels, ProjectionHead};
 pub use params::parameter_bits;
 pub use policy::{
-    ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxiliaryLoss, MapBatch, ObsBatch,
-    Policy,
+    ActionEvaluation, AgentOutput, AudioEmbedder, AuxContext, AuxNeeds, AuxiliaryLoss, MapBatch,
+    ObsBatch, Policy,
 };

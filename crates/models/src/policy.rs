@@ -151,10 +151,35 @@ pub struct AuxContext<'a> {
     pub extra_views: Option<&'a Tensor<4>>,
 }
 
+/// What an [`AuxiliaryLoss`] needs from the observations, declared once by the loss: the
+/// trainer lays its rollouts out from it and refuses a layout that does not fit, and the
+/// facade builds the environments' source sampler from it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AuxNeeds {
+    /// A second view of each observation's audio, rendered with another draw of the source
+    /// sampler ([`AuxContext::extra_views`]; AFSO's positives).
+    pub extra_views: bool,
+}
+
+impl AuxNeeds {
+    /// What either `self` or `other` needs.
+    #[must_use]
+    pub fn union(self, other: Self) -> Self {
+        Self {
+            extra_views: self.extra_views || other.extra_views,
+        }
+    }
+}
+
 /// An extra loss term that PPO adds, times its weight, to every minibatch's loss.
 pub trait AuxiliaryLoss<A: ?Sized>: Send {
     /// A short name, used as the metrics key (`<name>_loss`).
     fn name(&self) -> &str;
+
+    /// What the loss needs from the observations (default: nothing beyond the features).
+    fn needs(&self) -> AuxNeeds {
+        AuxNeeds::default()
+    }
 
     /// The loss, a scalar `[1]` in `agent`'s autodiff graph. `rng` is the trainer's seeded
     /// RNG (for subsampling).
@@ -164,6 +189,10 @@ pub trait AuxiliaryLoss<A: ?Sized>: Send {
 impl<A: ?Sized, T: AuxiliaryLoss<A> + ?Sized> AuxiliaryLoss<A> for Box<T> {
     fn name(&self) -> &str {
         (**self).name()
+    }
+
+    fn needs(&self) -> AuxNeeds {
+        (**self).needs()
     }
 
     fn loss(&self, agent: &A, ctx: AuxContext<'_>, rng: &mut dyn Rng) -> Tensor<1> {

@@ -3,7 +3,7 @@
 //! clipping, Adam, linear decay of the learning rate and the clip.
 
 use avn_core::seed::SplitMixRng;
-use avn_models::{AuxContext, AuxiliaryLoss, Policy};
+use avn_models::{AuxContext, AuxNeeds, AuxiliaryLoss, Policy};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 
@@ -235,6 +235,13 @@ impl<A: Policy + 'static> Ppo<A> {
     pub fn with_aux(mut self, weight: f32, loss: Box<dyn AuxiliaryLoss<A>>) -> Self {
         self.aux.push((weight, loss));
         self
+    }
+
+    /// What the auxiliary losses need from the observations, together.
+    pub fn aux_needs(&self) -> AuxNeeds {
+        self.aux
+            .iter()
+            .fold(AuxNeeds::default(), |acc, (_, l)| acc.union(l.needs()))
     }
 
     /// The model (autodiff).

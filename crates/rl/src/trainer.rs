@@ -104,7 +104,9 @@ where
     /// environments.
     ///
     /// # Errors
-    /// Invalid settings; environment errors; observations that do not fit `layout`.
+    /// Invalid settings; a layout whose extra views do not match what the auxiliary losses
+    /// [need](avn_models::AuxiliaryLoss::needs); environment errors; observations that do not
+    /// fit `layout` (e.g. no extra views from environments without a sampler).
     pub fn new(
         config: TrainerConfig,
         ppo: Ppo<A>,
@@ -118,6 +120,20 @@ where
                 name: "num_steps / num_updates",
                 value: format!("{} / {}", config.num_steps, config.num_updates),
                 reason: "must be positive",
+            });
+        }
+        let needs = ppo.aux_needs();
+        if needs.extra_views != layout.extra_views {
+            return Err(Error::InvalidConfig {
+                name: "layout.extra_views",
+                value: layout.extra_views.to_string(),
+                reason: if needs.extra_views {
+                    "an auxiliary loss needs extra views (AFSO's positives): lay them out, and \
+                     build the environments with a source sampler that renders them"
+                } else {
+                    "no auxiliary loss uses extra views: leave them out (rendering them costs a \
+                     second audio render per step)"
+                },
             });
         }
         let n = envs.len();

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use avn_env::{EpisodeIter, EpisodeSpec, Heading, NodeHandle, VecEnv};
-use avn_models::{AudioEmbedder, AuxContext, AuxiliaryLoss, AvNav, AvNavConfig, Visual};
+use avn_models::{AudioEmbedder, AuxContext, AuxNeeds, AuxiliaryLoss, AvNav, AvNavConfig, Visual};
 use avn_rl::{ObsLayout, Ppo, PpoConfig, Trainer, TrainerConfig};
 use burn::prelude::*;
 
@@ -55,10 +55,21 @@ fn trainer(
     updates: u64,
     aux: Option<Box<dyn AuxiliaryLoss<AvNav>>>,
 ) -> Trainer<AvNav, CueEnv> {
+    let extra = aux.as_ref().is_some_and(|a| a.needs().extra_views);
+    try_trainer(seed, ppo, num_steps, updates, aux, layout(extra)).unwrap()
+}
+
+fn try_trainer(
+    seed: u64,
+    ppo: PpoConfig,
+    num_steps: usize,
+    updates: u64,
+    aux: Option<Box<dyn AuxiliaryLoss<AvNav>>>,
+    layout: ObsLayout,
+) -> avn_rl::Result<Trainer<AvNav, CueEnv>> {
     let dev = Device::flex().autodiff();
     let model = model_config().init(seed, &dev).unwrap();
     let mut learner = Ppo::new(ppo, model, dev);
-    let extra = aux.is_some();
     if let Some(a) = aux {
         learner = learner.with_aux(0.1, a);
     }
@@ -76,10 +87,9 @@ fn trainer(
         cfg,
         learner,
         VecEnv::new(envs, iters).unwrap(),
-        layout(extra),
+        layout,
         seed,
     )
-    .unwrap()
 }
 
 fn fast_ppo() -> PpoConfig {
@@ -239,6 +249,10 @@ impl AuxiliaryLoss<AvNav> for MockAux {
         "mock"
     }
 
+    fn needs(&self) -> AuxNeeds {
+        AuxNeeds { extra_views: true }
+    }
+
     fn loss(&self, agent: &AvNav, ctx: AuxContext<'_>, _: &mut dyn rand_core::Rng) -> Tensor<1> {
         let extra = ctx.extra_views.expect("extra views reach the loss").clone();
         let [rows, d] = ctx.audio_features.dims();
@@ -268,6 +282,30 @@ fn auxiliary_losses_get_the_features_and_the_extra_views() {
     assert_eq!(r.stats.aux.len(), 1);
     assert_eq!(r.stats.aux[0].0, "mock");
     assert!(r.stats.aux[0].1 > 0.0 && r.stats.aux[0].2 == 0.1);
+}
+
+/// The extra views are laid out exactly when a loss declares it needs them: a loss that needs
+/// them without them would find none at its first update, and views nobody uses cost a second
+/// render per step.
+#[test]
+fn a_layout_that_does_not_fit_the_losses_needs_is_refused() {
+    let mock = || {
+        Some(Box::new(MockAux {
+            calls: Arc::new(AtomicUsize::new(0)),
+        }) as Box<dyn AuxiliaryLoss<AvNav>>)
+    };
+    let ppo = PpoConfig::default();
+    let e = try_trainer(5, ppo, 5, 10, mock(), layout(false))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("needs extra views"), "{e}");
+    let e = try_trainer(5, ppo, 5, 10, None, layout(true))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("no auxiliary loss uses extra views"), "{e}");
+    assert!(try_trainer(5, ppo, 5, 10, mock(), layout(true)).is_ok());
 }
 
 /// With `decay_updates` set, the learning rate and the clip of an update do not depend on the
