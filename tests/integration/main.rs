@@ -12,4 +12,5 @@ mod probe;
 mod resume;
 mod soundspaces;
 mod tidy;
+mod toy_agent;
 mod train;
