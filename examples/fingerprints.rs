@@ -59,7 +59,7 @@ fn run<A: RunAgent>(name: &str, cfg: &RunConfig, updates: u64) -> anyhow::Result
             r.stats.value_loss.to_bits(),
             r.stats.entropy.to_bits(),
         ];
-        bits.extend(r.stats.aux.iter().map(|(_, loss, _)| loss.to_bits()));
+        bits.extend(r.stats.aux.iter().map(|a| a.loss.to_bits()));
         let bits: Vec<String> = bits.iter().map(|b| format!("{b:08x}")).collect();
         losses.push(bits.join("/"));
     }

@@ -46,7 +46,7 @@ pub(crate) fn short_run(
                 .stats
                 .aux
                 .iter()
-                .map(|(name, v, w)| format!(", {name} loss {v:.3} (weight {w})"))
+                .map(|a| format!(", {} loss {:.3} (weight {})", a.name, a.loss, a.weight))
                 .collect();
             eprintln!(
                 "update {}/{}: {:.0} fps, return {r:.2}, SR {s:.2}, SPL {spl:.2}{aux}",

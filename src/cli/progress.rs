@@ -79,11 +79,11 @@ pub(crate) fn show_update(progress: &mut TrainingProgress, p: &Progress<'_>) {
             w.reward, w.success, w.spl, w.stopped
         ));
     }
-    for (name, value, _) in &p.report.stats.aux {
-        msg.push_str(&format!("  {name} {value:.3}"));
+    for a in &p.report.stats.aux {
+        msg.push_str(&format!("  {} {:.3}", a.name, a.loss));
     }
-    if let Some((v, _)) = p.validation {
-        msg.push_str(&format!("  val SPL {v:.3}"));
+    if let Some(v) = p.validation {
+        msg.push_str(&format!("  val SPL {:.3}", v.spl.mean));
     }
     if let Some(b) = p.best_val_spl {
         msg.push_str(&format!(" (best {b:.3})"));

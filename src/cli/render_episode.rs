@@ -142,7 +142,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                     let agent = avn_rl::PolicyAgent::new(
                         model,
                         layout,
-                        true,
+                        avn_rl::ActionChoice::Sample,
                         args.seed,
                         burn::prelude::Device::flex(),
                     );

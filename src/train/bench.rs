@@ -62,7 +62,7 @@ pub fn bench_train(
     t.update()?;
     let mut learn = Vec::new();
     for _ in 0..repeats {
-        learn.push(t.update()?.seconds[2] * 1e3);
+        learn.push(t.update()?.seconds.learn * 1e3);
     }
     // Inference on the plain device.
     let model = t.inference_model();

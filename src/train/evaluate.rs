@@ -7,7 +7,7 @@ use avn_env::EpisodeMetrics;
 use avn_rl::{EvalConfig, evaluate_policy};
 use burn::prelude::*;
 
-use super::agents::{ForAgent, RunAgent};
+use super::agents::{ForAgent, RunAgent, eval_action_choice};
 use super::config::RunConfig;
 use super::envs::eval_envs;
 use super::error::{Context, Result, invalid};
@@ -57,13 +57,15 @@ pub fn evaluate_model<A: RunAgent>(
 ) -> Result<Vec<EpisodeMetrics>> {
     check_unheard(cfg, world, sounds)?;
     let (mut envs, lists) = eval_envs::<A>(cfg, world, scenes, sounds, n, seed)?;
-    let sample = cfg.eval.sample.unwrap_or_else(A::samples_at_eval);
     Ok(evaluate_policy(
         model,
         A::layout(cfg, world, false)?,
         &mut envs,
         &lists,
-        EvalConfig { sample, seed },
+        EvalConfig {
+            actions: eval_action_choice::<A>(cfg),
+            seed,
+        },
         &Device::flex(),
     )?)
 }

@@ -18,8 +18,8 @@ mod trainer;
 mod world;
 
 pub use agents::{
-    ForAgent, RunAgent, agent_scene_env, layout, map_config, model_config, scene_env, wan_config,
-    with_cameras,
+    ForAgent, RunAgent, agent_scene_env, eval_action_choice, layout, map_config, model_config,
+    scene_env, wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};
 pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};

@@ -34,8 +34,8 @@ pub struct Progress<'a> {
     pub report: &'a UpdateReport,
     /// The run's length in updates.
     pub total_updates: u64,
-    /// The validation SPL and success, on updates that validated.
-    pub validation: Option<(f64, f64)>,
+    /// The validation's means and intervals, on updates that validated.
+    pub validation: Option<&'a Aggregate>,
     /// The best validation SPL so far.
     pub best_val_spl: Option<f64>,
 }
@@ -199,7 +199,6 @@ fn train_agent<A: RunAgent>(
         let report = trainer.update()?;
         let done = trainer.updates_done();
         let mut validation = None;
-        let mut val_agg = None;
         if cfg.eval.interval > 0 && cfg.eval.val_episodes > 0 && done % cfg.eval.interval == 0 {
             let m = evaluate_model(
                 &cfg,
@@ -210,9 +209,7 @@ fn train_agent<A: RunAgent>(
                 cfg.eval.val_episodes,
                 val_seed,
             )?;
-            let agg = Aggregate::new(&m, val_seed);
-            validation = Some((agg.spl.mean, agg.success.mean));
-            val_agg = Some(agg);
+            validation = Some(Aggregate::new(&m, val_seed));
         }
         let mut line = serde_json::json!({
             "update": report.update,
@@ -225,9 +222,9 @@ fn train_agent<A: RunAgent>(
             "entropy": report.stats.entropy,
             "grad_norm": report.stats.grad_norm,
             "episodes": report.episodes,
-            "env_s": report.seconds[0],
-            "infer_s": report.seconds[1],
-            "learn_s": report.seconds[2],
+            "env_s": report.seconds.env,
+            "infer_s": report.seconds.infer,
+            "learn_s": report.seconds.learn,
         });
         if let Some(w) = report.window {
             line["reward"] = w.reward.into();
@@ -238,11 +235,11 @@ fn train_agent<A: RunAgent>(
             line["goal_visited"] = w.goal_visited.into();
             line["episode_length"] = w.length.into();
         }
-        for (name, value, weight) in &report.stats.aux {
-            line[format!("{name}_loss")] = (*value).into();
-            line[format!("{name}_weight")] = (*weight).into();
+        for a in &report.stats.aux {
+            line[format!("{}_loss", a.name)] = a.loss.into();
+            line[format!("{}_weight", a.name)] = a.weight.into();
         }
-        if let Some(agg) = val_agg {
+        if let Some(agg) = &validation {
             line["val_spl"] = agg.spl.mean.into();
             line["val_success"] = agg.success.mean.into();
             line["val_stopped"] = agg.stopped.mean.into();
@@ -251,9 +248,9 @@ fn train_agent<A: RunAgent>(
         }
         writeln!(metrics, "{line}").map_err(io(&metrics_path))?;
         let improved =
-            validation.is_some_and(|(spl, _)| state.best_val_spl.is_none_or(|b| spl > b));
+            validation.is_some_and(|v| state.best_val_spl.is_none_or(|b| v.spl.mean > b));
         if improved {
-            state.best_val_spl = validation.map(|v| v.0);
+            state.best_val_spl = validation.map(|v| v.spl.mean);
             state.best_update = Some(done);
         }
         let extra = serde_json::to_value(state)?;
@@ -272,7 +269,7 @@ fn train_agent<A: RunAgent>(
         progress(Progress {
             report: &report,
             total_updates: total,
-            validation,
+            validation: validation.as_ref(),
             best_val_spl: state.best_val_spl,
         });
     }

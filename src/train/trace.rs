@@ -11,7 +11,7 @@ use avn_models::AvWan;
 use avn_rl::PolicyAgent;
 use burn::prelude::*;
 
-use super::agents::{RunAgent, agent_scene_env};
+use super::agents::{RunAgent, agent_scene_env, eval_action_choice};
 use super::config::RunConfig;
 use super::error::Result;
 use super::world::World;
@@ -123,8 +123,8 @@ pub fn draw_waypoint_episode(
 ) -> Result<WaypointTrace> {
     let mut env = agent_scene_env::<AvWan>(cfg, world, scene.clone(), sounds, None, seed)?;
     let layout = AvWan::layout(cfg, world, false)?;
-    let sample = cfg.eval.sample.unwrap_or(false);
-    let mut agent = PolicyAgent::new(model, layout, sample, seed, Device::flex());
+    let actions = eval_action_choice::<AvWan>(cfg);
+    let mut agent = PolicyAgent::new(model, layout, actions, seed, Device::flex());
     let t = trace_waypoint_episode(&mut env, &mut agent, episode)?;
     let goal = scene.graph().node(episode.goal).position;
     crate::plot::scene_top_down_with(

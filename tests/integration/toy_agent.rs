@@ -111,8 +111,8 @@ impl RunAgent for BlindGru {
         Ok(env)
     }
 
-    fn samples_at_eval() -> bool {
-        true
+    fn eval_actions() -> avn::rl::ActionChoice {
+        avn::rl::ActionChoice::Sample
     }
 }
 
@@ -130,9 +130,9 @@ fn a_third_agent_trains_with_and_without_afso_through_the_same_builder() {
         for _ in 0..2 {
             let r = t.update().unwrap();
             assert!(r.stats.policy_loss.is_finite() && r.stats.value_loss.is_finite());
-            let names: Vec<&str> = r.stats.aux.iter().map(|a| a.0.as_str()).collect();
+            let names: Vec<&str> = r.stats.aux.iter().map(|a| a.name.as_str()).collect();
             assert_eq!(names, if afso { vec!["afso"] } else { vec![] });
-            assert!(r.stats.aux.iter().all(|a| a.1.is_finite()));
+            assert!(r.stats.aux.iter().all(|a| a.loss.is_finite()));
         }
         assert_eq!(t.updates_done(), 2);
         assert_ne!(before, avn::models::parameter_bits(t.ppo().model()));

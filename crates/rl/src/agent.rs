@@ -11,7 +11,7 @@ use crate::Result;
 use crate::input::PolicyInput;
 use crate::obs::ObsLayout;
 use crate::policy_step::policy_step;
-use crate::sample::sample_actions;
+use crate::sample::{ActionChoice, sample_actions};
 
 /// A policy (on a plain device) acting on one environment's observations.
 #[derive(Debug)]
@@ -20,21 +20,27 @@ pub struct PolicyAgent<A> {
     layout: ObsLayout,
     hidden: Vec<f32>,
     first: bool,
-    sample: bool,
+    actions: ActionChoice,
     rng: SplitMixRng,
     device: Device,
 }
 
 impl<A: Policy> PolicyAgent<A> {
-    /// An agent drawing its actions with `seed` (`sample`) or taking the argmax.
-    pub fn new(policy: A, layout: ObsLayout, sample: bool, seed: u64, device: Device) -> Self {
+    /// An agent picking its actions by `actions` (draws seeded by `seed`).
+    pub fn new(
+        policy: A,
+        layout: ObsLayout,
+        actions: ActionChoice,
+        seed: u64,
+        device: Device,
+    ) -> Self {
         let h = policy.hidden_size();
         Self {
             policy,
             layout,
             hidden: vec![0.0; h],
             first: true,
-            sample,
+            actions,
             rng: SplitMixRng::new(seed),
             device,
         }
@@ -68,7 +74,7 @@ impl<A: Policy> PolicyAgent<A> {
         self.first = false;
         self.hidden = out.hidden;
         let lp = out.log_probs;
-        Ok(sample_actions(&lp, self.policy.n_actions(), !self.sample, &mut self.rng)[0])
+        Ok(sample_actions(&lp, self.policy.n_actions(), self.actions, &mut self.rng)[0])
     }
 }
 

@@ -11,13 +11,13 @@ use crate::Result;
 use crate::input::{PolicyAction, PolicyInput};
 use crate::obs::ObsLayout;
 use crate::policy_step::policy_step;
-use crate::sample::sample_actions;
+use crate::sample::{ActionChoice, sample_actions};
 
 /// How to evaluate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EvalConfig {
-    /// Draw actions from the policy (SoundSpaces' default) rather than taking the argmax.
-    pub sample: bool,
+    /// How actions are picked (SoundSpaces' default: drawn).
+    pub actions: ActionChoice,
     /// Seed of the action draws.
     pub seed: u64,
 }
@@ -25,7 +25,7 @@ pub struct EvalConfig {
 impl Default for EvalConfig {
     fn default() -> Self {
         Self {
-            sample: true,
+            actions: ActionChoice::Sample,
             seed: 0,
         }
     }
@@ -96,7 +96,7 @@ where
             .flat_map(|&i| hidden[i].iter().copied())
             .collect();
         let out = policy_step(policy, &layout, batch.rows(), &h0, &masks, device);
-        let actions = sample_actions(&out.log_probs, n_actions, !config.sample, &mut rng);
+        let actions = sample_actions(&out.log_probs, n_actions, config.actions, &mut rng);
         for (r, &i) in active.iter().enumerate() {
             hidden[i].copy_from_slice(&out.hidden[r * h..(r + 1) * h]);
             first[i] = false;

@@ -186,8 +186,19 @@ pub struct UpdateStats {
     pub lr: f64,
     /// The clip used.
     pub clip: f32,
-    /// Each auxiliary loss by name (before its weight), with its weight.
-    pub aux: Vec<(String, f32, f32)>,
+    /// Each auxiliary loss, in the order they were added.
+    pub aux: Vec<AuxStat>,
+}
+
+/// One auxiliary loss's mean over an update's minibatches.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AuxStat {
+    /// The loss's name (the metrics key is `<name>_loss`).
+    pub name: String,
+    /// The loss, before its weight.
+    pub loss: f32,
+    /// Its weight.
+    pub weight: f32,
 }
 
 /// A weighted auxiliary loss.
@@ -291,7 +302,11 @@ impl<A: Policy + 'static> Ppo<A> {
             aux: self
                 .aux
                 .iter()
-                .map(|(w, a)| (a.name().to_owned(), 0.0, *w))
+                .map(|(w, a)| AuxStat {
+                    name: a.name().to_owned(),
+                    loss: 0.0,
+                    weight: *w,
+                })
                 .collect(),
             ..Default::default()
         };
@@ -315,7 +330,7 @@ impl<A: Policy + 'static> Ppo<A> {
                 stats.entropy += parts[2];
                 stats.grad_norm += parts[3];
                 for (s, v) in stats.aux.iter_mut().zip(aux_values) {
-                    s.1 += v;
+                    s.loss += v;
                 }
                 count += 1.0;
             }
@@ -325,7 +340,7 @@ impl<A: Policy + 'static> Ppo<A> {
         stats.entropy /= count;
         stats.grad_norm /= count;
         for s in &mut stats.aux {
-            s.1 /= count;
+            s.loss /= count;
         }
         // Once per update: a parameter made non-finite by an earlier minibatch's step already
         // makes the next minibatch's losses non-finite, which stops the update there.

@@ -14,7 +14,7 @@ use crate::obs::ObsLayout;
 use crate::policy_step::{HostStep, policy_step};
 use crate::ppo::{Ppo, PpoConfig, UpdateStats};
 use crate::rollout::Rollout;
-use crate::sample::sample_actions;
+use crate::sample::{ActionChoice, sample_actions};
 use crate::window::{EpisodeWindow, WindowMeans};
 use crate::{Error, Result};
 
@@ -40,6 +40,24 @@ impl Default for TrainerConfig {
     }
 }
 
+/// Seconds of one update's wall time, by part.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct UpdateSeconds {
+    /// Stepping the environments (rendering observations included).
+    pub env: f64,
+    /// Rollout inference.
+    pub infer: f64,
+    /// PPO's epochs over the rollout.
+    pub learn: f64,
+}
+
+impl UpdateSeconds {
+    /// The three together.
+    pub fn total(&self) -> f64 {
+        self.env + self.infer + self.learn
+    }
+}
+
 /// What one call of [`Trainer::update`] did.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct UpdateReport {
@@ -53,8 +71,8 @@ pub struct UpdateReport {
     pub window: Option<WindowMeans>,
     /// Training episodes ended so far.
     pub episodes: u64,
-    /// Seconds spent stepping environments, in rollout inference, and learning.
-    pub seconds: [f64; 3],
+    /// Where the update's wall time went.
+    pub seconds: UpdateSeconds,
     /// Environment steps of this update.
     pub steps: u64,
 }
@@ -63,7 +81,7 @@ impl UpdateReport {
     /// Environment steps per second of wall time over this update (environments, inference
     /// and learning together).
     pub fn frames_per_second(&self) -> f64 {
-        self.steps as f64 / self.seconds.iter().sum::<f64>().max(1e-9)
+        self.steps as f64 / self.seconds.total().max(1e-9)
     }
 }
 
@@ -208,7 +226,8 @@ where
                 hidden: h_next,
             } = self.infer(&model, t, &hidden, &dev);
             hidden = h_next;
-            let actions = sample_actions(&log_probs, n_actions, false, &mut self.rng);
+            let actions =
+                sample_actions(&log_probs, n_actions, ActionChoice::Sample, &mut self.rng);
             for (i, &a) in actions.iter().enumerate() {
                 let k = t * n + i;
                 let (lp, v) = (log_probs[i * n_actions + a], values[i]);
@@ -267,7 +286,11 @@ where
             stats,
             window: self.window.means(),
             episodes: self.window.total(),
-            seconds: [t_env, t_infer, t_learn],
+            seconds: UpdateSeconds {
+                env: t_env,
+                infer: t_infer,
+                learn: t_learn,
+            },
             steps: (steps * n) as u64,
         })
     }

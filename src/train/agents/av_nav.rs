@@ -7,7 +7,7 @@ use avn_acoustics::sources::SoundSet;
 use avn_env::sensors::DepthConfig;
 use avn_env::{AudioGoalConfig, AudioGoalEnv, Preset, Scene};
 use avn_models::{AvNav, AvNavConfig, Visual};
-use avn_rl::ObsLayout;
+use avn_rl::{ActionChoice, ObsLayout};
 use burn::prelude::*;
 
 use super::RunAgent;
@@ -114,7 +114,7 @@ impl RunAgent for AvNav {
         Ok(env)
     }
 
-    fn samples_at_eval() -> bool {
-        true
+    fn eval_actions() -> ActionChoice {
+        ActionChoice::Sample
     }
 }

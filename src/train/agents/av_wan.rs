@@ -6,7 +6,7 @@ use avn_env::sensors::DepthConfig;
 use avn_env::waypoint::{WaypointConfig, WaypointEnv};
 use avn_env::{AudioGoalConfig, AudioGoalEnv, Preset};
 use avn_models::{AvWan, AvWanConfig, Visual};
-use avn_rl::{MapLayout, ObsLayout};
+use avn_rl::{ActionChoice, MapLayout, ObsLayout};
 use burn::prelude::*;
 
 use super::RunAgent;
@@ -116,7 +116,7 @@ impl RunAgent for AvWan {
         Ok(WaypointEnv::new(env, config)?)
     }
 
-    fn samples_at_eval() -> bool {
-        false
+    fn eval_actions() -> ActionChoice {
+        ActionChoice::Argmax
     }
 }

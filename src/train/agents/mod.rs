@@ -10,7 +10,7 @@ use std::sync::Arc;
 use avn_acoustics::SoundSet;
 use avn_env::{AudioGoalConfig, AudioGoalEnv, SceneEnvironment};
 use avn_models::{AudioEmbedder, AvNav, AvWan, Policy};
-use avn_rl::{ObsLayout, PolicyAction, PolicyInput};
+use avn_rl::{ActionChoice, ObsLayout, PolicyAction, PolicyInput};
 use burn::prelude::*;
 
 pub use av_nav::{layout, model_config, scene_env, with_cameras};
@@ -60,8 +60,8 @@ pub trait RunAgent: Policy + AudioEmbedder + Clone + Send + 'static {
     fn wrap(cfg: &RunConfig, world: &World, env: AudioGoalEnv, seed: u64)
     -> Result<Self::SceneEnv>;
 
-    /// Whether evaluation samples actions when `eval.sample` is unset.
-    fn samples_at_eval() -> bool;
+    /// How evaluation picks actions when `eval.sample` is unset (as the agent was released).
+    fn eval_actions() -> ActionChoice;
 }
 
 /// A scene's environment for agent `A`: the primitive one with `A`'s sensors, the sampler (when
@@ -84,6 +84,14 @@ pub fn agent_scene_env<A: RunAgent>(
         None => env,
     };
     A::wrap(cfg, world, env, seed)
+}
+
+/// How agent `A` picks its actions when `cfg` is evaluated: `eval.sample` when set, else as
+/// the agent was released ([`RunAgent::eval_actions`]).
+pub fn eval_action_choice<A: RunAgent>(cfg: &RunConfig) -> ActionChoice {
+    cfg.eval
+        .sample
+        .map_or_else(A::eval_actions, ActionChoice::sampled)
 }
 
 /// Work done with whichever agent a run trains: [`AgentKind::dispatch`] calls

@@ -280,8 +280,8 @@ fn auxiliary_losses_get_the_features_and_the_extra_views() {
     // 4 epochs × 1 minibatch.
     assert_eq!(calls.load(Ordering::SeqCst), 4);
     assert_eq!(r.stats.aux.len(), 1);
-    assert_eq!(r.stats.aux[0].0, "mock");
-    assert!(r.stats.aux[0].1 > 0.0 && r.stats.aux[0].2 == 0.1);
+    assert_eq!(r.stats.aux[0].name, "mock");
+    assert!(r.stats.aux[0].loss > 0.0 && r.stats.aux[0].weight == 0.1);
 }
 
 /// The extra views are laid out exactly when a loss declares it needs them: a loss that needs
