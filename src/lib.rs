@@ -51,5 +51,5 @@ pub mod prelude {
         SpectrogramPlan, StftConfig, read_wav, resample, write_wav,
     };
     pub use avn_augment::{AfsoSampler, AfsoSamplerConfig, MixUp, Reverse};
-    pub use avn_core::{AudioBuffer, AudioTransform, SampleRate};
+    pub use avn_core::{AudioBuffer, SampleRate};
 }

@@ -7,5 +7,5 @@ mod reverse;
 
 pub use afso_sampler::{AfsoSampler, AfsoSamplerConfig};
 pub use error::{Error, Result};
-pub use mixup::{MixUp, MixWithPool};
+pub use mixup::MixUp;
 pub use reverse::Reverse;

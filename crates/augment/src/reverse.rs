@@ -1,11 +1,12 @@
 //! Time reversal with probability `p`.
 
-use avn_core::{AudioBuffer, AudioTransform};
 use rand::{Rng, RngExt};
 
 use crate::{Error, Result};
 
-/// Reverses a sound in time with probability `p` (AFSO's reversal augmentation, `p = 0.5`).
+/// Reverses a sound in time with probability `p` (AFSO's reversal augmentation, `p = 0.5`):
+/// it draws whether to, and the [`avn_acoustics::sources::SoundId`] it is part of records the
+/// draw and reverses the clip when it is rendered.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reverse {
     p: f32,
@@ -31,14 +32,5 @@ impl Reverse {
     /// switching an ablation does not shift the RNG stream of what follows.
     pub fn draw(&self, rng: &mut dyn Rng) -> bool {
         rng.random::<f32>() < self.p
-    }
-}
-
-impl AudioTransform for Reverse {
-    /// Reverses every channel (all together) with probability `p`.
-    fn apply(&self, audio: &mut AudioBuffer, rng: &mut dyn Rng) {
-        if self.draw(rng) {
-            audio.channels_mut().for_each(|c| c.reverse());
-        }
     }
 }

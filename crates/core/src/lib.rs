@@ -8,11 +8,9 @@ pub mod seed;
 pub mod simd;
 #[cfg(feature = "testing")]
 pub mod testing;
-mod transform;
 mod units;
 
 pub use audio::AudioBuffer;
 pub use error::{Error, Result};
 pub use geometry::{FloorPlan, Vec3};
-pub use transform::{AudioTransform, Chain};
 pub use units::SampleRate;

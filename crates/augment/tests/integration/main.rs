@@ -6,9 +6,9 @@
 use avn_acoustics::SourceSampler;
 use avn_acoustics::sources::{Catalog, SoundId, SoundSet, Split};
 use avn_augment::{AfsoSamplerConfig, Error, MixUp, Reverse};
-use avn_core::{AudioBuffer, AudioTransform, SampleRate};
-use rand::SeedableRng;
+use avn_core::SampleRate;
 use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
 
 fn moments(alpha: f32) -> (f64, f64) {
     let m = MixUp::new(alpha).unwrap();
@@ -38,25 +38,18 @@ fn beta_moments_match() {
 }
 
 #[test]
-fn reversal_is_exact_and_mixing_with_itself_is_identity() {
-    let mut a = AudioBuffer::new(
-        SampleRate(4),
-        vec![vec![1.0, 2.0, 3.0], vec![4.0, 5.0, 6.0]],
-    )
-    .unwrap();
-    Reverse::new(1.0)
-        .unwrap()
-        .apply(&mut a, &mut StdRng::seed_from_u64(0));
-    assert_eq!(a.channels(), [vec![3.0, 2.0, 1.0], vec![6.0, 5.0, 4.0]]);
-    Reverse::new(0.0)
-        .unwrap()
-        .apply(&mut a, &mut StdRng::seed_from_u64(0));
-    assert_eq!(a.channel(0), [3.0, 2.0, 1.0]);
-    let x = [0.25_f32, -0.5, 1.0];
-    for lambda in [0.0, 0.3, 1.0] {
-        assert_eq!(MixUp::mix(&x, &x, lambda), x);
-    }
-    assert_eq!(MixUp::mix(&[1.0], &[0.0], 0.25), [0.25]);
+fn reversal_draws_follow_p_and_take_one_draw_each() {
+    let mut rng = StdRng::seed_from_u64(0);
+    assert!((0..100).all(|_| Reverse::new(1.0).unwrap().draw(&mut rng)));
+    assert!((0..100).all(|_| !Reverse::new(0.0).unwrap().draw(&mut rng)));
+    let half = Reverse::new(0.5).unwrap();
+    let n = (0..10_000).filter(|_| half.draw(&mut rng)).count();
+    assert!((4_700..=5_300).contains(&n), "{n} of 10 000");
+    // One draw each, whatever p: an ablation does not shift the stream.
+    let (mut a, mut b) = (StdRng::seed_from_u64(3), StdRng::seed_from_u64(3));
+    Reverse::new(0.0).unwrap().draw(&mut a);
+    Reverse::new(1.0).unwrap().draw(&mut b);
+    assert_eq!(a.random::<u64>(), b.random::<u64>());
 }
 
 #[test]
@@ -153,25 +146,3 @@ const GOLDEN: [&str; 3] = [
     "0.617*~steps_squeaky+0.383*~steps_heels",
     "0.629*guitar_e2+0.371*bird_twotone",
 ];
-
-#[test]
-fn transforms_compose_in_a_chain() {
-    use avn_core::Chain;
-    let pool = SoundSet::new(SampleRate(4), vec![("one".into(), vec![1.0; 4])]).unwrap();
-    let chain = Chain(vec![
-        Box::new(Reverse::new(1.0).unwrap()),
-        Box::new(MixUp::new(1.0).unwrap().with_pool(pool)),
-    ]);
-    let run = |seed| {
-        let mut a = AudioBuffer::mono(SampleRate(4), vec![0.0, 0.0, 0.0, 4.0]).unwrap();
-        chain.apply(&mut a, &mut StdRng::seed_from_u64(seed));
-        a
-    };
-    let a = run(5);
-    assert_eq!(a, run(5));
-    // Reversed to [4, 0, 0, 0], then λ·x + (1 − λ)·1.
-    let x = a.channel(0);
-    let one_minus_lambda = x[1];
-    assert!((0.0..=1.0).contains(&one_minus_lambda));
-    assert!((x[0] - (4.0 * (1.0 - one_minus_lambda) + one_minus_lambda)).abs() < 1e-6);
-}
