@@ -77,21 +77,19 @@ fn positive_view(c: &mut Criterion) {
         g.handles().next().expect("a node"),
         g.handles().last().expect("a node"),
     );
-    let heading = avn_env::Heading::ALL[0];
+    let at = avn_env::sensors::Listening {
+        source,
+        receiver,
+        heading: avn_env::Heading::ALL[0],
+    };
     let mut rng = SplitMixRng::new(4);
     // Warm the RIR cache: the positive shares the anchor's impulse response.
     let first = sampler.sample(&mut rng);
-    sensor
-        .observe(&scene, source, receiver, heading, &first.signal)
-        .expect("render");
+    sensor.observe(&scene, at, &first.signal).expect("render");
     c.bench_function("positive_view", |b| {
         b.iter(|| {
             let alt = sampler.sample(&mut rng);
-            black_box(
-                sensor
-                    .observe(&scene, source, receiver, heading, &alt.signal)
-                    .expect("render"),
-            )
+            black_box(sensor.observe(&scene, at, &alt.signal).expect("render"))
         })
     });
 }

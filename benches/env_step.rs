@@ -69,7 +69,15 @@ fn bench(c: &mut Criterion) {
             let at = if flip { a } else { b2 };
             black_box(
                 sensor
-                    .observe(&scene, goal, at, avn_env::Heading::North, &signal)
+                    .observe(
+                        &scene,
+                        avn_env::sensors::Listening {
+                            source: goal,
+                            receiver: at,
+                            heading: avn_env::Heading::North,
+                        },
+                        &signal,
+                    )
                     .expect("observe"),
             )
         })

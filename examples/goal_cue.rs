@@ -105,7 +105,15 @@ fn main() -> anyhow::Result<()> {
                 for (receiver, k) in g.rings_around(goal, args.ring, MAX_HOPS) {
                     for heading in Heading::ALL {
                         for (sound, signal) in signals.iter().enumerate() {
-                            let spec = sensor.observe(scene, goal, receiver, heading, signal)?;
+                            let spec = sensor.observe(
+                                scene,
+                                avn::env::sensors::Listening {
+                                    source: goal,
+                                    receiver,
+                                    heading,
+                                },
+                                signal,
+                            )?;
                             let v = spec.as_slice();
                             let level =
                                 v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64;

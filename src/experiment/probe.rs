@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use avn_core::seed::{SplitMixRng, derive};
 use avn_env::metrics::auroc;
-use avn_env::sensors::AudioSensor;
+use avn_env::sensors::{AudioSensor, Listening};
 use avn_env::{Heading, NodeHandle, SceneSet, sound_set_by_name};
 use burn::prelude::*;
 
@@ -246,7 +246,15 @@ fn observations(world: &World, spec: &ProbeSpec) -> Result<Observed> {
         for v in &views {
             for _ in 0..spec.sounds_per_view {
                 let signal = &signals[rng.below(signals.len())];
-                let s = sensor.observe(&scenes[v.scene], v.goal, v.receiver, v.heading, signal)?;
+                let s = sensor.observe(
+                    &scenes[v.scene],
+                    Listening {
+                        source: v.goal,
+                        receiver: v.receiver,
+                        heading: v.heading,
+                    },
+                    signal,
+                )?;
                 out.push(s.as_slice().to_vec());
             }
         }

@@ -72,13 +72,7 @@ fn positives_share_the_anchor_rir_differ_in_source_and_repeat_with_the_seed() {
         let key = &obs.audio_key;
         let mut again = |s: &SoundId| {
             sensor
-                .observe(
-                    scene,
-                    key.source,
-                    key.receiver,
-                    key.heading,
-                    &s.render(&sounds).unwrap(),
-                )
+                .observe(scene, key.at, &s.render(&sounds).unwrap())
                 .unwrap()
         };
         assert_eq!(&again(id), view);

@@ -8,7 +8,7 @@ use avn_core::seed::SplitMixRng;
 
 use crate::metrics::EpisodeMetrics;
 use crate::scene::{Heading, NodeHandle, Scene};
-use crate::sensors::{AudioKey, AudioSensor, DepthCamera, RirSource};
+use crate::sensors::{AudioKey, AudioSensor, DepthCamera, Listening, RirSource};
 use crate::task::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
 use crate::{Error, Result};
 
@@ -264,8 +264,7 @@ impl AudioGoalEnv {
                 reason: "belongs to another environment's scene",
             });
         }
-        self.sensor
-            .observe(&self.scene, key.source, key.receiver, key.heading, signal)
+        self.sensor.observe(&self.scene, key.at, signal)
     }
 
     /// The state of the RNG behind the sampler hooks (AFSO's draws). [`Resumable::restore`]
@@ -293,14 +292,17 @@ impl AudioGoalEnv {
     fn observe(&mut self, collided: bool) -> Result<Observation> {
         let task = self.task.as_ref().expect("observe after reset");
         let (node, heading, goal) = (task.node(), task.heading(), task.episode().goal);
+        let at = Listening {
+            source: goal,
+            receiver: node,
+            heading,
+        };
         // The episode's source and sound are fixed, so its spectrograms depend on the pose only
         // (SoundSpaces' `_spectrogram_cache`); the cache is cleared at every reset.
         let (spectrogram, intensity) = match self.spectrograms.get(&(node, heading)) {
             Some(s) => s.clone(),
             None => {
-                let s = self
-                    .sensor
-                    .observe(&self.scene, goal, node, heading, &self.signal)?;
+                let s = self.sensor.observe(&self.scene, at, &self.signal)?;
                 let i = crate::mapping::onset_intensity(self.sensor.last_waveform());
                 self.spectrograms.insert((node, heading), (s.clone(), i));
                 (s, i)
@@ -309,19 +311,13 @@ impl AudioGoalEnv {
         let extra_view = match &self.sampler {
             Some((sampler, hooks)) if hooks.extra_view => {
                 let alt = sampler.sample(&mut self.rng);
-                Some((
-                    self.sensor
-                        .observe(&self.scene, goal, node, heading, &alt.signal)?,
-                    alt.id,
-                ))
+                Some((self.sensor.observe(&self.scene, at, &alt.signal)?, alt.id))
             }
             _ => None,
         };
         let audio_key = AudioKey {
             scene: self.scene.id().to_owned(),
-            source: goal,
-            receiver: node,
-            heading,
+            at,
             sound: self.sound.clone(),
         };
         let scene = &self.scene;

@@ -8,26 +8,24 @@ use avn_acoustics::{
     SpectrogramConfig, SpectrogramPlan, SpectrogramScratch,
 };
 
-use super::RirSource;
+use super::{Listening, RirSource};
 use crate::Result;
-use crate::scene::{Heading, NodeHandle, Scene};
+use crate::scene::Scene;
 
 /// What made an observation's audio: enough to render it again with any source signal.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AudioKey {
     /// The scene's id.
     pub scene: String,
-    /// Where the source stands.
-    pub source: NodeHandle,
-    /// Where the agent stands.
-    pub receiver: NodeHandle,
-    /// Where the agent faces.
-    pub heading: Heading,
+    /// Where the source stands and where the agent stands and faces (flattened: the same
+    /// fields as before it was one value).
+    #[serde(flatten)]
+    pub at: Listening,
     /// What the source played.
     pub sound: avn_acoustics::SoundId,
 }
 
-type CacheKey = (String, NodeHandle, NodeHandle, Heading);
+type CacheKey = (String, Listening);
 
 struct Cached {
     plan: Arc<FirstNPlan>,
@@ -112,17 +110,15 @@ impl AudioSensor {
     fn spectrum(
         &mut self,
         scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
+        at: Listening,
     ) -> Result<(Arc<FirstNPlan>, Arc<RirSpectrum>)> {
         self.clock += 1;
-        let key = (scene.id().to_owned(), source, receiver, heading);
+        let key = (scene.id().to_owned(), at);
         if let Some(c) = self.cache.get_mut(&key) {
             c.last_used = self.clock;
             return Ok((Arc::clone(&c.plan), Arc::clone(&c.spectrum)));
         }
-        let rir = self.rirs.rir(scene, source, receiver, heading)?;
+        let rir = self.rirs.rir(scene, at)?;
         let len = rir.n_frames();
         let plan = match self.plans.get(&len) {
             Some(p) => Arc::clone(p),
@@ -156,8 +152,8 @@ impl AudioSensor {
         Ok((plan, spectrum))
     }
 
-    /// The spectrogram of `signal` (one second, mono) heard at `receiver` facing `heading` from
-    /// `source`, written into `out` (shape [`AudioSensor::shape`]).
+    /// The spectrogram of `signal` (one second, mono) heard `at` a listening pose of `scene`,
+    /// written into `out` (shape [`AudioSensor::shape`]).
     ///
     /// # Errors
     /// Errors of the RIR source.
@@ -167,13 +163,11 @@ impl AudioSensor {
     pub fn observe_into(
         &mut self,
         scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
+        at: Listening,
         signal: &[f32],
         out: &mut Spectrogram,
     ) -> Result<()> {
-        let (plan, spectrum) = self.spectrum(scene, source, receiver, heading)?;
+        let (plan, spectrum) = self.spectrum(scene, at)?;
         let fft_len = plan.fft_len();
         let (scratch, src) = self
             .conv_scratch
@@ -189,16 +183,9 @@ impl AudioSensor {
     ///
     /// # Errors
     /// Errors of the RIR source.
-    pub fn observe(
-        &mut self,
-        scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
-        signal: &[f32],
-    ) -> Result<Spectrogram> {
+    pub fn observe(&mut self, scene: &Scene, at: Listening, signal: &[f32]) -> Result<Spectrogram> {
         let mut out = self.spectrogram.make_output(2);
-        self.observe_into(scene, source, receiver, heading, signal, &mut out)?;
+        self.observe_into(scene, at, signal, &mut out)?;
         Ok(out)
     }
 }

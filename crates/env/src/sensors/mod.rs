@@ -7,4 +7,4 @@ mod rir_source;
 
 pub use audio::{AudioKey, AudioSensor};
 pub use depth::{DepthCamera, DepthConfig, material_colour};
-pub use rir_source::{EAR_HEIGHT_M, RenderedRirs, RirSource, SOURCE_HEIGHT_M};
+pub use rir_source::{EAR_HEIGHT_M, Listening, RenderedRirs, RirSource, SOURCE_HEIGHT_M};

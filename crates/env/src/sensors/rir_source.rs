@@ -8,20 +8,40 @@ use avn_core::{AudioBuffer, SampleRate, Vec3};
 use crate::Result;
 use crate::scene::{Heading, NodeHandle, Scene};
 
-/// Binaural impulse responses for (source node, receiver node, heading) of a scene: rendered
+/// Where a sound is heard in a scene: the node the source stands on, the node the listener
+/// stands on and the way the listener faces. With the scene it names one binaural impulse
+/// response (SoundSpaces names its files by it, `{heading}/{receiver}_{source}.wav`), so the
+/// [`RirSource`], the audio sensor's cache and an observation's
+/// [`AudioKey`](super::AudioKey) share this one value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub struct Listening {
+    /// Where the source stands.
+    pub source: NodeHandle,
+    /// Where the listener stands.
+    pub receiver: NodeHandle,
+    /// Where the listener faces.
+    pub heading: Heading,
+}
+
+impl Listening {
+    /// The pose of a listener at `receiver` facing `heading`, the source at `source`.
+    pub fn new(source: NodeHandle, receiver: NodeHandle, heading: Heading) -> Self {
+        Self {
+            source,
+            receiver,
+            heading,
+        }
+    }
+}
+
+/// Binaural impulse responses for a [`Listening`] of a scene: rendered
 /// from the geometry here, read from SoundSpaces' files by the data readers.
 pub trait RirSource: Send + Sync {
-    /// The response heard at `receiver` facing `heading` from a source standing at `source`.
+    /// The response heard `at` a listening pose of `scene`.
     ///
     /// # Errors
     /// Implementation-specific (a file that cannot be read, a position the renderer rejects).
-    fn rir(
-        &self,
-        scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
-    ) -> Result<AudioBuffer>;
+    fn rir(&self, scene: &Scene, at: Listening) -> Result<AudioBuffer>;
 
     /// The sample rate of every response.
     fn sample_rate(&self) -> SampleRate;
@@ -70,13 +90,12 @@ impl RenderedRirs {
 }
 
 impl RirSource for RenderedRirs {
-    fn rir(
-        &self,
-        scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
-    ) -> Result<AudioBuffer> {
+    fn rir(&self, scene: &Scene, at: Listening) -> Result<AudioBuffer> {
+        let Listening {
+            source,
+            receiver,
+            heading,
+        } = at;
         let g = scene.graph();
         let lift = |p: Vec3, h: f64| Vec3::new(p.x, p.y, h);
         let (s, r) = (

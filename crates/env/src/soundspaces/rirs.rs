@@ -8,8 +8,8 @@ use avn_acoustics::{ChannelRule, read_wav};
 use avn_core::{AudioBuffer, SampleRate};
 
 use super::dataset::Layout;
-use crate::scene::{Heading, NodeHandle, Scene};
-use crate::sensors::RirSource;
+use crate::scene::Scene;
+use crate::sensors::{Listening, RirSource};
 use crate::{Error, Result};
 
 /// Reads `binaural_rirs/{dataset}/{scene}/{azimuth}/{receiver}_{source}.wav` on demand
@@ -37,13 +37,12 @@ impl SoundSpacesRirs {
     }
 
     /// The file of one response.
-    pub fn path(
-        &self,
-        scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
-    ) -> PathBuf {
+    pub fn path(&self, scene: &Scene, at: Listening) -> PathBuf {
+        let Listening {
+            source,
+            receiver,
+            heading,
+        } = at;
         let g = scene.graph();
         self.layout.rir_path(
             scene.id(),
@@ -55,14 +54,8 @@ impl SoundSpacesRirs {
 }
 
 impl RirSource for SoundSpacesRirs {
-    fn rir(
-        &self,
-        scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        heading: Heading,
-    ) -> Result<AudioBuffer> {
-        let path = self.path(scene, source, receiver, heading);
+    fn rir(&self, scene: &Scene, at: Listening) -> Result<AudioBuffer> {
+        let path = self.path(scene, at);
         let rate = self.sample_rate();
         match read_wav(&path, ChannelRule::Stereo) {
             Ok(rir) => Ok(AudioBuffer::new(rate, rir.into_channels())?),

@@ -10,6 +10,7 @@ use super::dataset::Layout;
 use super::scene::{EdgeSource, load_scene};
 use super::{LoadOptions, SoundSpacesData};
 use crate::scene::{Heading, NodeHandle, Scene};
+use crate::sensors::Listening;
 
 /// One scene's metadata.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -197,7 +198,12 @@ fn split_summary(
             for r in g.handles().filter(|r| reach[r.index()] != u32::MAX) {
                 for h in Heading::ALL {
                     out.rirs_needed += 1;
-                    let path = rirs.path(&scene, goal, r, h);
+                    let at = Listening {
+                        source: goal,
+                        receiver: r,
+                        heading: h,
+                    };
+                    let path = rirs.path(&scene, at);
                     if path.is_file() {
                         present.push(path);
                     } else {

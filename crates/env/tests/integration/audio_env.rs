@@ -5,7 +5,7 @@ use std::sync::Arc;
 use avn_acoustics::sources::{Catalog, ClipRef, SoundSet, Source};
 use avn_acoustics::{RirConfig, SoundId, SourceSampler};
 use avn_core::SampleRate;
-use avn_env::sensors::{AudioSensor, RenderedRirs, RirSource};
+use avn_env::sensors::{AudioSensor, Listening, RenderedRirs, RirSource};
 use avn_env::{
     Action, AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSampling, Preset, SamplerHooks,
     Scene,
@@ -62,9 +62,9 @@ fn observations_have_the_soundspaces_shape_and_keys() {
     assert!(obs.spectrogram.as_slice().iter().any(|&v| v > 0.0));
     assert_eq!(
         (
-            obs.audio_key.source,
-            obs.audio_key.receiver,
-            obs.audio_key.heading
+            obs.audio_key.at.source,
+            obs.audio_key.at.receiver,
+            obs.audio_key.at.heading
         ),
         (ep.goal, ep.start, ep.heading)
     );
@@ -113,13 +113,7 @@ fn afso_hooks_share_the_rir_and_are_reproducible() {
     let (view, id) = a.extra_view.clone().unwrap();
     let mut sensor = AudioSensor::new(rirs.clone(), 64 << 20).unwrap();
     let again = sensor
-        .observe(
-            &scene,
-            a.audio_key.source,
-            a.audio_key.receiver,
-            a.audio_key.heading,
-            &id.render(&sounds).unwrap(),
-        )
+        .observe(&scene, a.audio_key.at, &id.render(&sounds).unwrap())
         .unwrap();
     assert_eq!(view, again);
     assert!(b.extra_view.is_some());
@@ -176,7 +170,15 @@ fn the_rir_cache_respects_its_cap() {
     let goal = g.handles().next().unwrap();
     for n in g.handles().take(6) {
         sensor
-            .observe(&scene, goal, n, avn_env::Heading::North, &signal)
+            .observe(
+                &scene,
+                Listening {
+                    source: goal,
+                    receiver: n,
+                    heading: avn_env::Heading::North,
+                },
+                &signal,
+            )
             .unwrap();
         assert!(
             sensor.cache_bytes() <= 600_000 || sensor.cache_bytes() < 400_000,
@@ -432,7 +434,9 @@ fn rendered_rirs_are_node_to_node_at_ear_height() {
         Vec3::new(p.x, p.y, z)
     };
     let mut renderer = RirConfig::default().build().unwrap();
-    let ours = rirs.rir(&scene, goal, next, heading).unwrap();
+    let ours = rirs
+        .rir(&scene, Listening::new(goal, next, heading))
+        .unwrap();
     let level = renderer
         .render(
             plan,
@@ -458,7 +462,7 @@ fn rendered_rirs_are_node_to_node_at_ear_height() {
     };
     let on_goal: Vec<_> = Heading::ALL
         .iter()
-        .map(|&h| rirs.rir(&scene, goal, goal, h).unwrap())
+        .map(|&h| rirs.rir(&scene, Listening::new(goal, goal, h)).unwrap())
         .collect();
     assert!(
         on_goal

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use avn_acoustics::{ChannelRule, ResamplerConfig, read_wav, resample_with};
 use avn_core::Vec3;
 use avn_core::testing::testdata;
-use avn_env::sensors::RirSource;
+use avn_env::sensors::{Listening, RirSource};
 use avn_env::soundspaces::{
     Dataset, DatasetSummary, EdgeSource, Layout, LoadOptions, RirCheck, SoundSpacesData,
     load_scene, read_graph_pickle, read_points,
@@ -117,7 +117,7 @@ fn rirs_are_read_for_every_azimuth_folder() {
     let (src, rcv) = (by_id(g, 0), by_id(g, 10));
     let mut seen = Vec::new();
     for h in Heading::ALL {
-        let rir = data.rirs.rir(scene, src, rcv, h).unwrap();
+        let rir = data.rirs.rir(scene, Listening::new(src, rcv, h)).unwrap();
         let path = layout.rir_path(SCENE, h.degrees() as u32, 10, 0);
         let file = read_wav(&path, ChannelRule::Stereo).unwrap();
         assert_eq!(rir.channels(), file.channels(), "{}", path.display());
@@ -383,7 +383,7 @@ fn a_missing_rir_is_an_error_and_an_unreadable_one_is_silence_counted() {
     std::fs::remove_file(&missing).unwrap();
     let e = data
         .rirs
-        .rir(scene, src, rcv, Heading::East)
+        .rir(scene, Listening::new(src, rcv, Heading::East))
         .unwrap_err()
         .to_string();
     assert!(
@@ -393,7 +393,10 @@ fn a_missing_rir_is_an_error_and_an_unreadable_one_is_silence_counted() {
 
     let broken = layout.rir_path(SCENE, 180, 10, 0);
     std::fs::write(&broken, b"RIFF not really").unwrap();
-    let rir = data.rirs.rir(scene, src, rcv, Heading::South).unwrap();
+    let rir = data
+        .rirs
+        .rir(scene, Listening::new(src, rcv, Heading::South))
+        .unwrap();
     assert_eq!(
         (rir.n_channels(), rir.n_frames(), rir.peak()),
         (2, 16_000, 0.0)

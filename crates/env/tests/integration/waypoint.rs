@@ -6,11 +6,9 @@ use std::sync::Arc;
 use avn_acoustics::sources::Catalog;
 use avn_core::{AudioBuffer, SampleRate, Vec3};
 use avn_env::mapping::MapConfig;
-use avn_env::sensors::{DepthConfig, RirSource};
+use avn_env::sensors::{DepthConfig, Listening, RirSource};
 use avn_env::waypoint::{ActionMap, WaypointConfig, WaypointEnv};
-use avn_env::{
-    AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSpec, Heading, NodeHandle, Resumable, Scene,
-};
+use avn_env::{AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSpec, Heading, Resumable, Scene};
 
 use crate::mapping::room_with_box;
 
@@ -18,14 +16,8 @@ use crate::mapping::room_with_box;
 struct ClickRirs;
 
 impl RirSource for ClickRirs {
-    fn rir(
-        &self,
-        scene: &Scene,
-        source: NodeHandle,
-        receiver: NodeHandle,
-        _heading: Heading,
-    ) -> avn_env::Result<AudioBuffer> {
-        let d = scene.graph().geodesic_m(source, receiver) as f32;
+    fn rir(&self, scene: &Scene, at: Listening) -> avn_env::Result<AudioBuffer> {
+        let d = scene.graph().geodesic_m(at.source, at.receiver) as f32;
         let mut ch = vec![0.0; 64];
         ch[0] = 1.0 / (1.0 + d);
         Ok(AudioBuffer::new(SampleRate(16_000), vec![ch.clone(), ch])?)

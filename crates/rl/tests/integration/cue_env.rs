@@ -51,9 +51,11 @@ impl CueEnv {
             heading: Heading::ALL[0],
             audio_key: AudioKey {
                 scene: "cue".into(),
-                source: NodeHandle(0),
-                receiver: NodeHandle(0),
-                heading: Heading::ALL[0],
+                at: avn_env::sensors::Listening {
+                    source: NodeHandle(0),
+                    receiver: NodeHandle(0),
+                    heading: Heading::ALL[0],
+                },
                 sound: SoundId::named("cue"),
             },
             pointgoal: [0.0, 0.0],
