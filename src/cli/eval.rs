@@ -7,7 +7,7 @@ use avn::train::{RunConfig, World};
 use avn_env::listening::{DirectionFollower, evaluate_listening};
 use avn_env::metrics::MeanCi;
 use avn_env::task::{OracleAgent, RandomAgent, evaluate};
-use avn_env::{Aggregate, AudioGoalConfig, AudioGoalEnv, EpisodeSpec};
+use avn_env::{Aggregate, AudioGoalConfig, EpisodeSpec};
 
 /// Episodes of an embedded evaluation when `--episodes` is not given.
 const EMBEDDED_EPISODES: usize = 200;
@@ -142,12 +142,11 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                     .filter(|e| e.scene_id == id)
                     .cloned()
                     .collect();
-                let mut env = AudioGoalEnv::new(
+                let mut env = avn::train::primitive_env(
+                    &world,
                     Arc::new(scene),
                     sound_set.clone(),
-                    world.rirs.clone(),
                     cfg,
-                    256 << 20,
                     args.seed,
                 )?;
                 all.extend(evaluate_listening(

@@ -4,13 +4,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use avn::train::AgentKind;
-use avn_acoustics::RirConfig;
-use avn_env::listening::{DirectionFollower, ListeningAgent};
-use avn_env::sensors::{RenderedRirs, RirSource};
-use avn_env::task::{NavAgent, OracleAgent, RandomAgent};
-use avn_env::{
-    AudioGoal, AudioGoalConfig, AudioGoalEnv, Environment, EpisodeSampling, Preset, Scene,
-};
+use avn_env::listening::{DirectionFollower, ListeningAgent, run_listening_episode};
+use avn_env::task::{NavAgent, OracleAgent, RandomAgent, run_episode};
+use avn_env::{AudioGoalConfig, AudioGoalEnv, EpisodeSampling, Preset, Scene};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -66,7 +62,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     };
     let (scene, ep, sounds) = match (&data, &args.split) {
         (Some(world), Some(split)) => {
-            let (pairs, sounds) = world.scene_episodes(split, "", 0, None, 0, "")?;
+            let (pairs, sounds) = world.split_episodes(split, None)?;
             let total: usize = pairs.iter().map(|(_, e)| e.len()).sum();
             let (scene, ep) = pairs
                 .into_iter()
@@ -117,28 +113,25 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             } else {
                 Box::new(RandomAgent::new(args.seed))
             };
-            let mut task = AudioGoal::reset(&scene, &ep, cfg)?;
-            agent.reset(&scene, &task);
-            while !task.is_done() {
-                let a = agent.act(&scene, &task);
-                task.step(&scene, a);
-            }
+            let task = run_episode(&scene, &ep, agent.as_mut(), cfg)?;
             (task.trajectory().to_vec(), task.metrics())
         }
         "direction-follower" | "trained" => {
             let (mut env, mut agent): (AudioGoalEnv, Box<dyn ListeningAgent>) = match trained {
                 Some((run_cfg, run_world, model)) => {
                     let world = data.unwrap_or(run_world);
-                    let m = avn::train::model_config(&run_cfg, world.preset)?;
-                    let env = avn::train::scene_env(
+                    let env = avn::train::agent_scene_env::<avn_models::AvNav>(
+                        &run_cfg,
                         &world,
                         scene.clone(),
                         sounds.clone(),
-                        &m,
-                        avn::train::task(&run_cfg),
+                        None,
                         args.seed,
                     )?;
-                    let layout = avn::train::layout(&m, false);
+                    let layout = avn::train::layout(
+                        &avn::train::model_config(&run_cfg, world.preset)?,
+                        false,
+                    );
                     let agent = avn_rl::PolicyAgent::new(
                         model,
                         layout,
@@ -149,35 +142,27 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                     (env, Box::new(agent))
                 }
                 None => {
-                    let rirs: Arc<dyn RirSource> = match &data {
-                        Some(world) => Arc::clone(&world.rirs),
-                        None => Arc::new(RenderedRirs::new(RirConfig {
-                            sample_rate: scene.preset().params().sample_rate,
-                            ..RirConfig::default()
-                        })?),
+                    let world = match data {
+                        Some(world) => world,
+                        None => {
+                            let mut c = avn::train::RunConfig::default();
+                            c.world.preset = scene.preset();
+                            avn::train::World::new(&c)?
+                        }
                     };
-                    let env = AudioGoalEnv::new(
+                    let env = avn::train::primitive_env(
+                        &world,
                         scene.clone(),
                         sounds.clone(),
-                        rirs,
                         cfg,
-                        256 << 20,
                         args.seed,
                     )?;
                     (env, Box::new(DirectionFollower::default()))
                 }
             };
-            let mut obs = env.reset(&ep)?;
-            agent.reset(&obs);
-            loop {
-                let step = env.step(&agent.act(&obs))?;
-                if step.terminated || step.truncated {
-                    break;
-                }
-                obs = step.observation;
-            }
-            let task = env.task().expect("reset made a task");
-            (task.trajectory().to_vec(), task.metrics())
+            let metrics = run_listening_episode(&mut env, &ep, agent.as_mut())?;
+            let task = env.task().expect("the episode ran");
+            (task.trajectory().to_vec(), metrics)
         }
         other => anyhow::bail!("unknown agent {other:?}: use oracle, random or direction-follower"),
     };

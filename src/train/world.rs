@@ -128,6 +128,27 @@ impl World {
         }
     }
 
+    /// The scenes of the SoundSpaces split `split` with their episodes (the first `limit` in
+    /// file order, if given), and the sounds they name.
+    ///
+    /// # Errors
+    /// The embedded world (its episodes are drawn on its scenes: [`World::scene_episodes`]); an
+    /// unknown split; data files that cannot be read.
+    pub fn split_episodes(
+        &self,
+        split: &str,
+        limit: Option<usize>,
+    ) -> Result<(SceneEpisodes, SoundSet)> {
+        match self.data {
+            WorldData::SoundSpaces(_) => self.scene_episodes(split, "", 0, limit, 0, ""),
+            WorldData::Embedded => Err(invalid(
+                "split",
+                split,
+                "the embedded world has no episode files; its episodes are drawn on its scenes",
+            )),
+        }
+    }
+
     /// The scenes of `set` with their episodes, and the sounds those play.
     ///
     /// Embedded: the scene set's homes, `per_scene` episodes drawn on each (seeded by `seed` and

@@ -111,19 +111,32 @@ pub fn evaluate_listening(
     episodes: &[EpisodeSpec],
     agent: &mut dyn ListeningAgent,
 ) -> Result<Vec<EpisodeMetrics>> {
-    let mut out = Vec::with_capacity(episodes.len());
-    for ep in episodes {
-        let mut obs = env.reset(ep)?;
-        agent.reset(&obs);
-        loop {
-            let a = agent.act(&obs);
-            let step = env.step(&a)?;
-            if step.terminated || step.truncated {
-                break;
-            }
-            obs = step.observation;
+    episodes
+        .iter()
+        .map(|ep| run_listening_episode(env, ep, agent))
+        .collect()
+}
+
+/// Runs `agent` through `env` on one episode to its end and returns its metrics; the
+/// finished task (its trajectory) stays in `env` ([`AudioGoalEnv::task`]) until the next
+/// reset. The episode loop of [`evaluate_listening`] and `avn render-episode`.
+///
+/// # Errors
+/// Errors of the environment's reset and step.
+pub fn run_listening_episode(
+    env: &mut AudioGoalEnv,
+    episode: &EpisodeSpec,
+    agent: &mut dyn ListeningAgent,
+) -> Result<EpisodeMetrics> {
+    let mut obs = env.reset(episode)?;
+    agent.reset(&obs);
+    loop {
+        let a = agent.act(&obs);
+        let step = env.step(&a)?;
+        if step.terminated || step.truncated {
+            break;
         }
-        out.push(env.task().expect("reset made a task").metrics());
+        obs = step.observation;
     }
-    Ok(out)
+    Ok(env.task().expect("reset made a task").metrics())
 }

@@ -148,13 +148,27 @@ pub fn evaluate(
                     value: ep.scene_id.clone(),
                     reason: "no such scene in the evaluation set",
                 })?;
-            let mut task = AudioGoal::reset(scene, ep, config)?;
-            agent.reset(scene, &task);
-            while !task.is_done() {
-                let a = agent.act(scene, &task);
-                task.step(scene, a);
-            }
-            Ok(task.metrics())
+            Ok(run_episode(scene, ep, agent, config)?.metrics())
         })
         .collect()
+}
+
+/// Runs `agent` on one episode of `scene` to its end and returns the finished task (its
+/// metrics and trajectory): the episode loop of [`evaluate`] and `avn render-episode`.
+///
+/// # Errors
+/// An episode whose nodes are not on the scene's graph.
+pub fn run_episode(
+    scene: &Scene,
+    episode: &EpisodeSpec,
+    agent: &mut dyn NavAgent,
+    config: AudioGoalConfig,
+) -> Result<AudioGoal> {
+    let mut task = AudioGoal::reset(scene, episode, config)?;
+    agent.reset(scene, &task);
+    while !task.is_done() {
+        let a = agent.act(scene, &task);
+        task.step(scene, a);
+    }
+    Ok(task)
 }
