@@ -39,7 +39,7 @@ pub use record::EvalRecord;
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};
-pub use trainer::{AgentTrainer, aux_losses, build_trainer};
+pub use trainer::{AgentTrainer, Devices, aux_losses, build_trainer, build_trainer_on};
 pub use world::{
     MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,
 };

@@ -20,12 +20,45 @@ use super::world::World;
 /// The trainer of agent `A` on its environments.
 pub type AgentTrainer<A> = Trainer<A, MultiSceneEnv<<A as RunAgent>::SceneEnv>>;
 
-/// Builds a trainer of agent `A` for `cfg` (fresh weights from the seed).
+/// The devices a run trains on: the learner's (with autodiff) and rollout inference's (the
+/// plain device under it). Environments always step on the CPU's thread pool.
+#[derive(Clone, Debug)]
+pub struct Devices {
+    /// Where the model learns (an autodiff device).
+    pub train: Device,
+    /// Where rollouts are inferred.
+    pub infer: Device,
+}
+
+impl Devices {
+    /// burn-flex on the CPU, where avn's own kernels run.
+    pub fn cpu() -> Self {
+        Self {
+            train: Device::flex().autodiff(),
+            infer: Device::flex(),
+        }
+    }
+}
+
+/// Builds a trainer of agent `A` for `cfg` (fresh weights from the seed) on the CPU
+/// ([`Devices::cpu`]).
 ///
 /// # Errors
 /// Invalid settings; environment errors.
 pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<AgentTrainer<A>> {
-    let dev = Device::flex().autodiff();
+    build_trainer_on(cfg, world, Devices::cpu())
+}
+
+/// [`build_trainer`] on `devices`.
+///
+/// # Errors
+/// Invalid settings; environment errors.
+pub fn build_trainer_on<A: RunAgent>(
+    cfg: &RunConfig,
+    world: &World,
+    devices: Devices,
+) -> Result<AgentTrainer<A>> {
+    let Devices { train: dev, infer } = devices;
     let model = A::init(cfg, world, cfg.train.seed, &dev)?;
     let aux = aux_losses::<A>(cfg)?;
     let needs = aux
@@ -48,6 +81,7 @@ pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<Agen
         envs,
         A::layout(cfg, world, needs.extra_views)?,
         cfg.train.seed,
+        infer,
     )?)
 }
 

@@ -118,7 +118,9 @@ where
     E::Snapshot: Send + Sync,
 {
     /// A trainer whose learner is `ppo` (model on an autodiff device), stepping `envs`, with
-    /// its own RNG (action draws, minibatch shuffles, auxiliary losses) from `seed`. Resets the
+    /// its own RNG (action draws, minibatch shuffles, auxiliary losses) from `seed`; rollout
+    /// inference runs on `infer_device`, the plain device under the learner's autodiff one (the
+    /// model is taken off autodiff with `Module::valid()`, which keeps its device). Resets the
     /// environments.
     ///
     /// # Errors
@@ -131,6 +133,7 @@ where
         mut envs: VecEnv<E>,
         layout: ObsLayout,
         seed: u64,
+        infer_device: Device,
     ) -> Result<Self> {
         config.ppo.validate(envs.len())?;
         if config.num_steps == 0 || config.num_updates == 0 {
@@ -171,7 +174,7 @@ where
             frames: 0,
             window: EpisodeWindow::new(50),
             episode_return: vec![0.0; n],
-            infer_device: Device::flex(),
+            infer_device,
         })
     }
 

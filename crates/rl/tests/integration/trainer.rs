@@ -89,6 +89,7 @@ fn try_trainer(
         VecEnv::new(envs, iters).unwrap(),
         layout,
         seed,
+        Device::flex(),
     )
 }
 
