@@ -71,21 +71,12 @@ pub fn bench_train(
     let layout = layout(&m, false);
     let infer = |b: usize| -> f64 {
         // Zero observations: the cost does not depend on the values.
-        let spec = vec![0.0; b * layout.spec_len()];
-        let visual = vec![0.0; b * layout.visual_len()];
-        let pointgoal = vec![0.0; b * layout.pointgoal_len()];
-        let maps = vec![0.0; b * layout.maps_len()];
-        let rows = avn_rl::HostRows {
-            spec: &spec,
-            visual: &visual,
-            pointgoal: &pointgoal,
-            maps: &maps,
-        };
+        let batch = avn_rl::ObsRows::new(layout, b);
         let (hidden, masks) = (vec![0.0; b * m.hidden], vec![1.0; b]);
         let mut times = Vec::new();
         for k in 0..repeats * 10 + 3 {
             let clock = Instant::now();
-            let out = policy_step(&model, &layout, rows, &hidden, &masks, &dev);
+            let out = policy_step(&model, &layout, batch.all(), &hidden, &masks, &dev);
             std::hint::black_box(out);
             if k >= 3 {
                 times.push(clock.elapsed().as_secs_f64() * 1e3);

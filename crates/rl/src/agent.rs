@@ -66,7 +66,7 @@ impl<A: Policy> PolicyAgent<A> {
         let out = policy_step(
             &self.policy,
             &self.layout,
-            batch.rows(),
+            batch.all(),
             &self.hidden,
             &mask,
             &self.device,

@@ -19,6 +19,7 @@ use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
 
 use crate::input::{PolicyAction, PolicyInput};
+use crate::obs_rows::ObsField;
 use crate::trainer::Trainer;
 use crate::window::EpisodeWindow;
 use crate::{Error, Result};
@@ -271,7 +272,7 @@ where
             .collect();
         let (rows, masks) = self.rollout.slot(0);
         let n = self.envs.len();
-        let extra = &self.rollout.extra[..n * self.layout.extra_len()];
+        let extra = &self.rollout.obs.field(ObsField::ExtraView)[..n * self.layout.extra_len()];
         let envs = serde_json::to_vec(&(
             self.rng.state(),
             self.update,

@@ -7,72 +7,23 @@ use burn::tensor::activation::log_softmax;
 
 use crate::Result;
 use crate::input::PolicyInput;
-use crate::obs::{HostRows, ObsLayout, ObsSlots};
-
-/// Host buffers of `rows` observations (what [`ObsLayout::write`] makes), without extra views.
-#[derive(Clone, Debug)]
-pub struct HostBatch {
-    /// Spectrograms, `rows · spec_len`.
-    pub spec: Vec<f32>,
-    /// Images, `rows · visual_len`.
-    pub visual: Vec<f32>,
-    /// Point goals, `rows · pointgoal_len`.
-    pub pointgoal: Vec<f32>,
-    /// Maps, `rows · maps_len`.
-    pub maps: Vec<f32>,
-}
-
-impl HostBatch {
-    /// The buffers as [`HostRows`].
-    pub fn rows(&self) -> HostRows<'_> {
-        HostRows {
-            spec: &self.spec,
-            visual: &self.visual,
-            pointgoal: &self.pointgoal,
-            maps: &self.maps,
-        }
-    }
-}
+use crate::obs::{HostRows, ObsLayout};
+use crate::obs_rows::ObsRows;
 
 impl ObsLayout {
-    /// The host buffers of `observations`, one row each (extra views are left out).
+    /// The rows of `observations`, one each, without extra views (what inference takes).
     ///
     /// # Errors
     /// An observation that does not fit the layout.
     pub fn host_batch<'a, O: PolicyInput + 'a>(
         &self,
         observations: impl ExactSizeIterator<Item = &'a O>,
-    ) -> Result<HostBatch> {
+    ) -> Result<ObsRows> {
         let layout = ObsLayout {
             extra_views: false,
             ..*self
         };
-        let m = observations.len();
-        let (sl, vl, pl, ml) = (
-            layout.spec_len(),
-            layout.visual_len(),
-            layout.pointgoal_len(),
-            layout.maps_len(),
-        );
-        let mut b = HostBatch {
-            spec: vec![0.0; m * sl],
-            visual: vec![0.0; m * vl],
-            pointgoal: vec![0.0; m * pl],
-            maps: vec![0.0; m * ml],
-        };
-        for (r, obs) in observations.enumerate() {
-            layout.write(
-                obs,
-                ObsSlots {
-                    spec: &mut b.spec[r * sl..(r + 1) * sl],
-                    visual: &mut b.visual[r * vl..(r + 1) * vl],
-                    pointgoal: &mut b.pointgoal[r * pl..(r + 1) * pl],
-                    maps: &mut b.maps[r * ml..(r + 1) * ml],
-                    extra: &mut [],
-                },
-            )?;
-        }
-        Ok(b)
+        ObsRows::from_observations(layout, observations)
     }
 }
 

@@ -10,7 +10,7 @@ use burn::prelude::*;
 use crate::advantage::{gae, normalise};
 use crate::finite::{ensure_finite, ensure_finite_parameters};
 use crate::grad_clip::clip_global_norm;
-use crate::obs::HostRows;
+use crate::obs_rows::ObsField;
 use crate::ppo_loss::{PpoBatch, ppo_loss};
 use crate::rollout::Rollout;
 use crate::{Error, Result};
@@ -363,14 +363,7 @@ impl<A: Policy + 'static> Ppo<A> {
         let dev = &self.device;
         let (steps, n, m) = (r.steps, r.n_envs, envs.len());
         let rows = steps * m;
-        let (sl, vl) = (r.layout.spec_len(), r.layout.visual_len());
-        let (pl, el) = (r.layout.pointgoal_len(), r.layout.extra_len());
-        let ml = r.layout.maps_len();
-        let mut spec = Vec::with_capacity(rows * sl);
-        let mut visual = Vec::with_capacity(rows * vl);
-        let mut pg = Vec::with_capacity(rows * pl);
-        let mut maps = Vec::with_capacity(rows * ml);
-        let mut extra = Vec::with_capacity(rows * el);
+        let mut picked = Vec::with_capacity(rows);
         let (mut masks, mut acts, mut old_lp, mut old_v, mut a, mut ret) = (
             Vec::with_capacity(rows),
             Vec::with_capacity(rows),
@@ -382,11 +375,7 @@ impl<A: Policy + 'static> Ppo<A> {
         for t in 0..steps {
             for &i in envs {
                 let k = t * n + i;
-                spec.extend_from_slice(&r.spec[k * sl..(k + 1) * sl]);
-                visual.extend_from_slice(&r.visual[k * vl..(k + 1) * vl]);
-                pg.extend_from_slice(&r.pointgoal[k * pl..(k + 1) * pl]);
-                maps.extend_from_slice(&r.maps[k * ml..(k + 1) * ml]);
-                extra.extend_from_slice(&r.extra[k * el..(k + 1) * el]);
+                picked.push(k);
                 masks.push(r.masks[k]);
                 acts.push(r.actions[k]);
                 old_lp.push(r.log_probs[k]);
@@ -395,22 +384,14 @@ impl<A: Policy + 'static> Ppo<A> {
                 ret.push(returns[k]);
             }
         }
+        let minibatch = r.obs.gather(&picked);
         let h = r.hidden_size;
         let h0: Vec<f32> = envs
             .iter()
             .flat_map(|&i| r.hidden0[i * h..(i + 1) * h].iter().copied())
             .collect();
         let col = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [rows, 1]), dev);
-        let obs = r.layout.batch(
-            HostRows {
-                spec: &spec,
-                visual: &visual,
-                pointgoal: &pg,
-                maps: &maps,
-            },
-            rows,
-            dev,
-        );
+        let obs = r.layout.batch(minibatch.all(), rows, dev);
         let eval = self.model.evaluate_actions(
             obs,
             Tensor::from_data(TensorData::new(h0, [m, h]), dev),
@@ -436,10 +417,10 @@ impl<A: Policy + 'static> Ppo<A> {
         let mut aux_values = Vec::with_capacity(self.aux.len());
         if !self.aux.is_empty() {
             let [f, t] = r.layout.spectrogram;
-            let extra_t = r
-                .layout
-                .extra_views
-                .then(|| Tensor::<4>::from_data(TensorData::new(extra, [rows, 2, f, t]), dev));
+            let extra_t = r.layout.extra_views.then(|| {
+                let extra = minibatch.field(ObsField::ExtraView).to_vec();
+                Tensor::<4>::from_data(TensorData::new(extra, [rows, 2, f, t]), dev)
+            });
             let ctx = AuxContext {
                 audio_features: &eval.audio_features,
                 extra_views: extra_t.as_ref(),

@@ -4,7 +4,8 @@
 
 use crate::Result;
 use crate::input::PolicyInput;
-use crate::obs::{HostRows, ObsLayout, ObsSlots};
+use crate::obs::{HostRows, ObsLayout};
+use crate::obs_rows::ObsRows;
 
 /// One rollout of `steps × n_envs`, time-major (index `t·n_envs + i`).
 ///
@@ -17,11 +18,8 @@ pub struct Rollout {
     pub(crate) steps: usize,
     pub(crate) n_envs: usize,
     pub(crate) hidden_size: usize,
-    pub(crate) spec: Vec<f32>,
-    pub(crate) visual: Vec<f32>,
-    pub(crate) pointgoal: Vec<f32>,
-    pub(crate) maps: Vec<f32>,
-    pub(crate) extra: Vec<f32>,
+    /// The observations of every slot, row `t·n_envs + i`.
+    pub(crate) obs: ObsRows,
     pub(crate) masks: Vec<f32>,
     pub(crate) hidden0: Vec<f32>,
     pub(crate) hidden_last: Vec<f32>,
@@ -40,11 +38,7 @@ impl Rollout {
             steps,
             n_envs,
             hidden_size,
-            spec: vec![0.0; slots * layout.spec_len()],
-            visual: vec![0.0; slots * layout.visual_len()],
-            pointgoal: vec![0.0; slots * layout.pointgoal_len()],
-            maps: vec![0.0; slots * layout.maps_len()],
-            extra: vec![0.0; slots * layout.extra_len()],
+            obs: ObsRows::new(layout, slots),
             masks: vec![0.0; slots],
             hidden0: vec![0.0; n_envs * hidden_size],
             hidden_last: vec![0.0; n_envs * hidden_size],
@@ -77,52 +71,25 @@ impl Rollout {
         mask: f32,
     ) -> Result<()> {
         let k = t * self.n_envs + env;
-        let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
-        let (pl, el) = (self.layout.pointgoal_len(), self.layout.extra_len());
-        let ml = self.layout.maps_len();
         self.masks[k] = mask;
-        self.layout.write(
-            obs,
-            ObsSlots {
-                spec: &mut self.spec[k * sl..(k + 1) * sl],
-                visual: &mut self.visual[k * vl..(k + 1) * vl],
-                pointgoal: &mut self.pointgoal[k * pl..(k + 1) * pl],
-                maps: &mut self.maps[k * ml..(k + 1) * ml],
-                extra: &mut self.extra[k * el..(k + 1) * el],
-            },
-        )
+        self.obs.write(k, obs)
     }
 
     /// The host rows of slot `t` (all environments) and their masks.
     pub(crate) fn slot(&self, t: usize) -> (HostRows<'_>, &[f32]) {
         let n = self.n_envs;
-        let (sl, vl) = (self.layout.spec_len(), self.layout.visual_len());
-        let (pl, ml) = (self.layout.pointgoal_len(), self.layout.maps_len());
         (
-            HostRows {
-                spec: &self.spec[t * n * sl..(t + 1) * n * sl],
-                visual: &self.visual[t * n * vl..(t + 1) * n * vl],
-                pointgoal: &self.pointgoal[t * n * pl..(t + 1) * n * pl],
-                maps: &self.maps[t * n * ml..(t + 1) * n * ml],
-            },
+            self.obs.host(t * n..(t + 1) * n),
             &self.masks[t * n..(t + 1) * n],
         )
     }
 
     /// Moves the last slot to the first, and the last state to the initial one.
     pub fn roll_over(&mut self) {
-        let n = self.n_envs;
-        let t = self.steps;
-        let mv = |v: &mut Vec<f32>, per: usize| {
-            v.copy_within(t * n * per..(t + 1) * n * per, 0);
-        };
-        mv(&mut self.spec, self.layout.spec_len());
-        mv(&mut self.visual, self.layout.visual_len());
-        mv(&mut self.pointgoal, self.layout.pointgoal_len());
-        mv(&mut self.maps, self.layout.maps_len());
-        mv(&mut self.masks, 1);
+        let (n, t) = (self.n_envs, self.steps);
         // The extra view belongs to the slot's observation, so it moves with it.
-        mv(&mut self.extra, self.layout.extra_len());
+        self.obs.copy_within(t * n..(t + 1) * n, 0);
+        self.masks.copy_within(t * n..(t + 1) * n, 0);
         self.hidden0.copy_from_slice(&self.hidden_last);
     }
 }

@@ -308,12 +308,7 @@ where
 /// Refuses a rollout whose storage (with the minibatch copies PPO makes of it, about twice the
 /// rollout) would not fit the machine's memory, before anything is allocated.
 fn check_rollout_memory(layout: ObsLayout, steps: usize, n: usize, hidden: usize) -> Result<()> {
-    let per_slot = layout.spec_len()
-        + layout.visual_len()
-        + layout.pointgoal_len()
-        + layout.maps_len()
-        + layout.extra_len()
-        + 5;
+    let per_slot = layout.row_len() + 5;
     let bytes =
         (steps as u128 + 1) * n as u128 * per_slot as u128 * 4 * 2 + n as u128 * hidden as u128 * 8;
     let limit = avn_core::limits::physical_memory_bytes().map_or(u128::from(u64::MAX), u128::from);
