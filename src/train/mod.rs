@@ -1,6 +1,8 @@
-//! Training runs of the AV-NAV agent on the embedded world: the configuration file, the
-//! composition of environments and model, the run directory and its curves. The CLI's
-//! `avn train` and `examples/av_nav.rs` are thin callers of [`train`].
+//! Training runs of AV-NAV and AV-WaN, on the embedded world or SoundSpaces' data: the typed
+//! configuration file, the world, the agents behind [`RunAgent`], the environments, the
+//! trainer (with the auxiliary losses the config asks for), evaluation and the run directory
+//! with its curves. `avn train`, `avn eval`, `avn experiment` and the examples are thin callers
+//! of [`train`], [`evaluate_checkpoint`] and [`build_trainer`].
 
 mod agents;
 mod bench;
@@ -19,7 +21,7 @@ mod world;
 
 pub use agents::{
     ForAgent, RunAgent, agent_scene_env, eval_action_choice, layout, map_config, model_config,
-    scene_env, wan_config, with_cameras,
+    wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};
 pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};

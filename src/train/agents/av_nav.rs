@@ -1,11 +1,8 @@
 //! What a run needs of AV-NAV (Chen et al. 2020): its network settings, its observation
 //! layout and the cameras its visual input needs.
 
-use std::sync::Arc;
-
-use avn_acoustics::sources::SoundSet;
 use avn_env::sensors::DepthConfig;
-use avn_env::{AudioGoalConfig, AudioGoalEnv, Preset, Scene};
+use avn_env::{AudioGoalEnv, Preset};
 use avn_models::{AvNav, AvNavConfig, Visual};
 use avn_rl::{ActionChoice, ObsLayout};
 use burn::prelude::*;
@@ -14,7 +11,7 @@ use super::RunAgent;
 use crate::train::choices::ModelPreset;
 use crate::train::config::RunConfig;
 use crate::train::error::Result;
-use crate::train::world::{World, primitive_env, spectrogram_shape};
+use crate::train::world::{World, spectrogram_shape};
 
 /// The network of `cfg` for the preset's spectrogram.
 ///
@@ -73,25 +70,6 @@ pub fn with_cameras(mut env: AudioGoalEnv, visual: Visual, size: usize) -> Resul
         env = env.with_rgb(camera()?);
     }
     Ok(env)
-}
-
-/// One scene's AV-NAV environment with the sensors the model needs.
-///
-/// # Errors
-/// As [`primitive_env`] and [`with_cameras`].
-pub fn scene_env(
-    world: &World,
-    scene: Arc<Scene>,
-    sounds: SoundSet,
-    m: &AvNavConfig,
-    task: AudioGoalConfig,
-    seed: u64,
-) -> Result<AudioGoalEnv> {
-    with_cameras(
-        primitive_env(world, scene, sounds, task, seed)?,
-        m.visual,
-        m.image_size,
-    )
 }
 
 impl RunAgent for AvNav {

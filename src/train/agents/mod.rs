@@ -13,7 +13,7 @@ use avn_models::{AudioEmbedder, AvNav, AvWan, Policy};
 use avn_rl::{ActionChoice, ObsLayout, PolicyAction, PolicyInput};
 use burn::prelude::*;
 
-pub use av_nav::{layout, model_config, scene_env, with_cameras};
+pub use av_nav::{layout, model_config, with_cameras};
 pub use av_wan::{map_config, wan_config};
 
 use super::choices::AgentKind;
