@@ -6,6 +6,7 @@ mod convolve;
 mod dataset;
 mod eval;
 mod experiment;
+mod listen;
 mod probe;
 mod progress;
 mod render_episode;
@@ -63,6 +64,8 @@ enum Command {
     Probe(probe::Args),
     /// Run one episode with an agent and draw the home, the graph and the trajectory.
     RenderEpisode(render_episode::Args),
+    /// What the agent hears at a pose of a generated home, as a binaural WAV.
+    Listen(listen::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
     Rir(rir::Args),
     /// The procedural homes: list a scene set, draw a scene.
@@ -86,6 +89,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(args) => compare::run(&args),
         Command::Probe(args) => probe::run(&args),
         Command::RenderEpisode(args) => render_episode::run(&args),
+        Command::Listen(args) => listen::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),
         Command::Sounds(cmd) => sounds::run(&cmd),

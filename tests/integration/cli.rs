@@ -450,3 +450,77 @@ fn render_episode_draws_a_picture() {
         }
     }
 }
+
+#[test]
+fn listen_writes_what_the_sensor_hears() {
+    use std::sync::Arc;
+
+    use avn_env::sensors::{AudioSensor, Listening};
+    let dir = tempfile::tempdir().unwrap();
+    let wav = |h: &str| dir.path().join(format!("h{h}.wav"));
+    for h in ["90", "270"] {
+        let out = avn(&[
+            "listen",
+            "--preset",
+            "compact",
+            "--scene",
+            "20001",
+            "--receiver",
+            "1.5,2.5",
+            "--source",
+            "5.5,7.5",
+            "--heading",
+            h,
+            "--sound",
+            "thunder",
+            "-o",
+            wav(h).to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let a = read_wav(wav("90"), ChannelRule::Stereo).unwrap();
+    let rate = avn_env::Preset::Compact.params().sample_rate;
+    assert_eq!(a.sample_rate(), rate);
+    let n = rate.0 as usize;
+    assert_eq!(a.n_frames(), 3 * n, "three seconds");
+    // The same second three times, and that second is the sensor's at this pose.
+    for ch in a.channels() {
+        assert_eq!(ch[..n], ch[n..2 * n]);
+        assert_eq!(ch[..n], ch[2 * n..]);
+    }
+    let mut cfg = avn::train::RunConfig::default();
+    cfg.world.preset = avn_env::Preset::Compact;
+    let world = avn::train::World::new(&cfg).unwrap();
+    let scene = avn_env::Scene::generate(20001, avn_env::Preset::Compact).unwrap();
+    let node = |x: f64, y: f64| {
+        scene
+            .graph()
+            .node_at(avn_core::Vec3::new(x, y, 0.0))
+            .unwrap()
+    };
+    let sounds = Catalog.sound_set(&["thunder"], rate).unwrap();
+    let mut sensor = AudioSensor::new(Arc::clone(&world.rirs), 16 << 20).unwrap();
+    let at = Listening::new(node(5.5, 7.5), node(1.5, 2.5), avn_env::Heading::East);
+    sensor
+        .observe(&scene, at, sounds.get("thunder").unwrap())
+        .unwrap();
+    for (ch, want) in a.channels().iter().zip(sensor.last_waveform()) {
+        assert_eq!(&ch[..n], &want[..]);
+    }
+    // Facing the other way changes what each ear hears.
+    let b = read_wav(wav("270"), ChannelRule::Stereo).unwrap();
+    assert_ne!(a.channel(0), b.channel(0));
+    let bad = avn(&[
+        "listen",
+        "--sound",
+        "nope",
+        "-o",
+        wav("x").to_str().unwrap(),
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--sound \"nope\""));
+}
