@@ -5,6 +5,7 @@ use avn_core::seed::SplitMixRng;
 use burn::prelude::*;
 use burn::tensor::activation::relu;
 
+use crate::fast::Activation;
 use crate::init::{kaiming_normal_a_sqrt2, kaiming_normal_relu};
 use crate::layers::{Conv, Dense, Kernels};
 use crate::{Error, Result};
@@ -96,9 +97,11 @@ impl ConvEncoder {
             } else {
                 x.permute([0, 2, 3, 1])
             };
-            let x = self.c1.forward_nhwc(x, true);
-            let x = self.c2.forward_nhwc(x, true);
-            self.c3.forward_nhwc(x, false).permute([0, 3, 1, 2])
+            let x = self.c1.forward_nhwc(x, Activation::Relu);
+            let x = self.c2.forward_nhwc(x, Activation::Relu);
+            self.c3
+                .forward_nhwc(x, Activation::Identity)
+                .permute([0, 3, 1, 2])
         } else {
             let x = self.c1.forward_relu(x);
             let x = self.c2.forward_relu(x);

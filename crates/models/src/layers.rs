@@ -77,17 +77,17 @@ impl Conv {
         run(x, self.weight.val(), self.bias.val(), self.stride)
     }
 
-    /// Applies the convolution, followed by a ReLU when `relu`, to a channels-last input
+    /// Applies the convolution, followed by `act`, to a channels-last input
     /// `[batch, h, w, in]` → `[batch, ho, wo, out]`: avn's kernels' own layout
     /// ([`fast::conv2d_nhwc`]), so a stack of layers runs without permutations between them.
     /// With `fast` off, burn's `conv2d` between two permutations.
-    pub fn forward_nhwc(&self, x: Tensor<4>, relu: bool) -> Tensor<4> {
+    pub fn forward_nhwc(&self, x: Tensor<4>, act: fast::Activation) -> Tensor<4> {
         let run = if self.fast {
             fast::conv2d_nhwc
         } else {
             fast::burn_conv_nhwc
         };
-        run(x, self.weight.val(), self.bias.val(), self.stride, relu)
+        run(x, self.weight.val(), self.bias.val(), self.stride, act)
     }
 }
 

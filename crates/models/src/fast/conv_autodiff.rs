@@ -9,6 +9,7 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 
+use super::Activation;
 use super::conv_geometry::ConvGeometry;
 use super::conv_kernels;
 
@@ -53,21 +54,21 @@ impl Backward<Flex, 3> for ConvBackward {
     }
 }
 
-/// The convolution (followed by a ReLU when `relu`) on channels-last autodiff-flex tensors,
+/// The convolution (followed by `act`) on channels-last autodiff-flex tensors,
 /// recorded for backward when any input is tracked.
 pub(super) fn conv2d(
     x: FloatTensor<burn::backend::Autodiff<Flex>>,
     weight: FloatTensor<burn::backend::Autodiff<Flex>>,
     bias: FloatTensor<burn::backend::Autodiff<Flex>>,
     geometry: ConvGeometry,
-    relu: bool,
+    act: Activation,
 ) -> FloatTensor<burn::backend::Autodiff<Flex>> {
     let y = conv_kernels::forward(
         x.primitive(),
         weight.primitive(),
         bias.primitive(),
         geometry,
-        relu,
+        act,
     );
     match ConvBackward
         .prepare::<NoCheckpointing>([x.node(), weight.node(), bias.node()])
@@ -78,7 +79,7 @@ pub(super) fn conv2d(
             let state = ConvState {
                 x: x.primitive().clone(),
                 weight: weight.primitive().clone(),
-                relu_out: relu.then(|| y.clone()),
+                relu_out: (act == Activation::Relu).then(|| y.clone()),
                 geometry,
             };
             prep.finish(state, y)

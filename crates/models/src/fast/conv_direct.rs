@@ -15,6 +15,7 @@
 
 use pulp::Simd;
 
+use super::Activation;
 use super::conv_geometry::ConvGeometry;
 use super::microkernel::{self, GROUP, WIDE_GROUP, with_group};
 
@@ -31,7 +32,7 @@ pub(super) fn forward_rows(
     bias: &[f32],
     r0: usize,
     out: &mut [f32],
-    relu: bool,
+    act: Activation,
 ) {
     assert_eq!(w_t.len(), g.patch_len() * bias.len(), "Wᵀ is [K, o]");
     let ops = Operands {
@@ -40,7 +41,7 @@ pub(super) fn forward_rows(
         w_t,
         bias,
         r0,
-        relu,
+        act,
     };
     avn_core::simd::arch().dispatch(Direct { ops, out });
 }
@@ -52,7 +53,7 @@ struct Operands<'a> {
     w_t: &'a [f32],
     bias: &'a [f32],
     r0: usize,
-    relu: bool,
+    act: Activation,
 }
 
 /// [`forward_rows`]'s call, a [`pulp::WithSimd`] (its body compiled for the detected
@@ -97,7 +98,11 @@ impl pulp::WithSimd for Direct<'_> {
                             let (a, w) = ops.tap_row(starts[i], ki);
                             s = microkernel::accumulate_column(s, a, w, o, j);
                         }
-                        *y = if ops.relu { s.max(0.0) } else { s };
+                        *y = if ops.act == Activation::Relu {
+                            s.max(0.0)
+                        } else {
+                            s
+                        };
                     }
                 }
             });
@@ -138,7 +143,7 @@ impl Operands<'_> {
         }
         let zero = simd.splat_f32s(0.0);
         for (i, acc) in acc.into_iter().enumerate() {
-            let acc = if self.relu {
+            let acc = if self.act == Activation::Relu {
                 acc.map(|v| simd.max_f32s(v, zero))
             } else {
                 acc
@@ -455,7 +460,7 @@ mod tests {
         let taps = g.taps_last(&w);
         let (r0, n) = (7, 2 * g.positions() - 3);
         let cols = patches(&g, &x, r0, n);
-        for relu in [false, true] {
+        for act in [Activation::Identity, Activation::Relu] {
             let wide = same_bits(&vec![f32::NAN; n * o], |out, scalar| {
                 let ops = Operands {
                     g: &g,
@@ -463,7 +468,7 @@ mod tests {
                     w_t: &w_t,
                     bias: &bias,
                     r0,
-                    relu,
+                    act,
                 };
                 dispatch(Direct { ops, out }, scalar);
             });
@@ -473,7 +478,11 @@ mod tests {
                         + (0..kl)
                             .map(|q| f64::from(cols[r * kl + q]) * f64::from(taps[j * kl + q]))
                             .sum::<f64>();
-                    let want = if relu { want.max(0.0) } else { want };
+                    let want = if act == Activation::Relu {
+                        want.max(0.0)
+                    } else {
+                        want
+                    };
                     let got = f64::from(wide[r * o + j]);
                     assert!(
                         (got - want).abs() < 1e-5 * want.abs().max(1.0),

@@ -28,6 +28,7 @@ use burn::backend::flex::FlexTensor;
 use burn::tensor::Shape;
 use rayon::prelude::*;
 
+use super::Activation;
 use super::conv_direct;
 use super::conv_geometry::ConvGeometry;
 use super::host::{contiguous, matmul, tensor, values, zeroed};
@@ -82,7 +83,7 @@ pub(crate) fn forward(
     weight: &FlexTensor,
     bias: &FlexTensor,
     g: ConvGeometry,
-    relu: bool,
+    act: Activation,
 ) -> FlexTensor {
     let batch = x.layout().shape()[0];
     let o = weight.layout().shape()[0];
@@ -95,7 +96,7 @@ pub(crate) fn forward(
     if kl >= DIRECT_MIN_PATCH {
         let w_t = g.taps_last_transposed(values(&contiguous(weight)));
         runs.for_each(|(run, out_run)| {
-            conv_direct::forward_rows(&g, xs, &w_t, bias, run * per_run, out_run, relu);
+            conv_direct::forward_rows(&g, xs, &w_t, bias, run * per_run, out_run, act);
         });
     } else {
         // Wᵀ `[K, o]`, a strided view of the taps-last weight.
@@ -107,7 +108,11 @@ pub(crate) fn forward(
             for (dst, src) in out_run.chunks_exact_mut(o).zip(values(&y).chunks_exact(o)) {
                 for ((d, v), b) in dst.iter_mut().zip(src).zip(bias) {
                     let v = v + b;
-                    *d = if relu { v.max(0.0) } else { v };
+                    *d = if act == Activation::Relu {
+                        v.max(0.0)
+                    } else {
+                        v
+                    };
                 }
             }
         });

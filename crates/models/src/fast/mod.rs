@@ -29,6 +29,15 @@ use burn::tensor::ops::ConvOptions;
 
 use conv_geometry::ConvGeometry;
 
+/// What follows a convolution: nothing, or a ReLU fused into avn's kernels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Activation {
+    /// The convolution's output as it is.
+    Identity,
+    /// `max(·, 0)` of it.
+    Relu,
+}
+
 /// A "valid" convolution (no padding, dilation 1, one group) with a square kernel and the
 /// same `stride` on both axes, through avn's kernels where the backend allows.
 ///
@@ -80,24 +89,27 @@ pub fn conv2d_nhwc(
     weight: Tensor<4>,
     bias: Tensor<1>,
     stride: usize,
-    relu: bool,
+    act: Activation,
 ) -> Tensor<4> {
-    match try_im2col_nhwc(&x, &weight, &bias, stride, relu) {
+    match try_im2col_nhwc(&x, &weight, &bias, stride, act) {
         Some(y) => y,
-        None => burn_conv_nhwc(x, weight, bias, stride, relu),
+        None => burn_conv_nhwc(x, weight, bias, stride, act),
     }
 }
 
-/// burn's own convolution (and ReLU when `relu`) with the channels-last semantics of
+/// burn's own convolution (and `act`) with the channels-last semantics of
 /// [`conv2d_nhwc`]: between two permutations.
 pub fn burn_conv_nhwc(
     x: Tensor<4>,
     weight: Tensor<4>,
     bias: Tensor<1>,
     stride: usize,
-    relu: bool,
+    act: Activation,
 ) -> Tensor<4> {
-    let run = if relu { burn_conv_relu } else { burn_conv };
+    let run = match act {
+        Activation::Relu => burn_conv_relu,
+        Activation::Identity => burn_conv,
+    };
     run(x.permute([0, 3, 1, 2]), weight, bias, stride).permute([0, 2, 3, 1])
 }
 
@@ -130,7 +142,7 @@ pub fn try_im2col(
     bias: &Tensor<1>,
     stride: usize,
 ) -> Option<Tensor<4>> {
-    channels_first(x, weight, bias, stride, false)
+    channels_first(x, weight, bias, stride, Activation::Identity)
 }
 
 /// [`try_im2col`] followed by a ReLU, fused (the kernels of [`conv2d_relu`]).
@@ -140,7 +152,7 @@ pub fn try_im2col_relu(
     bias: &Tensor<1>,
     stride: usize,
 ) -> Option<Tensor<4>> {
-    channels_first(x, weight, bias, stride, true)
+    channels_first(x, weight, bias, stride, Activation::Relu)
 }
 
 /// [`try_im2col_nhwc`] between the permutations of a channels-first input and output.
@@ -149,9 +161,9 @@ fn channels_first(
     weight: &Tensor<4>,
     bias: &Tensor<1>,
     stride: usize,
-    relu: bool,
+    act: Activation,
 ) -> Option<Tensor<4>> {
-    try_im2col_nhwc(&x.clone().permute([0, 2, 3, 1]), weight, bias, stride, relu)
+    try_im2col_nhwc(&x.clone().permute([0, 2, 3, 1]), weight, bias, stride, act)
         .map(|y| y.permute([0, 3, 1, 2]))
 }
 
@@ -162,7 +174,7 @@ pub fn try_im2col_nhwc(
     weight: &Tensor<4>,
     bias: &Tensor<1>,
     stride: usize,
-    relu: bool,
+    act: Activation,
 ) -> Option<Tensor<4>> {
     let [_, h, w, c] = x.dims();
     let [o, wc, k, k2] = weight.dims();
@@ -173,13 +185,13 @@ pub fn try_im2col_nhwc(
     if let Ok(xp) = x.clone().try_into_primitive::<Flex>() {
         let wp = weight.clone().try_into_primitive::<Flex>().ok()?;
         let bp = bias.clone().try_into_primitive::<Flex>().ok()?;
-        let y = conv_kernels::forward(&xp, &wp, &bp, geometry, relu);
+        let y = conv_kernels::forward(&xp, &wp, &bp, geometry, act);
         return Some(Tensor::from_primitive::<Flex>(y));
     }
     let xa = x.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
     let wa = weight.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
     let ba = bias.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
-    let y = conv_autodiff::conv2d(xa, wa, ba, geometry, relu);
+    let y = conv_autodiff::conv2d(xa, wa, ba, geometry, act);
     Some(Tensor::from_primitive::<Autodiff<Flex>>(y))
 }
 
