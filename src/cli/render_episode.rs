@@ -3,10 +3,11 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use avn::train::AgentKind;
-use avn_env::listening::{DirectionFollower, ListeningAgent, run_listening_episode};
+use avn::train::{DrawnEpisode, ForAgent, RunAgent, RunConfig, World, load_checkpoint_model};
+use avn_acoustics::SoundSet;
+use avn_env::listening::{DirectionFollower, run_listening_episode};
 use avn_env::task::{NavAgent, OracleAgent, RandomAgent, run_episode};
-use avn_env::{AudioGoalConfig, AudioGoalEnv, EpisodeSampling, Preset, Scene};
+use avn_env::{AudioGoalConfig, EpisodeMetrics, EpisodeSampling, EpisodeSpec, Preset, Scene};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -48,12 +49,14 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
-    use avn::train::load_checkpoint_model as load;
+    // A trained agent: its run's config and world now (the world's preset makes the scene), its
+    // model once the episode is known.
     let trained = match &args.checkpoint {
-        Some(ckpt) => Some(match avn::train::checkpoint_config(ckpt)?.model.agent {
-            AgentKind::AvNav => Trained::AvNav(Box::new(load::<avn_models::AvNav>(ckpt)?)),
-            AgentKind::AvWan => Trained::AvWan(Box::new(load::<avn_models::AvWan>(ckpt)?)),
-        }),
+        Some(ckpt) => {
+            let cfg = avn::train::checkpoint_config(ckpt)?;
+            let world = World::new(&cfg)?;
+            Some((ckpt.as_path(), cfg, world))
+        }
         None => None,
     };
     let data = match &args.data {
@@ -78,8 +81,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         _ => {
             let preset: Preset = match &trained {
-                Some(Trained::AvNav(t)) => t.1.preset,
-                Some(Trained::AvWan(t)) => t.1.preset,
+                Some((_, _, world)) => world.preset,
                 None => args.preset.parse()?,
             };
             let scene = Arc::new(Scene::generate(args.scene, preset)?);
@@ -91,22 +93,42 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             (scene, ep, sounds)
         }
     };
-    let trained = match trained {
-        Some(Trained::AvWan(t)) => {
-            let (run_cfg, run_world, model) = *t;
-            let world = data.unwrap_or(run_world);
-            return draw_waypoint_episode(args, &run_cfg, &world, model, scene, &ep, sounds);
+    let g = scene.graph();
+    let goal = g.node(ep.goal).position;
+    if let Some((ckpt, cfg, own)) = trained {
+        let world = data.unwrap_or(own);
+        let drawn = cfg.model.agent.dispatch(Draw {
+            ckpt,
+            world: &world,
+            scene: Arc::clone(&scene),
+            episode: &ep,
+            sounds,
+            seed: args.seed,
+            png: &args.output,
+        })?;
+        let m = drawn.metrics;
+        match drawn.waypoints {
+            Some(w) => eprintln!(
+                "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} \
+                 unreachable, {} stalled), {} actions, success {}, SPL {:.3}",
+                args.output.display(),
+                ep.sound,
+                goal.x,
+                goal.y,
+                w.waypoints,
+                w.reached,
+                w.unreachable,
+                w.stalled,
+                m.num_actions,
+                m.success,
+                m.spl
+            ),
+            None => report(args, "trained", &scene, &ep, &m),
         }
-        Some(Trained::AvNav(t)) => Some(*t),
-        None => None,
-    };
+        return Ok(());
+    }
     let cfg = AudioGoalConfig::default();
-    let agent_name = if trained.is_some() {
-        "trained"
-    } else {
-        args.agent.as_str()
-    };
-    let (trajectory, metrics) = match agent_name {
+    let (trajectory, metrics) = match args.agent.as_str() {
         "oracle" | "random" => {
             let mut agent: Box<dyn NavAgent> = if args.agent == "oracle" {
                 Box::new(OracleAgent::default())
@@ -116,121 +138,75 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             let task = run_episode(&scene, &ep, agent.as_mut(), cfg)?;
             (task.trajectory().to_vec(), task.metrics())
         }
-        "direction-follower" | "trained" => {
-            let (mut env, mut agent): (AudioGoalEnv, Box<dyn ListeningAgent>) = match trained {
-                Some((run_cfg, run_world, model)) => {
-                    let world = data.unwrap_or(run_world);
-                    let env = avn::train::agent_scene_env::<avn_models::AvNav>(
-                        &run_cfg,
-                        &world,
-                        scene.clone(),
-                        sounds.clone(),
-                        None,
-                        args.seed,
-                    )?;
-                    let layout = avn::train::layout(
-                        &avn::train::model_config(&run_cfg, world.preset)?,
-                        false,
-                    );
-                    let agent = avn_rl::PolicyAgent::new(
-                        model,
-                        layout,
-                        avn_rl::ActionChoice::Sample,
-                        args.seed,
-                        burn::prelude::Device::flex(),
-                    );
-                    (env, Box::new(agent))
-                }
+        "direction-follower" => {
+            let world = match data {
+                Some(world) => world,
                 None => {
-                    let world = match data {
-                        Some(world) => world,
-                        None => {
-                            let mut c = avn::train::RunConfig::default();
-                            c.world.preset = scene.preset();
-                            avn::train::World::new(&c)?
-                        }
-                    };
-                    let env = avn::train::primitive_env(
-                        &world,
-                        scene.clone(),
-                        sounds.clone(),
-                        cfg,
-                        args.seed,
-                    )?;
-                    (env, Box::new(DirectionFollower::default()))
+                    let mut c = RunConfig::default();
+                    c.world.preset = scene.preset();
+                    World::new(&c)?
                 }
             };
-            let metrics = run_listening_episode(&mut env, &ep, agent.as_mut())?;
+            let mut env = avn::train::primitive_env(&world, scene.clone(), sounds, cfg, args.seed)?;
+            let metrics = run_listening_episode(&mut env, &ep, &mut DirectionFollower::default())?;
             let task = env.task().expect("the episode ran");
             (task.trajectory().to_vec(), metrics)
         }
         other => anyhow::bail!("unknown agent {other:?}: use oracle, random or direction-follower"),
     };
-    let g = scene.graph();
     let mut path: Vec<(f64, f64)> = trajectory
         .iter()
         .map(|(n, _)| (g.node(*n).position.x, g.node(*n).position.y))
         .collect();
     path.dedup();
-    let goal = g.node(ep.goal).position;
     avn::plot::scene_top_down(&args.output, &scene, &path, Some((goal.x, goal.y)))?;
+    report(args, &args.agent, &scene, &ep, &metrics);
+    Ok(())
+}
+
+/// Prints where the picture went and how the episode ended.
+fn report(args: &Args, agent: &str, scene: &Scene, ep: &EpisodeSpec, m: &EpisodeMetrics) {
+    let g = scene.graph();
+    let goal = g.node(ep.goal).position;
     eprintln!(
         "wrote {}: {} from {:?} to the {} at ({:.1}, {:.1}); {} actions, success {}, SPL {:.3}",
         args.output.display(),
-        agent_name,
+        agent,
         g.node(ep.start).position,
         ep.sound,
         goal.x,
         goal.y,
-        metrics.num_actions,
-        metrics.success,
-        metrics.spl
+        m.num_actions,
+        m.success,
+        m.spl
     );
-    Ok(())
 }
 
-/// A run's agent, loaded from its checkpoint.
-enum Trained {
-    AvNav(Box<(avn::train::RunConfig, avn::train::World, avn_models::AvNav)>),
-    AvWan(Box<(avn::train::RunConfig, avn::train::World, avn_models::AvWan)>),
-}
-
-/// Runs `ep` with a trained AV-WaN agent and draws the path, the waypoints it chose and the
-/// occupancy map it built.
-fn draw_waypoint_episode(
-    args: &Args,
-    cfg: &avn::train::RunConfig,
-    world: &avn::train::World,
-    model: avn_models::AvWan,
+/// A checkpoint's episode, drawn by its agent ([`avn::train::RunAgent::draw_episode`]).
+struct Draw<'a> {
+    ckpt: &'a std::path::Path,
+    world: &'a World,
     scene: Arc<Scene>,
-    ep: &avn_env::EpisodeSpec,
-    sounds: avn_acoustics::SoundSet,
-) -> anyhow::Result<()> {
-    let t = avn::train::draw_waypoint_episode(
-        cfg,
-        world,
-        model,
-        scene.clone(),
-        ep,
-        sounds,
-        args.seed,
-        &args.output,
-    )?;
-    let goal = scene.graph().node(ep.goal).position;
-    eprintln!(
-        "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} unreachable, \
-         {} stalled), {} actions, success {}, SPL {:.3}",
-        args.output.display(),
-        ep.sound,
-        goal.x,
-        goal.y,
-        t.stats.waypoints,
-        t.stats.reached,
-        t.stats.unreachable,
-        t.stats.stalled,
-        t.metrics.num_actions,
-        t.metrics.success,
-        t.metrics.spl
-    );
-    Ok(())
+    episode: &'a EpisodeSpec,
+    sounds: SoundSet,
+    seed: u64,
+    png: &'a std::path::Path,
+}
+
+impl ForAgent for Draw<'_> {
+    type Output = avn::train::Result<DrawnEpisode>;
+
+    fn run<A: RunAgent>(self) -> Self::Output {
+        let (cfg, _, model) = load_checkpoint_model::<A>(self.ckpt)?;
+        A::draw_episode(
+            &cfg,
+            self.world,
+            model,
+            self.scene,
+            self.episode,
+            self.sounds,
+            self.seed,
+            self.png,
+        )
+    }
 }

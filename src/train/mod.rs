@@ -15,13 +15,13 @@ mod evaluate;
 mod record;
 mod run;
 mod run_dir;
-mod trace;
 mod trainer;
 mod world;
 
 pub use agents::{
-    ForAgent, RunAgent, agent_scene_env, eval_action_choice, layout, map_config, model_config,
-    wan_config, with_cameras,
+    DrawnEpisode, ForAgent, RunAgent, WaypointTrace, agent_scene_env, draw_policy_episode,
+    draw_waypoint_episode, eval_action_choice, layout, map_config, model_config,
+    trace_waypoint_episode, wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};
 pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
@@ -40,7 +40,6 @@ pub use evaluate::{
 pub use record::EvalRecord;
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
-pub use trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};
 pub use trainer::{AgentTrainer, Devices, aux_losses, build_trainer, build_trainer_on};
 pub use world::{
     MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,

@@ -138,5 +138,28 @@ fn a_third_agent_trains_with_and_without_afso_through_the_same_builder() {
         assert_ne!(before, avn::models::parameter_bits(t.ppo().model()));
         let m = evaluate_model(&cfg, &world, &t.inference_model(), "val", "heard", 2, 0).unwrap();
         assert_eq!(m.len(), 2);
+        // And `avn render-episode`'s drawing, by the trait's default.
+        let scene = std::sync::Arc::new(avn::env::Scene::generate(20_000, world.preset).unwrap());
+        let sounds =
+            avn::env::sound_set_by_name("heard", world.preset.params().sample_rate).unwrap();
+        let ep = avn::env::EpisodeSampling::default()
+            .sample(&scene, 1, &["telephone"], 0)
+            .unwrap()
+            .remove(0);
+        let dir = tempfile::tempdir().unwrap();
+        let png = dir.path().join("toy.png");
+        let drawn = BlindGru::draw_episode(
+            &cfg,
+            &world,
+            t.inference_model(),
+            scene,
+            &ep,
+            sounds,
+            0,
+            &png,
+        )
+        .unwrap();
+        assert!(drawn.waypoints.is_none() && drawn.metrics.num_actions > 0);
+        assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
     }
 }

@@ -17,6 +17,9 @@ pub trait SceneEnvironment: Resumable {
     fn set_rng_state(&mut self, state: u64);
     /// The episode a snapshot holds.
     fn snapshot_episode(snapshot: &Self::Snapshot) -> &EpisodeSpec;
+    /// The primitive AudioGoal task of the current episode (its trajectory and metrics), once
+    /// an episode has been reset.
+    fn task(&self) -> Option<&crate::AudioGoal>;
 }
 
 impl SceneEnvironment for AudioGoalEnv {
@@ -31,6 +34,9 @@ impl SceneEnvironment for AudioGoalEnv {
     }
     fn snapshot_episode(snapshot: &AudioGoalSnapshot) -> &EpisodeSpec {
         &snapshot.episode
+    }
+    fn task(&self) -> Option<&crate::AudioGoal> {
+        AudioGoalEnv::task(self)
     }
 }
 

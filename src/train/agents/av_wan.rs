@@ -1,15 +1,19 @@
 //! What a run needs of AV-WaN (Chen et al. 2021): its network and map settings, its
 //! observation layout, its depth camera and the waypoint environment over the primitive one.
 
+use std::path::Path;
+use std::sync::Arc;
+
+use avn_acoustics::SoundSet;
 use avn_env::mapping::MapConfig;
 use avn_env::sensors::DepthConfig;
 use avn_env::waypoint::{WaypointConfig, WaypointEnv};
-use avn_env::{AudioGoalConfig, AudioGoalEnv, Preset};
+use avn_env::{AudioGoalConfig, AudioGoalEnv, EpisodeSpec, Preset, Scene};
 use avn_models::{AvWan, AvWanConfig, Visual};
 use avn_rl::{ActionChoice, MapLayout, ObsLayout};
 use burn::prelude::*;
 
-use super::RunAgent;
+use super::{DrawnEpisode, RunAgent, draw_waypoint_episode};
 use crate::train::choices::{ModelPreset, VisualInput};
 use crate::train::config::RunConfig;
 use crate::train::error::Result;
@@ -118,5 +122,23 @@ impl RunAgent for AvWan {
 
     fn eval_actions() -> ActionChoice {
         ActionChoice::Argmax
+    }
+
+    /// The path, and the waypoints the agent chose and the occupancy map it built.
+    fn draw_episode(
+        cfg: &RunConfig,
+        world: &World,
+        model: Self,
+        scene: Arc<Scene>,
+        episode: &EpisodeSpec,
+        sounds: SoundSet,
+        seed: u64,
+        png: &Path,
+    ) -> Result<DrawnEpisode> {
+        let t = draw_waypoint_episode(cfg, world, model, scene, episode, sounds, seed, png)?;
+        Ok(DrawnEpisode {
+            metrics: t.metrics,
+            waypoints: Some(t.stats),
+        })
     }
 }

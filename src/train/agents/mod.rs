@@ -4,6 +4,8 @@
 
 mod av_nav;
 mod av_wan;
+mod av_wan_trace;
+mod draw;
 
 use std::sync::Arc;
 
@@ -15,6 +17,8 @@ use burn::prelude::*;
 
 pub use av_nav::{layout, model_config, with_cameras};
 pub use av_wan::{map_config, wan_config};
+pub use av_wan_trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};
+pub use draw::{DrawnEpisode, draw_policy_episode};
 
 use super::choices::AgentKind;
 use super::config::RunConfig;
@@ -62,6 +66,26 @@ pub trait RunAgent: Policy + AudioEmbedder + Clone + Send + 'static {
 
     /// How evaluation picks actions when `eval.sample` is unset (as the agent was released).
     fn eval_actions() -> ActionChoice;
+
+    /// Runs `episode` with the trained `model` and draws it from above into `png`
+    /// (`avn render-episode`); the default draws the path and the source
+    /// ([`draw_policy_episode`]).
+    ///
+    /// # Errors
+    /// Environment errors; a picture that cannot be written.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_episode(
+        cfg: &RunConfig,
+        world: &World,
+        model: Self,
+        scene: Arc<avn_env::Scene>,
+        episode: &avn_env::EpisodeSpec,
+        sounds: SoundSet,
+        seed: u64,
+        png: &std::path::Path,
+    ) -> Result<DrawnEpisode> {
+        draw_policy_episode::<Self>(cfg, world, model, scene, episode, sounds, seed, png)
+    }
 }
 
 /// A scene's environment for agent `A`: the primitive one with `A`'s sensors, the sampler (when

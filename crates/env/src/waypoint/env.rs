@@ -383,4 +383,7 @@ impl crate::SceneEnvironment for WaypointEnv {
     fn snapshot_episode(snapshot: &WaypointSnapshot) -> &EpisodeSpec {
         &snapshot.inner.episode
     }
+    fn task(&self) -> Option<&crate::AudioGoal> {
+        self.inner.task()
+    }
 }

@@ -11,10 +11,10 @@ use avn_models::AvWan;
 use avn_rl::PolicyAgent;
 use burn::prelude::*;
 
-use super::agents::{RunAgent, agent_scene_env, eval_action_choice};
-use super::config::RunConfig;
-use super::error::Result;
-use super::world::World;
+use super::{RunAgent, agent_scene_env, eval_action_choice};
+use crate::train::config::RunConfig;
+use crate::train::error::Result;
+use crate::train::world::World;
 
 /// What [`trace_waypoint_episode`] recorded, in plan coordinates (metres).
 #[derive(Clone, Debug)]
