@@ -38,7 +38,7 @@ pub(crate) fn short_run(
     if out.join("config.toml").exists() {
         std::fs::remove_dir_all(&out).with_context(|| format!("clearing {}", out.display()))?;
     }
-    let summary = train(cfg.clone(), &RunOptions { out, resume: false }, &mut |p| {
+    let summary = train(cfg.clone(), &RunOptions::new(out), &mut |p| {
         if let Some(w) = p.report.window {
             let (r, s, spl) = (w.reward, w.success, w.spl);
             let aux: String = p

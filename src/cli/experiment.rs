@@ -15,12 +15,15 @@ pub(crate) struct Args {
     /// Continue unfinished runs from their latest checkpoints (without it they are an error).
     #[arg(long)]
     resume: bool,
+    /// Do not write TensorBoard event files into the run directories.
+    #[arg(long)]
+    no_tensorboard: bool,
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let spec = ExperimentSpec::from_file(&args.experiment)?;
     let mut bar: Option<TrainingProgress> = None;
-    let dirs = run_experiment(&spec, args.resume, &mut |e| match e {
+    let dirs = run_experiment(&spec, args.resume, !args.no_tensorboard, &mut |e| match e {
         RunEvent::Run {
             dir,
             status,

@@ -32,6 +32,10 @@ pub(crate) struct Args {
     /// first checkpoint starts again from its `config.toml`).
     #[arg(long, conflicts_with_all = ["config", "updates", "seed", "afso", "out"])]
     resume: Option<PathBuf>,
+    /// Do not write TensorBoard event files (`events.out.tfevents.*` beside `metrics.jsonl`;
+    /// `tensorboard --logdir runs/` shows them).
+    #[arg(long)]
+    no_tensorboard: bool,
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
@@ -41,6 +45,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             RunOptions {
                 out: dir.clone(),
                 resume: true,
+                tensorboard: !args.no_tensorboard,
             },
         ),
         (None, Some(path)) => {
@@ -65,7 +70,13 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from(format!("runs/{stem}-seed{}", cfg.train.seed)));
-            (cfg, RunOptions { out, resume: false })
+            (
+                cfg,
+                RunOptions {
+                    tensorboard: !args.no_tensorboard,
+                    ..RunOptions::new(out)
+                },
+            )
         }
         (None, None) => anyhow::bail!("pass --config CONFIG.toml or --resume RUN_DIR"),
     };

@@ -58,7 +58,8 @@ fn refuse(dir: &Path, reason: &str) -> TrainError {
 /// Trains every run of `spec` that is not finished and evaluates each run's tested checkpoint
 /// on the spec's extra evaluations (skipping those already written). An unfinished run is
 /// continued only with `resume`; without it, it is an error, so that a second invocation never
-/// silently extends a run. A run directory made from another configuration is refused.
+/// silently extends a run. A run directory made from another configuration is refused. With
+/// `tensorboard`, each run writes TensorBoard event files into its directory.
 /// Returns the run directories, in grid order.
 ///
 /// # Errors
@@ -66,6 +67,7 @@ fn refuse(dir: &Path, reason: &str) -> TrainError {
 pub fn run_experiment(
     spec: &ExperimentSpec,
     resume: bool,
+    tensorboard: bool,
     events: &mut dyn FnMut(RunEvent<'_>),
 ) -> Result<Vec<PathBuf>> {
     let runs = spec.runs()?;
@@ -109,6 +111,7 @@ pub fn run_experiment(
             let opts = RunOptions {
                 out: dir.clone(),
                 resume: status == RunStatus::Resumed,
+                tensorboard,
             };
             train(cfg.clone(), &opts, &mut |p| events(RunEvent::Update(p)))
                 .context_with(|| format!("run {}", dir.display()))?;

@@ -46,6 +46,14 @@ pub enum TrainError {
         /// Why.
         reason: String,
     },
+    /// The run's TensorBoard event file.
+    #[error("{path}: TensorBoard event file: {message}")]
+    TensorBoard {
+        /// The run directory.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
     /// A file or folder of the run.
     #[error("{path}: {source}")]
     Io {

@@ -15,6 +15,7 @@ mod evaluate;
 mod record;
 mod run;
 mod run_dir;
+mod tensorboard;
 mod trainer;
 mod world;
 
@@ -40,6 +41,7 @@ pub use evaluate::{
 pub use record::EvalRecord;
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
+pub use tensorboard::{TensorBoardLog, tag_of};
 pub use trainer::{AgentTrainer, Devices, aux_losses, build_trainer, build_trainer_on};
 pub use world::{
     MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,

@@ -15,6 +15,7 @@ use super::error::{Context, Result, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model};
 use super::record::EvalRecord;
 use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to, tested_checkpoint};
+use super::tensorboard::TensorBoardLog;
 use super::trainer::build_trainer;
 use super::world::{World, check_episode_count};
 
@@ -25,6 +26,20 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Continue the run in `out` from its latest checkpoint.
     pub resume: bool,
+    /// Write TensorBoard event files beside `metrics.jsonl` (`avn train --no-tensorboard`
+    /// turns it off).
+    pub tensorboard: bool,
+}
+
+impl RunOptions {
+    /// A new run in `out`, with TensorBoard event files.
+    pub fn new(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            resume: false,
+            tensorboard: true,
+        }
+    }
 }
 
 /// What the caller hears after each update.
@@ -193,6 +208,11 @@ fn train_agent<A: RunAgent>(
         .append(true)
         .open(&metrics_path)
         .map_err(io(&metrics_path))?;
+    let mut tensorboard = if opts.tensorboard {
+        Some(TensorBoardLog::create(dir)?)
+    } else {
+        None
+    };
     let total = cfg.train.num_updates;
     let val_seed = avn_core::seed::derive_named(cfg.train.seed, "val");
     while trainer.updates_done() < total {
@@ -247,6 +267,9 @@ fn train_agent<A: RunAgent>(
             line["val_goal_visited"] = agg.goal_visited.mean.into();
         }
         writeln!(metrics, "{line}").map_err(io(&metrics_path))?;
+        if let Some(tb) = &mut tensorboard {
+            tb.write_line(&line)?;
+        }
         let improved =
             validation.is_some_and(|v| state.best_val_spl.is_none_or(|b| v.spl.mean > b));
         if improved {
@@ -299,6 +322,9 @@ fn train_agent<A: RunAgent>(
         )
         .with_episodes(m)
         .write(&dir.join("test.json"))?;
+        if let Some(tb) = &mut tensorboard {
+            tb.write_test(&agg, trainer.frames() as i64)?;
+        }
         test = Some(agg);
     }
     Ok(RunSummary {

@@ -373,3 +373,85 @@ fn keep_checkpoints_prunes_all_but_the_newest_and_keeps_the_best() {
     let cfg_text = std::fs::read_to_string(run.join("config.toml")).unwrap();
     assert!(cfg_text.contains("keep_checkpoints = 2"), "{cfg_text}");
 }
+
+/// The run's TensorBoard events, `(tag, step, value)` in file order, from every event file of
+/// `dir`.
+fn tensorboard_scalars(dir: &Path) -> Vec<(String, i64, f32)> {
+    use tfrecord::protobuf::event::What;
+    use tfrecord::protobuf::summary::value::Value as V;
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains("tfevents"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for f in files {
+        for event in tfrecord::EventIter::open(&f, Default::default()).unwrap() {
+            let event = event.unwrap();
+            if let Some(What::Summary(s)) = event.what {
+                for v in s.value {
+                    if let Some(V::SimpleValue(x)) = v.value {
+                        out.push((v.tag, event.step, x));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_run_writes_tensorboard_events_that_read_back_as_its_metrics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = train_run(tmp.path(), "tb", TINY);
+    let scalars = tensorboard_scalars(&run);
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(run.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    // Every number of every line, at the line's frame count, as f32.
+    let mut want = 0;
+    for line in &lines {
+        let step = line["frames"].as_i64().unwrap();
+        for (k, v) in line.as_object().unwrap() {
+            let Some(x) = v.as_f64() else { continue };
+            if k == "frames" || k == "update" {
+                continue;
+            }
+            want += 1;
+            let tag = avn::train::tag_of(k);
+            assert!(
+                scalars
+                    .iter()
+                    .any(|(t, s, y)| *t == tag && *s == step && *y == x as f32),
+                "{tag} at {step} = {x} missing"
+            );
+        }
+    }
+    // Validation (every 2 updates) and the final test are there too.
+    assert!(scalars.iter().any(|(t, _, _)| t == "val/spl"));
+    let test: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("test.json")).unwrap()).unwrap();
+    let spl = test["results"]["spl"]["mean"].as_f64().unwrap() as f32;
+    assert!(scalars.iter().any(|(t, _, y)| t == "test/spl" && *y == spl));
+    assert_eq!(
+        scalars.len(),
+        want + 5,
+        "the lines' numbers and five test means"
+    );
+    // Without them on request.
+    let cfg = tmp.path().join("tb.toml");
+    let off = tmp.path().join("off");
+    ok(&avn(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        off.to_str().unwrap(),
+        "--no-tensorboard",
+    ]));
+    assert!(tensorboard_scalars(&off).is_empty());
+}
