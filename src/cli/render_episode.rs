@@ -154,11 +154,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         }
         other => anyhow::bail!("unknown agent {other:?}: use oracle, random or direction-follower"),
     };
-    let mut path: Vec<(f64, f64)> = trajectory
-        .iter()
-        .map(|(n, _)| (g.node(*n).position.x, g.node(*n).position.y))
-        .collect();
-    path.dedup();
+    let path = avn::train::path_of(&scene, &trajectory);
     avn::plot::scene_top_down(&args.output, &scene, &path, Some((goal.x, goal.y)))?;
     report(args, &args.agent, &scene, &ep, &metrics);
     Ok(())

@@ -21,7 +21,7 @@ mod world;
 
 pub use agents::{
     DrawnEpisode, ForAgent, RunAgent, WaypointTrace, agent_scene_env, draw_policy_episode,
-    draw_waypoint_episode, eval_action_choice, layout, map_config, model_config,
+    draw_waypoint_episode, eval_action_choice, layout, map_config, model_config, path_of,
     trace_waypoint_episode, wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};

@@ -11,7 +11,7 @@ use avn_models::AvWan;
 use avn_rl::PolicyAgent;
 use burn::prelude::*;
 
-use super::{RunAgent, agent_scene_env, eval_action_choice};
+use super::{RunAgent, agent_scene_env, eval_action_choice, path_of};
 use crate::train::config::RunConfig;
 use crate::train::error::Result;
 use crate::train::world::World;
@@ -61,17 +61,7 @@ pub fn trace_waypoint_episode(
         }
         obs = step.observation;
     };
-    let mut path: Vec<(f64, f64)> = env
-        .inner()
-        .task()
-        .map(|t| {
-            t.trajectory()
-                .iter()
-                .map(|(n, _)| (g.node(*n).position.x, g.node(*n).position.y))
-                .collect()
-        })
-        .unwrap_or_default();
-    path.dedup();
+    let path = path_of(&scene, env.inner().task().map_or(&[], |t| t.trajectory()));
     // The map's frame is north-up with the episode's start at the origin cell.
     let maps = env.config().maps;
     let (r0, c0) = maps.origin();

@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use avn_acoustics::SoundSet;
 use avn_env::waypoint::WaypointStats;
-use avn_env::{Environment, EpisodeMetrics, EpisodeSpec, Scene, SceneEnvironment};
+use avn_env::{
+    Environment, EpisodeMetrics, EpisodeSpec, Heading, NodeHandle, Scene, SceneEnvironment,
+};
 use avn_rl::{PolicyAction, PolicyAgent};
 use burn::prelude::*;
 
@@ -14,6 +16,18 @@ use super::{RunAgent, agent_scene_env, eval_action_choice};
 use crate::train::config::RunConfig;
 use crate::train::error::Result;
 use crate::train::world::World;
+
+/// The plan positions (metres) of a trajectory's nodes, consecutive repeats (turns in place)
+/// removed: the path the top-down pictures draw.
+pub fn path_of(scene: &Scene, trajectory: &[(NodeHandle, Heading)]) -> Vec<(f64, f64)> {
+    let g = scene.graph();
+    let mut path: Vec<(f64, f64)> = trajectory
+        .iter()
+        .map(|(n, _)| (g.node(*n).position.x, g.node(*n).position.y))
+        .collect();
+    path.dedup();
+    path
+}
 
 /// What drawing an episode reports.
 #[derive(Clone, Debug)]
@@ -54,18 +68,8 @@ pub fn draw_policy_episode<A: RunAgent>(
         }
         obs = step.observation;
     };
-    let g = scene.graph();
-    let mut path: Vec<(f64, f64)> = env
-        .task()
-        .map(|t| {
-            t.trajectory()
-                .iter()
-                .map(|(n, _)| (g.node(*n).position.x, g.node(*n).position.y))
-                .collect()
-        })
-        .unwrap_or_default();
-    path.dedup();
-    let goal = g.node(episode.goal).position;
+    let path = path_of(&scene, env.task().map_or(&[], |t| t.trajectory()));
+    let goal = scene.graph().node(episode.goal).position;
     crate::plot::scene_top_down(png, &scene, &path, Some((goal.x, goal.y)))?;
     Ok(DrawnEpisode {
         metrics,

@@ -18,7 +18,7 @@ use burn::prelude::*;
 pub use av_nav::{layout, model_config, with_cameras};
 pub use av_wan::{map_config, wan_config};
 pub use av_wan_trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};
-pub use draw::{DrawnEpisode, draw_policy_episode};
+pub use draw::{DrawnEpisode, draw_policy_episode, path_of};
 
 use super::choices::AgentKind;
 use super::config::RunConfig;
