@@ -11,7 +11,9 @@ use std::sync::Arc;
 
 use avn::env::{EpisodeSampling, Scene, SceneSet};
 use avn::models::AvWan;
-use avn::train::{World, draw_waypoint_episode, load_checkpoint_model, tested_checkpoint};
+use avn::train::{
+    World, draw_trace, load_checkpoint_model, tested_checkpoint, trace_policy_episode,
+};
 
 mod common;
 
@@ -31,13 +33,15 @@ fn main() -> anyhow::Result<()> {
         .sample(&scene, 1, &names, 0)?
         .remove(0);
     let png = summary.dir.join("episode.png");
-    let t = draw_waypoint_episode(&cfg, &world, model, scene, &ep, sounds, 0, &png)?;
+    let t = trace_policy_episode(&cfg, &world, model, scene.clone(), &ep, sounds, 0)?;
+    draw_trace(&png, &scene, &t)?;
+    let w = t.waypoints.unwrap_or_default();
     eprintln!(
         "drew {}: {} waypoints ({} reached, {} unreachable), {} actions, success {}",
         png.display(),
-        t.stats.waypoints,
-        t.stats.reached,
-        t.stats.unreachable,
+        w.waypoints,
+        w.reached,
+        w.unreachable,
         t.metrics.num_actions,
         t.metrics.success
     );

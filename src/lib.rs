@@ -41,7 +41,9 @@ pub use avn_rl as rl;
 pub mod experiment;
 pub mod malloc;
 pub mod plot;
+pub mod report;
 pub mod train;
+pub mod video;
 
 /// The names most programs need, in one `use avn::prelude::*;`.
 pub mod prelude {

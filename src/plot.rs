@@ -161,6 +161,9 @@ pub struct TopDown<'a> {
     pub waypoints: &'a [(f64, f64)],
     /// The agent's own map (drawn under the graph).
     pub occupancy: Option<Occupancy<'a>>,
+    /// Which way the agent at the path's end faces, a unit vector in the plan (drawn as a
+    /// short black line from the end).
+    pub facing: Option<(f64, f64)>,
 }
 
 /// An agent's occupancy map for [`TopDown`], in metres.
@@ -183,14 +186,37 @@ pub fn scene_top_down_with(
     scene: &avn_env::Scene,
     over: &TopDown<'_>,
 ) -> Result<(), PlotError> {
-    let (trajectory, source) = (over.trajectory, over.source);
     register_font();
     let draw_err = draw_error(path);
-    let plan = scene.plan();
+    let (x0, y0, x1, y1) = plan_extent(scene);
+    let scale = (900.0 / (x1 - x0).max(y1 - y0)).min(120.0);
+    let (w, h) = (
+        ((x1 - x0) * scale) as u32 + 80,
+        ((y1 - y0) * scale) as u32 + 100,
+    );
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+    let rooms = match scene.plan() {
+        Some(plan) => format!("{} rooms", plan.rooms.len()),
+        None => "no floor plan".to_owned(),
+    };
     let g = scene.graph();
-    // The drawn extent: the rooms (from the origin) or, for a scene read from data, the nodes
-    // with half a cell around them.
-    let (x0, y0, x1, y1) = match plan {
+    let title = format!(
+        "{}: {rooms}, {} nodes, {} edges",
+        scene.id(),
+        g.len(),
+        g.n_edges()
+    );
+    draw_top_down(&root, scene, over, &title, 18).map_err(|e| draw_err(&e))?;
+    root.present().map_err(|e| draw_err(&e))?;
+    Ok(())
+}
+
+/// The plan's drawn extent `(x0, y0, x1, y1)` in metres: the rooms (from the origin) or, for a
+/// scene read from data, the nodes with half a cell around them.
+fn plan_extent(scene: &avn_env::Scene) -> (f64, f64, f64, f64) {
+    let g = scene.graph();
+    match scene.plan() {
         Some(plan) => plan
             .rooms
             .iter()
@@ -211,46 +237,48 @@ pub fn scene_top_down_with(
                 },
             )
         }
-    };
-    let scale = (900.0 / (x1 - x0).max(y1 - y0)).min(120.0);
-    let (w, h) = (
-        ((x1 - x0) * scale) as u32 + 80,
-        ((y1 - y0) * scale) as u32 + 100,
-    );
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let rooms = match plan {
-        Some(plan) => format!("{} rooms", plan.rooms.len()),
-        None => "no floor plan".to_owned(),
-    };
-    let title = format!(
-        "{}: {rooms}, {} nodes, {} edges",
-        scene.id(),
-        g.len(),
-        g.n_edges()
-    );
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
+    }
+}
+
+/// The error of drawing on an area of backend `DB`.
+pub(crate) type AreaError<DB> =
+    DrawingAreaErrorKind<<DB as plotters::prelude::DrawingBackend>::ErrorType>;
+
+/// Draws `scene` from above with `over` on `root` (any backend: a PNG, a video frame), under
+/// `caption` in a font of `caption_px` pixels.
+///
+/// # Errors
+/// The backend's.
+pub(crate) fn draw_top_down<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    scene: &avn_env::Scene,
+    over: &TopDown<'_>,
+    caption: &str,
+    caption_px: u32,
+) -> Result<(), AreaError<DB>> {
+    register_font();
+    let (trajectory, source) = (over.trajectory, over.source);
+    let plan = scene.plan();
+    let g = scene.graph();
+    let (x0, y0, x1, y1) = plan_extent(scene);
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", caption_px))
         .margin(10)
         .x_label_area_size(25)
         .y_label_area_size(30)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| draw_err(&e))?;
+        .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
-        .draw()
-        .map_err(|e| draw_err(&e))?;
+        .draw()?;
     if let Some(plan) = plan {
         for f in &plan.furniture {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(f.min.x, f.min.y), (f.max.x, f.max.y)],
-                    RGBColor(180, 180, 180).filled(),
-                )))
-                .map_err(|e| draw_err(&e))?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(f.min.x, f.min.y), (f.max.x, f.max.y)],
+                RGBColor(180, 180, 180).filled(),
+            )))?;
         }
         for r in &plan.rooms {
             let corners = vec![
@@ -260,19 +288,15 @@ pub fn scene_top_down_with(
                 (r.min[0], r.max[1]),
                 (r.min[0], r.min[1]),
             ];
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    corners,
-                    BLACK.stroke_width(2),
-                )))
-                .map_err(|e| draw_err(&e))?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    r.name.clone(),
-                    (r.min[0] + 0.1, r.max[1] - 0.1),
-                    ("sans-serif", 12),
-                )))
-                .map_err(|e| draw_err(&e))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                corners,
+                BLACK.stroke_width(2),
+            )))?;
+            chart.draw_series(std::iter::once(Text::new(
+                r.name.clone(),
+                (r.min[0] + 0.1, r.max[1] - 0.1),
+                ("sans-serif", 12),
+            )))?;
         }
         for d in 0..plan.doors.len() {
             if let Ok(geo) = plan.door_geometry(d) {
@@ -280,12 +304,10 @@ pub fn scene_top_down_with(
                     avn_core::geometry::WallAxis::X => [(geo.at, geo.span.0), (geo.at, geo.span.1)],
                     avn_core::geometry::WallAxis::Y => [(geo.span.0, geo.at), (geo.span.1, geo.at)],
                 };
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        seg.to_vec(),
-                        RGBColor(0, 170, 0).stroke_width(5),
-                    )))
-                    .map_err(|e| draw_err(&e))?;
+                chart.draw_series(std::iter::once(PathElement::new(
+                    seg.to_vec(),
+                    RGBColor(0, 170, 0).stroke_width(5),
+                )))?;
             }
         }
     }
@@ -299,12 +321,8 @@ pub fn scene_top_down_with(
         let square = |&(x, y): &(f64, f64), colour: RGBColor| {
             Rectangle::new([(x - h, y - h), (x + h, y + h)], colour.filled())
         };
-        chart
-            .draw_series(explored.iter().map(|p| square(p, RGBColor(205, 225, 245))))
-            .map_err(|e| draw_err(&e))?;
-        chart
-            .draw_series(obstacles.iter().map(|p| square(p, RGBColor(60, 60, 60))))
-            .map_err(|e| draw_err(&e))?;
+        chart.draw_series(explored.iter().map(|p| square(p, RGBColor(205, 225, 245))))?;
+        chart.draw_series(obstacles.iter().map(|p| square(p, RGBColor(60, 60, 60))))?;
     }
     let blue = RGBColor(60, 90, 200);
     for n in g.handles() {
@@ -312,55 +330,49 @@ pub fn scene_top_down_with(
         for hd in [avn_env::Heading::North, avn_env::Heading::East] {
             if let Some(m) = g.neighbour(n, hd) {
                 let q = g.node(m).position;
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(p.x, p.y), (q.x, q.y)],
-                        blue.mix(0.5),
-                    )))
-                    .map_err(|e| draw_err(&e))?;
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(p.x, p.y), (q.x, q.y)],
+                    blue.mix(0.5),
+                )))?;
             }
         }
     }
-    chart
-        .draw_series(g.handles().map(|n| {
-            Circle::new(
-                (g.node(n).position.x, g.node(n).position.y),
-                3,
-                blue.filled(),
-            )
-        }))
-        .map_err(|e| draw_err(&e))?;
+    chart.draw_series(g.handles().map(|n| {
+        Circle::new(
+            (g.node(n).position.x, g.node(n).position.y),
+            3,
+            blue.filled(),
+        )
+    }))?;
     if let (Some(&first), Some(&last)) = (trajectory.first(), trajectory.last()) {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                trajectory.to_vec(),
-                RED.stroke_width(3),
-            )))
-            .map_err(|e| draw_err(&e))?;
-        chart
-            .draw_series([
-                Circle::new(first, 7, GREEN.filled()),
-                Circle::new(last, 7, RED.filled()),
-            ])
-            .map_err(|e| draw_err(&e))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            trajectory.to_vec(),
+            RED.stroke_width(3),
+        )))?;
+        chart.draw_series([
+            Circle::new(first, 7, GREEN.filled()),
+            Circle::new(last, 7, RED.filled()),
+        ])?;
     }
     let purple = RGBColor(140, 40, 170);
-    chart
-        .draw_series(
-            over.waypoints
-                .iter()
-                .map(|&p| Cross::new(p, 6, purple.stroke_width(3))),
-        )
-        .map_err(|e| draw_err(&e))?;
+    chart.draw_series(
+        over.waypoints
+            .iter()
+            .map(|&p| Cross::new(p, 6, purple.stroke_width(3))),
+    )?;
     if let Some(src) = source {
-        chart
-            .draw_series([
-                Circle::new(src, 10, BLACK.filled()),
-                Circle::new(src, 7, RGBColor(255, 150, 0).filled()),
-            ])
-            .map_err(|e| draw_err(&e))?;
+        chart.draw_series([
+            Circle::new(src, 10, BLACK.filled()),
+            Circle::new(src, 7, RGBColor(255, 150, 0).filled()),
+        ])?;
     }
-    root.present().map_err(|e| draw_err(&e))?;
+    if let (Some(&(x, y)), Some((fx, fy))) = (trajectory.last(), over.facing) {
+        let len = 0.6 * g.grid_m();
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x, y), (x + fx * len, y + fy * len)],
+            BLACK.stroke_width(4),
+        )))?;
+    }
     Ok(())
 }
 

@@ -59,6 +59,14 @@ pub(crate) struct Args {
     /// collapse (the stalled and repeated waypoint rates printed for waypoint agents).
     #[arg(long, value_enum, requires = "checkpoint")]
     actions: Option<Actions>,
+    /// With `--checkpoint`: also write videos of the first `--video-episodes` episodes into
+    /// this folder (`avn render-episode --video`'s frames and binaural sound track): MP4 when
+    /// ffmpeg is on PATH, else an animated GIF with a WAV beside it.
+    #[arg(long, requires = "checkpoint", value_name = "DIR")]
+    videos: Option<std::path::PathBuf>,
+    /// How many episodes `--videos` records (the first ones of the evaluation, in its order).
+    #[arg(long, default_value_t = 4, requires = "videos")]
+    video_episodes: usize,
 }
 
 /// How a trained policy picks its actions in `avn eval`.
@@ -68,6 +76,58 @@ enum Actions {
     Sample,
     /// Take the policy's most likely action.
     Argmax,
+}
+
+/// Records the first `--video-episodes` episodes of the evaluation as videos in `dir`.
+#[allow(clippy::too_many_arguments)]
+fn videos(
+    args: &Args,
+    ckpt: &std::path::Path,
+    dir: &std::path::Path,
+    world: &World,
+    set: &str,
+    sounds: &str,
+    n: usize,
+    sample: Option<bool>,
+) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let ext = if avn::video::ffmpeg_available() {
+        "mp4"
+    } else {
+        eprintln!("ffmpeg is not on PATH: writing animated GIFs with a WAV beside each");
+        "gif"
+    };
+    let (scenes, lists, sound_set) = avn::train::eval_episodes(world, set, sounds, n, args.seed)?;
+    let picked = scenes
+        .into_iter()
+        .zip(lists)
+        .flat_map(|(scene, eps)| {
+            let scene = Arc::new(scene);
+            eps.into_iter().map(move |e| (Arc::clone(&scene), e))
+        })
+        .take(args.video_episodes);
+    for (i, (scene, ep)) in picked.enumerate() {
+        let trace = avn::train::trace_checkpoint_episode(
+            ckpt,
+            world,
+            Arc::clone(&scene),
+            &ep,
+            sound_set.clone(),
+            args.seed,
+            sample,
+        )?;
+        let out = dir.join(format!("episode-{i:03}-{}-{}.{ext}", ep.scene_id, ep.sound));
+        let v = avn::video::write_episode_video(&out, world, &scene, &sound_set, &trace)?;
+        eprintln!(
+            "wrote {} ({} frames): success {}, SPL {:.3}",
+            v.path.display(),
+            v.frames,
+            trace.metrics.success,
+            trace.metrics.spl
+        );
+    }
+    Ok(())
 }
 
 /// The world asked for by `--data` / `--dataset`, if any.
@@ -108,6 +168,9 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             Some(w) => w,
             None => World::new(&avn::train::checkpoint_config(ckpt)?)?,
         };
+        if let Some(dir) = &args.videos {
+            videos(args, ckpt, dir, &world, set, sounds, n, sample)?;
+        }
         let name = ckpt.display().to_string();
         return report(
             args,

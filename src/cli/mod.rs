@@ -10,6 +10,7 @@ mod listen;
 mod probe;
 mod progress;
 mod render_episode;
+mod report;
 mod rir;
 mod scenes;
 mod sounds;
@@ -62,8 +63,12 @@ enum Command {
     /// Linear probes on checkpoints' frozen audio features: on the goal, its quadrant, hops to
     /// it; fitted on training sounds, scored on heard and unheard sounds.
     Probe(probe::Args),
-    /// Run one episode with an agent and draw the home, the graph and the trajectory.
+    /// Run one episode with an agent: draw the home, the graph and the trajectory, and/or
+    /// write its video with the binaural audio the agent heard.
     RenderEpisode(render_episode::Args),
+    /// Run directories as one self-contained HTML page: configs, curves, evaluation tables,
+    /// episodes with their sound, the arms side by side.
+    Report(report::Args),
     /// What the agent hears at a pose of a generated home, as a binaural WAV.
     Listen(listen::Args),
     /// Render a (binaural) room impulse response from a floor plan or a box room.
@@ -89,6 +94,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(args) => compare::run(&args),
         Command::Probe(args) => probe::run(&args),
         Command::RenderEpisode(args) => render_episode::run(&args),
+        Command::Report(args) => report::run(&args),
         Command::Listen(args) => listen::run(&args),
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),

@@ -1,13 +1,14 @@
-//! `avn render-episode`: run one episode and draw it from above.
+//! `avn render-episode`: run one episode and draw it from above, and/or write its video with
+//! the binaural audio the agent heard ([`avn::video`]).
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use avn::train::{DrawnEpisode, ForAgent, RunAgent, RunConfig, World, load_checkpoint_model};
+use avn::train::{EpisodeTrace, RunConfig, World};
 use avn_acoustics::SoundSet;
 use avn_env::listening::{DirectionFollower, run_listening_episode};
 use avn_env::task::{NavAgent, OracleAgent, RandomAgent, run_episode};
-use avn_env::{AudioGoalConfig, EpisodeMetrics, EpisodeSampling, EpisodeSpec, Preset, Scene};
+use avn_env::{AudioGoalConfig, EpisodeSampling, EpisodeSpec, Preset, Scene};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -43,9 +44,16 @@ pub(crate) struct Args {
     /// Which episode of the split (0-based, in file order).
     #[arg(long, default_value_t = 0, requires = "data")]
     episode: usize,
-    /// The PNG to write.
-    #[arg(short, long, value_name = "OUT.png")]
-    output: PathBuf,
+    /// The PNG to write: the home from above, the path, the source (and AV-WaN's waypoints
+    /// and map).
+    #[arg(short, long, value_name = "OUT.png", required_unless_present = "video")]
+    output: Option<PathBuf>,
+    /// Also (or instead) the episode's video: a frame per step (map and path, what the agent
+    /// saw, the spectrogram it heard, its action) with the binaural audio it heard as the sound
+    /// track. `.mp4`/`.mkv`/`.mov`/`.webm` need ffmpeg on PATH; `.gif` writes an animated GIF
+    /// and a `.wav` beside it without ffmpeg.
+    #[arg(long, value_name = "OUT.mp4|OUT.gif")]
+    video: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
@@ -93,52 +101,21 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             (scene, ep, sounds)
         }
     };
-    let g = scene.graph();
-    let goal = g.node(ep.goal).position;
-    if let Some((ckpt, cfg, own)) = trained {
-        let world = data.unwrap_or(own);
-        let drawn = cfg.model.agent.dispatch(Draw {
-            ckpt,
-            world: &world,
-            scene: Arc::clone(&scene),
-            episode: &ep,
-            sounds,
-            seed: args.seed,
-            png: &args.output,
-        })?;
-        let m = drawn.metrics;
-        match drawn.waypoints {
-            Some(w) => eprintln!(
-                "wrote {}: AV-WaN to the {} at ({:.1}, {:.1}); {} waypoints ({} reached, {} \
-                 unreachable, {} stalled), {} actions, success {}, SPL {:.3}",
-                args.output.display(),
-                ep.sound,
-                goal.x,
-                goal.y,
-                w.waypoints,
-                w.reached,
-                w.unreachable,
-                w.stalled,
-                m.num_actions,
-                m.success,
-                m.spl
-            ),
-            None => report(args, "trained", &scene, &ep, &m),
+    let (agent, world, trace) = match trained {
+        Some((ckpt, cfg, own)) => {
+            let world = data.unwrap_or(own);
+            let trace = avn::train::trace_checkpoint_episode(
+                ckpt,
+                &world,
+                Arc::clone(&scene),
+                &ep,
+                sounds.clone(),
+                args.seed,
+                None,
+            )?;
+            (cfg.model.agent.to_string(), world, trace)
         }
-        return Ok(());
-    }
-    let cfg = AudioGoalConfig::default();
-    let (trajectory, metrics) = match args.agent.as_str() {
-        "oracle" | "random" => {
-            let mut agent: Box<dyn NavAgent> = if args.agent == "oracle" {
-                Box::new(OracleAgent::default())
-            } else {
-                Box::new(RandomAgent::new(args.seed))
-            };
-            let task = run_episode(&scene, &ep, agent.as_mut(), cfg)?;
-            (task.trajectory().to_vec(), task.metrics())
-        }
-        "direction-follower" => {
+        None => {
             let world = match data {
                 Some(world) => world,
                 None => {
@@ -147,27 +124,85 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                     World::new(&c)?
                 }
             };
-            let mut env = avn::train::primitive_env(&world, scene.clone(), sounds, cfg, args.seed)?;
-            let metrics = run_listening_episode(&mut env, &ep, &mut DirectionFollower::default())?;
+            let trace = walk(args, &world, &scene, &ep, &sounds)?;
+            (args.agent.clone(), world, trace)
+        }
+    };
+    if let Some(png) = &args.output {
+        avn::train::draw_trace(png, &scene, &trace)?;
+        eprintln!("wrote {}", png.display());
+    }
+    if let Some(video) = &args.video {
+        let v = avn::video::write_episode_video(video, &world, &scene, &sounds, &trace)?;
+        let beside = v
+            .audio
+            .map(|a| format!(" and its sound track {}", a.display()))
+            .unwrap_or_default();
+        eprintln!(
+            "wrote {}{beside}: {} frames, {:.0} s",
+            v.path.display(),
+            v.frames,
+            v.seconds
+        );
+    }
+    report(&agent, &scene, &trace);
+    Ok(())
+}
+
+/// The episode of an agent without a network, recorded by its walk.
+fn walk(
+    args: &Args,
+    world: &World,
+    scene: &Arc<Scene>,
+    ep: &EpisodeSpec,
+    sounds: &SoundSet,
+) -> anyhow::Result<EpisodeTrace> {
+    let cfg = AudioGoalConfig::default();
+    let (trajectory, metrics) = match args.agent.as_str() {
+        "oracle" | "random" => {
+            let mut agent: Box<dyn NavAgent> = if args.agent == "oracle" {
+                Box::new(OracleAgent::default())
+            } else {
+                Box::new(RandomAgent::new(args.seed))
+            };
+            let task = run_episode(scene, ep, agent.as_mut(), cfg)?;
+            (task.trajectory().to_vec(), task.metrics())
+        }
+        "direction-follower" => {
+            let mut env = avn::train::primitive_env(
+                world,
+                Arc::clone(scene),
+                sounds.clone(),
+                cfg,
+                args.seed,
+            )?;
+            let metrics = run_listening_episode(&mut env, ep, &mut DirectionFollower::default())?;
             let task = env.task().expect("the episode ran");
             (task.trajectory().to_vec(), metrics)
         }
         other => anyhow::bail!("unknown agent {other:?}: use oracle, random or direction-follower"),
     };
-    let path = avn::train::path_of(&scene, &trajectory);
-    avn::plot::scene_top_down(&args.output, &scene, &path, Some((goal.x, goal.y)))?;
-    report(args, &args.agent, &scene, &ep, &metrics);
-    Ok(())
+    Ok(EpisodeTrace::from_walk(ep, &trajectory, metrics))
 }
 
-/// Prints where the picture went and how the episode ended.
-fn report(args: &Args, agent: &str, scene: &Scene, ep: &EpisodeSpec, m: &EpisodeMetrics) {
+/// Prints how the episode went.
+fn report(agent: &str, scene: &Scene, trace: &EpisodeTrace) {
     let g = scene.graph();
+    let ep = &trace.episode;
     let goal = g.node(ep.goal).position;
+    let m = &trace.metrics;
+    let waypoints = trace
+        .waypoints
+        .map(|w| {
+            format!(
+                "; {} waypoints ({} reached, {} unreachable, {} stalled)",
+                w.waypoints, w.reached, w.unreachable, w.stalled
+            )
+        })
+        .unwrap_or_default();
     eprintln!(
-        "wrote {}: {} from {:?} to the {} at ({:.1}, {:.1}); {} actions, success {}, SPL {:.3}",
-        args.output.display(),
-        agent,
+        "{agent} from {:?} to the {} at ({:.1}, {:.1}){waypoints}; {} actions, success {}, \
+         SPL {:.3}",
         g.node(ep.start).position,
         ep.sound,
         goal.x,
@@ -176,33 +211,4 @@ fn report(args: &Args, agent: &str, scene: &Scene, ep: &EpisodeSpec, m: &Episode
         m.success,
         m.spl
     );
-}
-
-/// A checkpoint's episode, drawn by its agent ([`avn::train::RunAgent::draw_episode`]).
-struct Draw<'a> {
-    ckpt: &'a std::path::Path,
-    world: &'a World,
-    scene: Arc<Scene>,
-    episode: &'a EpisodeSpec,
-    sounds: SoundSet,
-    seed: u64,
-    png: &'a std::path::Path,
-}
-
-impl ForAgent for Draw<'_> {
-    type Output = avn::train::Result<DrawnEpisode>;
-
-    fn run<A: RunAgent>(self) -> Self::Output {
-        let (cfg, _, model) = load_checkpoint_model::<A>(self.ckpt)?;
-        A::draw_episode(
-            &cfg,
-            self.world,
-            model,
-            self.scene,
-            self.episode,
-            self.sounds,
-            self.seed,
-            self.png,
-        )
-    }
 }

@@ -20,9 +20,9 @@ mod trainer;
 mod world;
 
 pub use agents::{
-    DrawnEpisode, ForAgent, RunAgent, WaypointTrace, agent_scene_env, draw_policy_episode,
-    draw_waypoint_episode, eval_action_choice, layout, map_config, model_config, path_of,
-    trace_waypoint_episode, wan_config, with_cameras,
+    EpisodeTrace, ForAgent, Heard, OccupancyCells, RunAgent, StepNote, StepView, TraceStep,
+    agent_scene_env, draw_trace, eval_action_choice, layout, map_config, model_config, path_of,
+    trace_checkpoint_episode, trace_policy_episode, wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};
 pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};

@@ -74,18 +74,29 @@ fn av_wan_trains_resumes_bit_for_bit_and_is_evaluated() {
         serde_json::from_str(eval(&["--actions", "sample"]).trim()).unwrap();
     assert!(sampled["stalled_waypoints"].is_number());
 
-    // render-episode draws the waypoints and the occupancy map.
+    // render-episode draws the waypoints and the occupancy map, and its video has a frame
+    // per waypoint decision.
     let png = tmp.path().join("wan.png");
+    let gif = tmp.path().join("wan.gif");
     let drawn = avn(&[
         "render-episode",
         "--checkpoint",
         ckpt.to_str().unwrap(),
         "-o",
         png.to_str().unwrap(),
+        "--video",
+        gif.to_str().unwrap(),
     ]);
     let msg = String::from_utf8_lossy(&drawn.stderr);
     assert!(drawn.status.success() && msg.contains("waypoints"), "{msg}");
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    let count = |after: &str| -> usize {
+        let i = msg.find(after).unwrap() + after.len();
+        msg[i..].split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let frames = count("wan.wav: ");
+    assert_eq!(frames, count("; "), "{msg}");
+    assert!(gif.with_extension("wav").exists());
 }
 
 #[test]

@@ -148,18 +148,21 @@ fn a_third_agent_trains_with_and_without_afso_through_the_same_builder() {
             .remove(0);
         let dir = tempfile::tempdir().unwrap();
         let png = dir.path().join("toy.png");
-        let drawn = BlindGru::draw_episode(
+        let trace = avn::train::trace_policy_episode::<BlindGru>(
             &cfg,
             &world,
             t.inference_model(),
-            scene,
+            scene.clone(),
             &ep,
             sounds,
             0,
-            &png,
         )
         .unwrap();
-        assert!(drawn.waypoints.is_none() && drawn.metrics.num_actions > 0);
+        assert!(trace.waypoints.is_none() && trace.final_map.is_none());
+        assert_eq!(trace.steps.len(), trace.metrics.num_actions as usize);
+        // A blind agent sees nothing; every step is a primitive action it names.
+        assert!(trace.steps.iter().all(|s| s.view.is_none()));
+        avn::train::draw_trace(&png, &scene, &trace).unwrap();
         assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
     }
 }

@@ -214,6 +214,45 @@ fn train_resume_and_evaluate_a_checkpoint() {
     ]));
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     assert!((0.0..=1.0).contains(&v["success"].as_f64().unwrap()));
+    // `--videos` records the evaluation's first episodes, one file each (a GIF and its WAV
+    // here, where PATH has no ffmpeg), and the table is the same as without.
+    let videos = tmp.path().join("videos");
+    let o = Command::new(env!("CARGO_BIN_EXE_avn"))
+        .args(["eval", "--checkpoint", ckpt.to_str().unwrap()])
+        .args([
+            "--scenes",
+            "test",
+            "--sounds",
+            "test",
+            "--episodes",
+            "3",
+            "--json",
+        ])
+        .args([
+            "--videos",
+            videos.to_str().unwrap(),
+            "--video-episodes",
+            "2",
+        ])
+        .env("RAYON_NUM_THREADS", "1")
+        .env("PATH", "")
+        .output()
+        .unwrap();
+    assert_eq!(ok(&o), j);
+    let mut names: Vec<String> = std::fs::read_dir(&videos)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 4, "{names:?}");
+    assert!(
+        names[0].starts_with("episode-000-") && names[0].ends_with(".gif"),
+        "{names:?}"
+    );
+    assert!(
+        names[1].starts_with("episode-000-") && names[1].ends_with(".wav"),
+        "{names:?}"
+    );
 }
 
 #[test]

@@ -1,19 +1,15 @@
 //! What a run needs of AV-WaN (Chen et al. 2021): its network and map settings, its
 //! observation layout, its depth camera and the waypoint environment over the primitive one.
 
-use std::path::Path;
-use std::sync::Arc;
-
-use avn_acoustics::SoundSet;
 use avn_env::mapping::MapConfig;
 use avn_env::sensors::DepthConfig;
-use avn_env::waypoint::{WaypointConfig, WaypointEnv};
-use avn_env::{AudioGoalConfig, AudioGoalEnv, EpisodeSpec, Preset, Scene};
+use avn_env::waypoint::{WaypointConfig, WaypointEnv, WaypointObservation, WaypointStats};
+use avn_env::{AudioGoalConfig, AudioGoalEnv, EpisodeSpec, Preset, SceneEnvironment};
 use avn_models::{AvWan, AvWanConfig, Visual};
 use avn_rl::{ActionChoice, MapLayout, ObsLayout};
 use burn::prelude::*;
 
-use super::{DrawnEpisode, RunAgent, draw_waypoint_episode};
+use super::{OccupancyCells, RunAgent, StepNote};
 use crate::train::choices::{ModelPreset, VisualInput};
 use crate::train::config::RunConfig;
 use crate::train::error::Result;
@@ -124,21 +120,52 @@ impl RunAgent for AvWan {
         ActionChoice::Argmax
     }
 
-    /// The path, and the waypoints the agent chose and the occupancy map it built.
-    fn draw_episode(
-        cfg: &RunConfig,
-        world: &World,
-        model: Self,
-        scene: Arc<Scene>,
-        episode: &EpisodeSpec,
-        sounds: SoundSet,
-        seed: u64,
-        png: &Path,
-    ) -> Result<DrawnEpisode> {
-        let t = draw_waypoint_episode(cfg, world, model, scene, episode, sounds, seed, png)?;
-        Ok(DrawnEpisode {
-            metrics: t.metrics,
-            waypoints: Some(t.stats),
+    /// A waypoint's label and its target in plan coordinates (STOP targets the agent's cell).
+    fn note_step(env: &WaypointEnv, obs: &WaypointObservation, index: usize) -> Result<StepNote> {
+        let g = env.inner().scene().graph();
+        let (dx, dy) = env
+            .action_map()
+            .world_offset_m(index, obs.heading, g.grid_m())?;
+        let here = g.node(obs.node).position;
+        let action = if index == env.action_map().stop() {
+            "STOP".to_owned()
+        } else {
+            format!("waypoint ({dx:+.1}, {dy:+.1}) m")
+        };
+        Ok(StepNote {
+            action,
+            waypoint: Some((here.x + dx, here.y + dy)),
         })
+    }
+
+    /// The geometric map built so far, its cells placed in the plan: the map's frame is
+    /// north-up with the episode's start at its origin cell.
+    fn agent_map(env: &WaypointEnv, episode: &EpisodeSpec) -> Option<OccupancyCells> {
+        let maps = env.config().maps;
+        let (r0, c0) = maps.origin();
+        let start = env.scene().graph().node(episode.start).position;
+        let map = env.geometric_map();
+        let mut cells = OccupancyCells {
+            cell_m: maps.cell_m,
+            ..OccupancyCells::default()
+        };
+        for r in 0..map.size() as i32 {
+            for c in 0..map.size() as i32 {
+                let at = (
+                    start.x + f64::from(c - c0) * maps.cell_m,
+                    start.y - f64::from(r - r0) * maps.cell_m,
+                );
+                if map.is_obstacle(r, c) {
+                    cells.obstacles.push(at);
+                } else if map.is_explored(r, c) {
+                    cells.explored.push(at);
+                }
+            }
+        }
+        Some(cells)
+    }
+
+    fn waypoint_stats(env: &WaypointEnv) -> Option<WaypointStats> {
+        Some(env.stats())
     }
 }

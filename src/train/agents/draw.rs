@@ -1,21 +1,12 @@
-//! One episode of a trained agent, run and drawn from above: what `avn render-episode` shows for
-//! a checkpoint of any agent ([`RunAgent::draw_episode`]; AV-WaN adds its waypoints and map).
+//! A recorded episode drawn from above: what `avn render-episode` writes for a checkpoint of
+//! any agent (AV-WaN adds its waypoints and its map).
 
 use std::path::Path;
-use std::sync::Arc;
 
-use avn_acoustics::SoundSet;
-use avn_env::waypoint::WaypointStats;
-use avn_env::{
-    Environment, EpisodeMetrics, EpisodeSpec, Heading, NodeHandle, Scene, SceneEnvironment,
-};
-use avn_rl::{PolicyAction, PolicyAgent};
-use burn::prelude::*;
+use avn_env::{Heading, NodeHandle, Scene};
 
-use super::{RunAgent, agent_scene_env, eval_action_choice};
-use crate::train::config::RunConfig;
+use super::trace::EpisodeTrace;
 use crate::train::error::Result;
-use crate::train::world::World;
 
 /// The plan positions (metres) of a trajectory's nodes, consecutive repeats (turns in place)
 /// removed: the path the top-down pictures draw.
@@ -29,50 +20,29 @@ pub fn path_of(scene: &Scene, trajectory: &[(NodeHandle, Heading)]) -> Vec<(f64,
     path
 }
 
-/// What drawing an episode reports.
-#[derive(Clone, Debug)]
-pub struct DrawnEpisode {
-    /// The episode's metrics.
-    pub metrics: EpisodeMetrics,
-    /// Its waypoint counts, for an agent that acts by waypoints.
-    pub waypoints: Option<WaypointStats>,
-}
-
-/// Runs `episode` on `scene` with agent `A`'s trained `model` (actions as
-/// [`eval_action_choice`] says) and draws the home, the path and the source into `png`.
+/// Draws `trace` on `scene` into `png`: the home, the whole path, the source and, for an agent
+/// that has them, its waypoints and its map at the end.
 ///
 /// # Errors
-/// Environment errors; a picture that cannot be written.
-#[allow(clippy::too_many_arguments)]
-pub fn draw_policy_episode<A: RunAgent>(
-    cfg: &RunConfig,
-    world: &World,
-    model: A,
-    scene: Arc<Scene>,
-    episode: &EpisodeSpec,
-    sounds: SoundSet,
-    seed: u64,
-    png: &Path,
-) -> Result<DrawnEpisode> {
-    let mut env = agent_scene_env::<A>(cfg, world, scene.clone(), sounds, None, seed)?;
-    let layout = A::layout(cfg, world, false)?;
-    let actions = eval_action_choice::<A>(cfg);
-    let mut agent = PolicyAgent::new(model, layout, actions, seed, Device::flex());
-    let mut obs = env.reset(episode)?;
-    agent.start_episode();
-    let metrics = loop {
-        let a = agent.act_index(&obs)?;
-        let step = env.step(&PolicyAction::from_index(a)?)?;
-        if let Some(m) = step.metrics {
-            break m;
-        }
-        obs = step.observation;
-    };
-    let path = path_of(&scene, env.task().map_or(&[], |t| t.trajectory()));
-    let goal = scene.graph().node(episode.goal).position;
-    crate::plot::scene_top_down(png, &scene, &path, Some((goal.x, goal.y)))?;
-    Ok(DrawnEpisode {
-        metrics,
-        waypoints: None,
-    })
+/// [`crate::plot::PlotError`] when the picture cannot be written.
+pub fn draw_trace(png: &Path, scene: &Scene, trace: &EpisodeTrace) -> Result<()> {
+    let path = path_of(scene, &trace.trajectory);
+    let waypoints = trace.waypoints_until(usize::MAX);
+    let goal = scene.graph().node(trace.episode.goal).position;
+    crate::plot::scene_top_down_with(
+        png,
+        scene,
+        &crate::plot::TopDown {
+            trajectory: &path,
+            source: Some((goal.x, goal.y)),
+            waypoints: &waypoints,
+            occupancy: trace.final_map.as_ref().map(|m| crate::plot::Occupancy {
+                obstacles: &m.obstacles,
+                explored: &m.explored,
+                cell_m: m.cell_m,
+            }),
+            facing: None,
+        },
+    )?;
+    Ok(())
 }

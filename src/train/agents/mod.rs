@@ -4,8 +4,8 @@
 
 mod av_nav;
 mod av_wan;
-mod av_wan_trace;
 mod draw;
+mod trace;
 
 use std::sync::Arc;
 
@@ -17,8 +17,11 @@ use burn::prelude::*;
 
 pub use av_nav::{layout, model_config, with_cameras};
 pub use av_wan::{map_config, wan_config};
-pub use av_wan_trace::{WaypointTrace, draw_waypoint_episode, trace_waypoint_episode};
-pub use draw::{DrawnEpisode, draw_policy_episode, path_of};
+pub use draw::{draw_trace, path_of};
+pub use trace::{
+    EpisodeTrace, Heard, OccupancyCells, StepNote, StepView, TraceStep, trace_checkpoint_episode,
+    trace_policy_episode,
+};
 
 use super::choices::AgentKind;
 use super::config::RunConfig;
@@ -29,7 +32,7 @@ use super::world::{self, World};
 pub trait RunAgent: Policy + AudioEmbedder + Clone + Send + 'static {
     /// The environment on one scene.
     type SceneEnv: SceneEnvironment<
-            Observation: PolicyInput + Clone + Send,
+            Observation: PolicyInput + Heard + Clone + Send,
             Action: PolicyAction + Send + Sync,
             Snapshot: Send + Sync,
         > + Send;
@@ -67,24 +70,32 @@ pub trait RunAgent: Policy + AudioEmbedder + Clone + Send + 'static {
     /// How evaluation picks actions when `eval.sample` is unset (as the agent was released).
     fn eval_actions() -> ActionChoice;
 
-    /// Runs `episode` with the trained `model` and draws it from above into `png`
-    /// (`avn render-episode`); the default draws the path and the source
-    /// ([`draw_policy_episode`]).
+    /// What the agent's action `index`, chosen at `obs`, is, for the pictures and videos of
+    /// an episode ([`trace_policy_episode`]); the default names a primitive action.
     ///
     /// # Errors
-    /// Environment errors; a picture that cannot be written.
-    #[allow(clippy::too_many_arguments)]
-    fn draw_episode(
-        cfg: &RunConfig,
-        world: &World,
-        model: Self,
-        scene: Arc<avn_env::Scene>,
-        episode: &avn_env::EpisodeSpec,
-        sounds: SoundSet,
-        seed: u64,
-        png: &std::path::Path,
-    ) -> Result<DrawnEpisode> {
-        draw_policy_episode::<Self>(cfg, world, model, scene, episode, sounds, seed, png)
+    /// An index the agent's environment does not have.
+    fn note_step(
+        env: &Self::SceneEnv,
+        obs: &<Self::SceneEnv as avn_env::Environment>::Observation,
+        index: usize,
+    ) -> Result<StepNote> {
+        let _ = (env, obs);
+        Ok(StepNote::primitive(index))
+    }
+
+    /// The agent's own map of the current `episode` in plan coordinates, for an agent that
+    /// maps (the default: none).
+    fn agent_map(env: &Self::SceneEnv, episode: &avn_env::EpisodeSpec) -> Option<OccupancyCells> {
+        let _ = (env, episode);
+        None
+    }
+
+    /// The current episode's waypoint counts, for an agent that acts by waypoints (the
+    /// default: none).
+    fn waypoint_stats(env: &Self::SceneEnv) -> Option<avn_env::waypoint::WaypointStats> {
+        let _ = env;
+        None
     }
 }
 
