@@ -24,6 +24,12 @@ for edge in \
   fi
 done
 
+# The default build is flex only: no GPU backend unless the `wgpu` or `cuda` feature asks
+# (burn-tensor's small cubecl-common, -environment and -zspace are always there).
+if deps avn | grep -E '^(wgpu|wgpu-[a-z-]+|naga|cubecl-wgpu|cubecl-cuda|cubecl-runtime|cudarc|burn-wgpu|burn-cuda|burn-cubecl)$' >/dev/null; then
+  echo "layering: the default build of avn pulls a GPU backend:"; deps avn | grep -E '^(wgpu|naga|cubecl-wgpu|cubecl-cuda|cubecl-runtime|cudarc|burn-wgpu|burn-cuda|burn-cubecl)'; fail=1
+fi
+
 # burn enters at avn-models, exactly as pinned.
 if ! deps avn-models | grep -qx burn; then echo "layering: avn-models should depend on burn"; fail=1; fi
 [ "$fail" = 0 ] && echo "layering ok"

@@ -37,6 +37,11 @@ pub(crate) struct TrainArgs {
     /// each).
     #[arg(long, value_enum)]
     kernels: Option<KernelChoice>,
+    /// Where the networks run (overrides `model.device`: `cpu`, `wgpu`, `wgpu:cpu`, `cuda[:N]`).
+    /// On `wgpu:cpu` (lavapipe, Vulkan on the CPU) the figures check that it runs, they say
+    /// nothing of a GPU's speed.
+    #[arg(long, value_name = "DEVICE")]
+    device: Option<avn::train::DeviceChoice>,
 }
 
 pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
@@ -46,7 +51,14 @@ pub(crate) fn run(cmd: &Command) -> anyhow::Result<()> {
             if let Some(k) = a.kernels {
                 cfg.model.kernels = k;
             }
-            let kernels = format!(", {} kernels", cfg.model.kernels);
+            if let Some(d) = a.device {
+                cfg.model.device = d;
+            }
+            let kernels = if cfg.model.device.is_cpu() {
+                format!(", {} kernels", cfg.model.kernels)
+            } else {
+                format!(", on {} (burn's operations)", cfg.model.device)
+            };
             let mut out = std::io::stdout().lock();
             if !a.afso {
                 let b = bench_train(a.preset, cfg, a.repeats)?;

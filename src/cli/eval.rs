@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::sync::Arc;
 
-use avn::train::{RunConfig, World};
+use avn::train::{CheckpointOverrides, RunConfig, World};
 use avn_env::listening::{DirectionFollower, evaluate_listening};
 use avn_env::metrics::MeanCi;
 use avn_env::task::{OracleAgent, RandomAgent, evaluate};
@@ -64,6 +64,10 @@ pub(crate) struct Args {
     /// ffmpeg is on PATH, else an animated GIF with a WAV beside it.
     #[arg(long, requires = "checkpoint", value_name = "DIR")]
     videos: Option<std::path::PathBuf>,
+    /// With `--checkpoint`: where the network runs (`cpu`, `wgpu`, `wgpu:cpu`, `cuda[:N]`;
+    /// default the run's `model.device`). A checkpoint made on any device loads on any other.
+    #[arg(long, requires = "checkpoint", value_name = "DEVICE")]
+    device: Option<avn::train::DeviceChoice>,
     /// How many episodes `--videos` records (the first ones of the evaluation, in its order).
     #[arg(long, default_value_t = 4, requires = "videos")]
     video_episodes: usize,
@@ -88,7 +92,7 @@ fn videos(
     set: &str,
     sounds: &str,
     n: usize,
-    sample: Option<bool>,
+    over: CheckpointOverrides,
 ) -> anyhow::Result<()> {
     use anyhow::Context;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -115,7 +119,7 @@ fn videos(
             &ep,
             sound_set.clone(),
             args.seed,
-            sample,
+            over,
         )?;
         let out = dir.join(format!("episode-{i:03}-{}-{}.{ext}", ep.scene_id, ep.sound));
         let v = avn::video::write_episode_video(&out, world, &scene, &sound_set, &trace)?;
@@ -154,22 +158,18 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
         EMBEDDED_EPISODES
     });
     if let Some(ckpt) = &args.checkpoint {
-        let sample = args.actions.map(|a| a == Actions::Sample);
-        let metrics = avn::train::evaluate_checkpoint(
-            ckpt,
-            data.as_ref(),
-            set,
-            sounds,
-            n,
-            args.seed,
-            sample,
-        )?;
+        let over = CheckpointOverrides {
+            sample: args.actions.map(|a| a == Actions::Sample),
+            device: args.device,
+        };
+        let metrics =
+            avn::train::evaluate_checkpoint(ckpt, data.as_ref(), set, sounds, n, args.seed, over)?;
         let world = match data {
             Some(w) => w,
             None => World::new(&avn::train::checkpoint_config(ckpt)?)?,
         };
         if let Some(dir) = &args.videos {
-            videos(args, ckpt, dir, &world, set, sounds, n, sample)?;
+            videos(args, ckpt, dir, &world, set, sounds, n, over)?;
         }
         let name = ckpt.display().to_string();
         return report(

@@ -111,7 +111,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 &ep,
                 sounds.clone(),
                 args.seed,
-                None,
+                Default::default(),
             )?;
             (cfg.model.agent.to_string(), world, trace)
         }

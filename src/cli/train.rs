@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use avn::train::{RunConfig, RunOptions, train};
+use avn::train::{DeviceChoice, RunConfig, RunOptions, train};
 
 use super::eval::{print_ends, print_table};
 use super::progress::{show_update, training_bar};
@@ -36,6 +36,11 @@ pub(crate) struct Args {
     /// `tensorboard --logdir runs/` shows them).
     #[arg(long)]
     no_tensorboard: bool,
+    /// Where the networks run: `cpu` (burn-flex, the default), `wgpu`, `wgpu:cpu`, `wgpu:N`,
+    /// `cuda[:N]` (builds with `--features wgpu` or `cuda`); overrides `model.device`, also on
+    /// `--resume`.
+    #[arg(long, value_name = "DEVICE")]
+    device: Option<DeviceChoice>,
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
@@ -46,6 +51,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 out: dir.clone(),
                 resume: true,
                 tensorboard: !args.no_tensorboard,
+                device: args.device,
             },
         ),
         (None, Some(path)) => {
@@ -74,6 +80,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 cfg,
                 RunOptions {
                     tensorboard: !args.no_tensorboard,
+                    device: args.device,
                     ..RunOptions::new(out)
                 },
             )

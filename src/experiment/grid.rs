@@ -112,6 +112,7 @@ pub fn run_experiment(
                 out: dir.clone(),
                 resume: status == RunStatus::Resumed,
                 tensorboard,
+                device: None,
             };
             train(cfg.clone(), &opts, &mut |p| events(RunEvent::Update(p)))
                 .context_with(|| format!("run {}", dir.display()))?;
@@ -130,9 +131,16 @@ pub fn run_experiment(
             };
             events(RunEvent::Evaluation { name: &e.name });
             let world = World::new(&checkpoint_config(&ckpt)?)?;
-            let m =
-                evaluate_checkpoint(&ckpt, None, &e.scenes, &e.sounds, e.episodes, e.seed, None)
-                    .context_with(|| format!("run {}", dir.display()))?;
+            let m = evaluate_checkpoint(
+                &ckpt,
+                None,
+                &e.scenes,
+                &e.sounds,
+                e.episodes,
+                e.seed,
+                Default::default(),
+            )
+            .context_with(|| format!("run {}", dir.display()))?;
             EvalRecord::new(
                 &ckpt,
                 &e.scenes,

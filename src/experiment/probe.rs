@@ -21,7 +21,8 @@ use avn_env::{Heading, NodeHandle, SceneSet, sound_set_by_name};
 use burn::prelude::*;
 
 use crate::train::{
-    Context, ForAgent, Result, RunAgent, World, checkpoint_config, invalid, load_checkpoint_model,
+    Context, ForAgent, Result, RunAgent, World, checkpoint_config, invalid,
+    load_checkpoint_model_on,
 };
 
 /// What a probe measures on.
@@ -159,7 +160,9 @@ fn probe_agent<A: RunAgent>(
             "every count must be at least 1",
         ));
     }
-    let (cfg, world, model) = load_checkpoint_model::<A>(ckpt)?;
+    // The probe reads features on flex, whatever device the run trained on.
+    let (cfg, world, model) =
+        load_checkpoint_model_on::<A>(ckpt, Some(crate::train::DeviceChoice::Cpu))?;
     let (views, specs, shape) = observations(&world, spec)?;
     let mut models = vec![(ckpt.display().to_string(), model)];
     if untrained {

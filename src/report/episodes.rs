@@ -58,7 +58,7 @@ pub(super) fn section(
             &ep,
             sounds.clone(),
             opts.seed,
-            None,
+            Default::default(),
         )?;
         let png = scratch.file(&format!("{label}-{i}.png"));
         crate::train::draw_trace(&png, &scene, &trace)?;

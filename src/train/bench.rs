@@ -12,7 +12,6 @@
 use std::time::Instant;
 
 use avn_rl::policy_step;
-use burn::prelude::*;
 
 use super::agents::{layout, model_config};
 use super::choices::ModelPreset;
@@ -67,7 +66,7 @@ pub fn bench_train(
     // Inference on the plain device.
     let model = t.inference_model();
     let m = model_config(&learner_cfg, world.preset)?;
-    let dev = Device::flex();
+    let dev = super::Devices::of(learner_cfg.model.device)?.infer;
     let layout = layout(&m, false);
     let infer = |b: usize| -> f64 {
         // Zero observations: the cost does not depend on the values.

@@ -7,6 +7,7 @@ use avn_env::Preset;
 use avn_rl::PpoConfig;
 
 use super::choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
+use super::device::DeviceChoice;
 
 /// A whole training run.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -146,6 +147,12 @@ pub struct ModelConfig {
     /// or `burn` (burn's `conv2d` and tensor operations, for comparison). Both compute the same
     /// function and gradients (to 1e-4 relative).
     pub kernels: KernelChoice,
+    /// Where the networks run: `cpu` (burn-flex, the default), `wgpu`, `wgpu:cpu` (a CPU
+    /// adapter such as lavapipe), `wgpu:N` or `cuda[:N]` (builds with the `wgpu` or `cuda`
+    /// feature). avn's kernels run on flex; elsewhere the networks use burn's operations.
+    /// Not written to a run's `config.toml` when `cpu`.
+    #[serde(skip_serializing_if = "DeviceChoice::is_cpu")]
+    pub device: DeviceChoice,
 }
 
 impl Default for ModelConfig {
@@ -155,6 +162,7 @@ impl Default for ModelConfig {
             preset: ModelPreset::Cpu,
             visual: VisualInput::Depth,
             kernels: KernelChoice::Avn,
+            device: DeviceChoice::Cpu,
         }
     }
 }

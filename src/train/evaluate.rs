@@ -5,10 +5,10 @@ use std::path::Path;
 
 use avn_env::EpisodeMetrics;
 use avn_rl::{EvalConfig, evaluate_policy};
-use burn::prelude::*;
 
 use super::agents::{ForAgent, RunAgent, eval_action_choice};
 use super::config::RunConfig;
+use super::device::{DeviceChoice, Devices};
 use super::envs::eval_envs;
 use super::error::{Context, Result, invalid};
 use super::world::{World, WorldData, spectrogram_shape};
@@ -66,7 +66,7 @@ pub fn evaluate_model<A: RunAgent>(
             actions: eval_action_choice::<A>(cfg),
             seed,
         },
-        &Device::flex(),
+        &Devices::of(cfg.model.device)?.infer,
     )?)
 }
 
@@ -75,9 +75,26 @@ pub fn evaluate_model<A: RunAgent>(
 /// # Errors
 /// A missing or unreadable config or checkpoint; a checkpoint of another network.
 pub fn load_checkpoint_model<A: RunAgent>(ckpt: &Path) -> Result<(RunConfig, World, A)> {
-    let cfg = checkpoint_config(ckpt)?;
+    load_checkpoint_model_on(ckpt, None)
+}
+
+/// [`load_checkpoint_model`] on `device` (plain, for inference) instead of the run's
+/// `model.device`; the returned config says the device the model is on. A checkpoint holds no
+/// device: one trained on any backend loads on any other.
+///
+/// # Errors
+/// As [`load_checkpoint_model`]; a device this build does not have.
+pub fn load_checkpoint_model_on<A: RunAgent>(
+    ckpt: &Path,
+    device: Option<DeviceChoice>,
+) -> Result<(RunConfig, World, A)> {
+    let mut cfg = checkpoint_config(ckpt)?;
+    if let Some(d) = device {
+        cfg.model.device = d;
+    }
     let world = World::new(&cfg)?;
-    let fresh = A::init(&cfg, &world, cfg.train.seed, &Device::flex())?;
+    let dev = Devices::of(cfg.model.device)?.infer;
+    let fresh = A::init(&cfg, &world, cfg.train.seed, &dev)?;
     let (model, _) = avn_rl::load_model(ckpt, fresh)?;
     Ok((cfg, world, model))
 }
@@ -96,8 +113,7 @@ pub fn checkpoint_config(ckpt: &Path) -> Result<RunConfig> {
 /// (e.g. SoundSpaces data for an agent trained on the embedded world; the spectrograms must
 /// have the same shape).
 ///
-/// `sample` overrides the run's `eval.sample` (`None`: the run's setting, else the agent's
-/// release default).
+/// `over` changes how the run's checkpoint is evaluated ([`CheckpointOverrides`]).
 ///
 /// # Errors
 /// As [`load_checkpoint_model`] and [`evaluate_model`]; a world whose spectrograms differ.
@@ -108,7 +124,7 @@ pub fn evaluate_checkpoint(
     sounds: &str,
     n: usize,
     seed: u64,
-    sample: Option<bool>,
+    over: CheckpointOverrides,
 ) -> Result<Vec<EpisodeMetrics>> {
     struct Work<'a> {
         ckpt: &'a Path,
@@ -117,7 +133,7 @@ pub fn evaluate_checkpoint(
         sounds: &'a str,
         n: usize,
         seed: u64,
-        sample: Option<bool>,
+        over: CheckpointOverrides,
     }
     impl ForAgent for Work<'_> {
         type Output = Result<Vec<EpisodeMetrics>>;
@@ -129,11 +145,11 @@ pub fn evaluate_checkpoint(
                 sounds,
                 n,
                 seed,
-                sample,
+                over,
             } = self;
-            let (mut cfg, own, model) = load_checkpoint_model::<A>(ckpt)?;
-            if sample.is_some() {
-                cfg.eval.sample = sample;
+            let (mut cfg, own, model) = load_checkpoint_model_on::<A>(ckpt, over.device)?;
+            if over.sample.is_some() {
+                cfg.eval.sample = over.sample;
             }
             let world = match world {
                 Some(w) => {
@@ -165,6 +181,16 @@ pub fn evaluate_checkpoint(
         sounds,
         n,
         seed,
-        sample,
+        over,
     })
+}
+
+/// How an evaluation of a checkpoint departs from its run's config.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckpointOverrides {
+    /// Sample actions (`true`) or take the argmax, over the run's `eval.sample` (`None`: the
+    /// run's setting, else the agent's release default).
+    pub sample: Option<bool>,
+    /// Where the network runs, over the run's `model.device`.
+    pub device: Option<DeviceChoice>,
 }

@@ -9,6 +9,7 @@ mod bench;
 mod choices;
 mod config;
 mod curves;
+mod device;
 mod envs;
 mod error;
 mod evaluate;
@@ -32,17 +33,19 @@ pub use config::{
 };
 pub use curves::draw_curves;
 pub(crate) use curves::{aux_loss_keys, metric_rows};
+pub use device::{DeviceChoice, Devices, WgpuAdapter, init_on};
 pub use envs::{EvalEnvs, eval_envs, eval_episodes, source_sampler, training_envs};
 pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
 pub use evaluate::{
-    check_unheard, checkpoint_config, evaluate_checkpoint, evaluate_model, load_checkpoint_model,
+    CheckpointOverrides, check_unheard, checkpoint_config, evaluate_checkpoint, evaluate_model,
+    load_checkpoint_model, load_checkpoint_model_on,
 };
 pub use record::EvalRecord;
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use tensorboard::{TensorBoardLog, tag_of};
-pub use trainer::{AgentTrainer, Devices, aux_losses, build_trainer, build_trainer_on};
+pub use trainer::{AgentTrainer, aux_losses, build_trainer, build_trainer_on};
 pub use world::{
     MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,
 };

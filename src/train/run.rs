@@ -10,9 +10,10 @@ use avn_rl::UpdateReport;
 use super::agents::{ForAgent, RunAgent};
 use super::config::RunConfig;
 use super::curves::draw_curves;
+use super::device::DeviceChoice;
 use super::envs::eval_episodes;
 use super::error::{Context, Result, invalid, io};
-use super::evaluate::{evaluate_model, load_checkpoint_model};
+use super::evaluate::{evaluate_model, load_checkpoint_model_on};
 use super::record::EvalRecord;
 use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to, tested_checkpoint};
 use super::tensorboard::TensorBoardLog;
@@ -29,6 +30,9 @@ pub struct RunOptions {
     /// Write TensorBoard event files beside `metrics.jsonl` (`avn train --no-tensorboard`
     /// turns it off).
     pub tensorboard: bool,
+    /// Where to run, over the config's `model.device` (a resumed run may continue on another
+    /// device: checkpoints hold no device).
+    pub device: Option<DeviceChoice>,
 }
 
 impl RunOptions {
@@ -38,6 +42,7 @@ impl RunOptions {
             out: out.into(),
             resume: false,
             tensorboard: true,
+            device: None,
         }
     }
 }
@@ -88,7 +93,7 @@ pub fn train(
 ) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
-    let cfg = if opts.resume {
+    let mut cfg = if opts.resume {
         RunConfig::from_file(&config_path)
             .context_with(|| format!("--resume {}: the run's config", dir.display()))?
     } else {
@@ -118,6 +123,9 @@ pub fn train(
         }
         cfg
     };
+    if let Some(d) = opts.device {
+        cfg.model.device = d;
+    }
     struct Work<'a> {
         cfg: RunConfig,
         opts: &'a RunOptions,
@@ -302,7 +310,7 @@ fn train_agent<A: RunAgent>(
     if cfg.eval.test_episodes > 0
         && let Some(ckpt) = &tested
     {
-        let (_, _, model) = load_checkpoint_model::<A>(ckpt)?;
+        let (_, _, model) = load_checkpoint_model_on::<A>(ckpt, Some(cfg.model.device))?;
         let seed = avn_core::seed::derive_named(cfg.train.seed, "test");
         let m = evaluate_model(
             &cfg,

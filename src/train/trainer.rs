@@ -9,10 +9,10 @@ use avn_contrastive::AfsoConfig;
 use avn_env::MultiSceneEnv;
 use avn_models::AuxNeeds;
 use avn_rl::{Ppo, Trainer, TrainerConfig, WeightedAux};
-use burn::prelude::*;
 
 use super::agents::RunAgent;
 use super::config::RunConfig;
+use super::device::{Devices, init_on};
 use super::envs::training_envs;
 use super::error::{Result, invalid};
 use super::world::World;
@@ -20,33 +20,13 @@ use super::world::World;
 /// The trainer of agent `A` on its environments.
 pub type AgentTrainer<A> = Trainer<A, MultiSceneEnv<<A as RunAgent>::SceneEnv>>;
 
-/// The devices a run trains on: the learner's (with autodiff) and rollout inference's (the
-/// plain device under it). Environments always step on the CPU's thread pool.
-#[derive(Clone, Debug)]
-pub struct Devices {
-    /// Where the model learns (an autodiff device).
-    pub train: Device,
-    /// Where rollouts are inferred.
-    pub infer: Device,
-}
-
-impl Devices {
-    /// burn-flex on the CPU, where avn's own kernels run.
-    pub fn cpu() -> Self {
-        Self {
-            train: Device::flex().autodiff(),
-            infer: Device::flex(),
-        }
-    }
-}
-
-/// Builds a trainer of agent `A` for `cfg` (fresh weights from the seed) on the CPU
-/// ([`Devices::cpu`]).
+/// Builds a trainer of agent `A` for `cfg` (fresh weights from the seed) on the devices of
+/// `model.device` ([`Devices::of`]).
 ///
 /// # Errors
-/// Invalid settings; environment errors.
+/// Invalid settings; a device this build does not have; environment errors.
 pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<AgentTrainer<A>> {
-    build_trainer_on(cfg, world, Devices::cpu())
+    build_trainer_on(cfg, world, Devices::of(cfg.model.device)?)
 }
 
 /// [`build_trainer`] on `devices`.
@@ -58,8 +38,10 @@ pub fn build_trainer_on<A: RunAgent>(
     world: &World,
     devices: Devices,
 ) -> Result<AgentTrainer<A>> {
-    let Devices { train: dev, infer } = devices;
-    let model = A::init(cfg, world, cfg.train.seed, &dev)?;
+    let model = init_on::<A>(cfg, world, cfg.train.seed, &devices)?;
+    let Devices {
+        train: dev, infer, ..
+    } = devices;
     let aux = aux_losses::<A>(cfg)?;
     let needs = aux
         .iter()

@@ -524,3 +524,37 @@ fn listen_writes_what_the_sensor_hears() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--sound \"nope\""));
 }
+
+#[cfg(not(feature = "wgpu"))]
+#[test]
+fn a_gpu_device_without_its_feature_says_how_to_build_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = avn(&[
+        "train",
+        "--config",
+        "configs/av_nav_cpu.toml",
+        "--updates",
+        "1",
+        "--device",
+        "wgpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && msg.contains("--features wgpu"),
+        "{msg}"
+    );
+    // Refused before anything is written, so the folder takes the corrected command.
+    assert!(!out.join("config.toml").exists());
+    let o = avn(&[
+        "train",
+        "--config",
+        "configs/av_nav_cpu.toml",
+        "--device",
+        "gpu",
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && msg.contains("cuda:N"), "{msg}");
+}

@@ -16,3 +16,5 @@ mod tidy;
 mod toy_agent;
 mod train;
 mod video;
+#[cfg(feature = "wgpu")]
+mod wgpu;

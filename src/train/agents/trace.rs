@@ -15,7 +15,6 @@ use avn_env::{
     SceneEnvironment,
 };
 use avn_rl::{PolicyAction, PolicyAgent, PolicyInput};
-use burn::prelude::*;
 
 use super::{RunAgent, agent_scene_env, eval_action_choice};
 use crate::train::config::RunConfig;
@@ -239,7 +238,8 @@ pub fn trace_policy_episode<A: RunAgent>(
     let mut env = agent_scene_env::<A>(cfg, world, scene, sounds, None, seed)?;
     let layout = A::layout(cfg, world, false)?;
     let actions = eval_action_choice::<A>(cfg);
-    let mut agent = PolicyAgent::new(model, layout, actions, seed, Device::flex());
+    let device = crate::train::Devices::of(cfg.model.device)?.infer;
+    let mut agent = PolicyAgent::new(model, layout, actions, seed, device);
     let mut obs = env.reset(episode)?;
     agent.start_episode();
     let walked = |env: &A::SceneEnv| env.task().map_or(0, |t| t.trajectory().len());
@@ -273,7 +273,7 @@ pub fn trace_policy_episode<A: RunAgent>(
 
 /// The episode of a checkpoint of any agent, recorded ([`trace_policy_episode`] with the
 /// checkpoint's config and model; the `world` may be another than the run's, as SoundSpaces
-/// data). `sample` overrides the run's `eval.sample` (how actions are picked) when given.
+/// data), with `over` applied to the run's config.
 ///
 /// # Errors
 /// A checkpoint that cannot be read; as [`trace_policy_episode`].
@@ -284,7 +284,7 @@ pub fn trace_checkpoint_episode(
     episode: &EpisodeSpec,
     sounds: avn_acoustics::SoundSet,
     seed: u64,
-    sample: Option<bool>,
+    over: crate::train::CheckpointOverrides,
 ) -> Result<EpisodeTrace> {
     let cfg = crate::train::checkpoint_config(ckpt)?;
     cfg.model.agent.dispatch(TraceCheckpoint {
@@ -294,7 +294,7 @@ pub fn trace_checkpoint_episode(
         episode,
         sounds,
         seed,
-        sample,
+        over,
     })
 }
 
@@ -305,16 +305,17 @@ struct TraceCheckpoint<'a> {
     episode: &'a EpisodeSpec,
     sounds: avn_acoustics::SoundSet,
     seed: u64,
-    sample: Option<bool>,
+    over: crate::train::CheckpointOverrides,
 }
 
 impl super::ForAgent for TraceCheckpoint<'_> {
     type Output = Result<EpisodeTrace>;
 
     fn run<A: RunAgent>(self) -> Self::Output {
-        let (mut cfg, _, model) = crate::train::load_checkpoint_model::<A>(self.ckpt)?;
-        if self.sample.is_some() {
-            cfg.eval.sample = self.sample;
+        let (mut cfg, _, model) =
+            crate::train::load_checkpoint_model_on::<A>(self.ckpt, self.over.device)?;
+        if self.over.sample.is_some() {
+            cfg.eval.sample = self.over.sample;
         }
         trace_policy_episode::<A>(
             &cfg,
