@@ -1,7 +1,7 @@
 //! The run configuration's named choices as types: the agent, the network preset, the image
-//! input, the kernels and the data. Each is read once, where the TOML (or a command-line flag) is
-//! parsed, so that an unknown name is an error naming the key and the line, and no later code
-//! matches on strings.
+//! input, the kernels, the data and the device. Each is read once, where the TOML (or a
+//! command-line flag) is parsed, so that an unknown name is an error naming the key and the line,
+//! and no later code matches on strings.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -169,6 +169,88 @@ impl fmt::Display for DataSource {
         match self {
             Self::Embedded => f.write_str("embedded"),
             Self::SoundSpaces(root) => write!(f, "soundspaces:{}", root.display()),
+        }
+    }
+}
+
+/// A device choice, written `cpu`, `wgpu`, `wgpu:cpu`, `wgpu:N`, `cuda` or `cuda:N`.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(try_from = "String", into = "String")]
+pub enum DeviceChoice {
+    /// burn-flex on the CPU, with avn's kernels.
+    #[default]
+    Cpu,
+    /// A wgpu adapter (Vulkan, Metal, DX12).
+    Wgpu(WgpuAdapter),
+    /// The CUDA device with this index.
+    Cuda(usize),
+}
+
+/// Which wgpu adapter [`DeviceChoice::Wgpu`] takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum WgpuAdapter {
+    /// wgpu's own pick (a high-power GPU first; `CUBECL_WGPU_DEFAULT_DEVICE` overrides).
+    Default,
+    /// The discrete GPU with this index.
+    Discrete(usize),
+    /// An adapter that runs on the CPU, such as Mesa's lavapipe (for tests without a GPU).
+    Cpu,
+}
+
+impl DeviceChoice {
+    /// Whether this is the default, flex on the CPU.
+    pub fn is_cpu(&self) -> bool {
+        *self == Self::Cpu
+    }
+}
+
+impl std::str::FromStr for DeviceChoice {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad =
+            || format!("{s:?} is not a device: use cpu, wgpu, wgpu:cpu, wgpu:N, cuda or cuda:N");
+        let (kind, index) = match s.split_once(':') {
+            Some((k, i)) => (k, Some(i)),
+            None => (s, None),
+        };
+        let number = |i: &str| i.parse::<usize>().map_err(|_| bad());
+        Ok(match (kind, index) {
+            ("cpu", None) => Self::Cpu,
+            ("wgpu", None) => Self::Wgpu(WgpuAdapter::Default),
+            ("wgpu", Some("cpu")) => Self::Wgpu(WgpuAdapter::Cpu),
+            ("wgpu", Some(i)) => Self::Wgpu(WgpuAdapter::Discrete(number(i)?)),
+            ("cuda", None) => Self::Cuda(0),
+            ("cuda", Some(i)) => Self::Cuda(number(i)?),
+            _ => return Err(bad()),
+        })
+    }
+}
+
+impl TryFrom<String> for DeviceChoice {
+    type Error = String;
+
+    fn try_from(s: String) -> std::result::Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<DeviceChoice> for String {
+    fn from(d: DeviceChoice) -> Self {
+        d.to_string()
+    }
+}
+
+impl fmt::Display for DeviceChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Cpu => f.write_str("cpu"),
+            Self::Wgpu(WgpuAdapter::Default) => f.write_str("wgpu"),
+            Self::Wgpu(WgpuAdapter::Cpu) => f.write_str("wgpu:cpu"),
+            Self::Wgpu(WgpuAdapter::Discrete(i)) => write!(f, "wgpu:{i}"),
+            Self::Cuda(i) => write!(f, "cuda:{i}"),
         }
     }
 }

@@ -6,8 +6,7 @@ use std::path::Path;
 use avn_env::Preset;
 use avn_rl::PpoConfig;
 
-use super::choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
-use super::device::DeviceChoice;
+use super::choices::{AgentKind, DataSource, DeviceChoice, KernelChoice, ModelPreset, VisualInput};
 
 /// A whole training run.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -1,99 +1,12 @@
-//! Where the networks run (`model.device`, `--device`): burn-flex on the CPU (the default, where
-//! avn's own kernels run), or a GPU through burn's wgpu or CUDA backend when avn was built with
-//! the `wgpu` or `cuda` feature. Environments always step on the CPU's rayon pool.
-
-use std::fmt;
+//! The devices the networks run on, made from `model.device` / `--device`
+//! ([`DeviceChoice`]): burn-flex on the CPU (the default, where avn's own kernels run), or a
+//! GPU through burn's wgpu or CUDA backend when avn was built with the `wgpu` or `cuda`
+//! feature. Environments always step on the CPU's rayon pool.
 
 use burn::prelude::*;
-use burn::store::ModuleRecord;
-use burn::tensor::Bytes;
 
-use super::agents::RunAgent;
-use super::config::RunConfig;
+use super::choices::{DeviceChoice, WgpuAdapter};
 use super::error::{Result, invalid};
-use super::world::World;
-
-/// A device choice, written `cpu`, `wgpu`, `wgpu:cpu`, `wgpu:N`, `cuda` or `cuda:N`.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
-)]
-#[serde(try_from = "String", into = "String")]
-pub enum DeviceChoice {
-    /// burn-flex on the CPU, with avn's kernels.
-    #[default]
-    Cpu,
-    /// A wgpu adapter (Vulkan, Metal, DX12).
-    Wgpu(WgpuAdapter),
-    /// The CUDA device with this index.
-    Cuda(usize),
-}
-
-/// Which wgpu adapter [`DeviceChoice::Wgpu`] takes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum WgpuAdapter {
-    /// wgpu's own pick (a high-power GPU first; `CUBECL_WGPU_DEFAULT_DEVICE` overrides).
-    Default,
-    /// The discrete GPU with this index.
-    Discrete(usize),
-    /// An adapter that runs on the CPU, such as Mesa's lavapipe (for tests without a GPU).
-    Cpu,
-}
-
-impl DeviceChoice {
-    /// Whether this is the default, flex on the CPU.
-    pub fn is_cpu(&self) -> bool {
-        *self == Self::Cpu
-    }
-}
-
-impl std::str::FromStr for DeviceChoice {
-    type Err = String;
-
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        let bad =
-            || format!("{s:?} is not a device: use cpu, wgpu, wgpu:cpu, wgpu:N, cuda or cuda:N");
-        let (kind, index) = match s.split_once(':') {
-            Some((k, i)) => (k, Some(i)),
-            None => (s, None),
-        };
-        let number = |i: &str| i.parse::<usize>().map_err(|_| bad());
-        Ok(match (kind, index) {
-            ("cpu", None) => Self::Cpu,
-            ("wgpu", None) => Self::Wgpu(WgpuAdapter::Default),
-            ("wgpu", Some("cpu")) => Self::Wgpu(WgpuAdapter::Cpu),
-            ("wgpu", Some(i)) => Self::Wgpu(WgpuAdapter::Discrete(number(i)?)),
-            ("cuda", None) => Self::Cuda(0),
-            ("cuda", Some(i)) => Self::Cuda(number(i)?),
-            _ => return Err(bad()),
-        })
-    }
-}
-
-impl TryFrom<String> for DeviceChoice {
-    type Error = String;
-
-    fn try_from(s: String) -> std::result::Result<Self, String> {
-        s.parse()
-    }
-}
-
-impl From<DeviceChoice> for String {
-    fn from(d: DeviceChoice) -> Self {
-        d.to_string()
-    }
-}
-
-impl fmt::Display for DeviceChoice {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Cpu => f.write_str("cpu"),
-            Self::Wgpu(WgpuAdapter::Default) => f.write_str("wgpu"),
-            Self::Wgpu(WgpuAdapter::Cpu) => f.write_str("wgpu:cpu"),
-            Self::Wgpu(WgpuAdapter::Discrete(i)) => write!(f, "wgpu:{i}"),
-            Self::Cuda(i) => write!(f, "cuda:{i}"),
-        }
-    }
-}
 
 /// The devices a trainer uses.
 #[derive(Clone, Debug)]
@@ -132,42 +45,6 @@ impl Devices {
             infer,
         })
     }
-}
-
-/// Agent `A`'s network for `cfg` with weights from `seed`, on `devices.train`. The weights are
-/// drawn on flex whatever the device (burn draws them from the device's own generator) and
-/// moved through the model's record, so that a run starts from the same weights on every
-/// backend.
-///
-/// # Errors
-/// Invalid model settings.
-pub fn init_on<A: RunAgent>(
-    cfg: &RunConfig,
-    world: &World,
-    seed: u64,
-    devices: &Devices,
-) -> Result<A> {
-    let on_flex = A::init(cfg, world, seed, &Device::flex().autodiff())?;
-    if devices.choice.is_cpu() {
-        return Ok(on_flex);
-    }
-    let bytes = on_flex
-        .into_record()
-        .into_bytes()
-        .map_err(|e| invalid("model", "record", e.to_string()))?;
-    move_record(bytes, A::init(cfg, world, seed, &devices.train)?)
-}
-
-/// `model` with the weights of a record's `bytes` (they land on `model`'s device).
-///
-/// # Errors
-/// A record of another network.
-pub(crate) fn move_record<A: RunAgent>(bytes: Bytes, model: A) -> Result<A> {
-    let record =
-        ModuleRecord::from_bytes(bytes).map_err(|e| invalid("model", "record", e.to_string()))?;
-    model
-        .try_load_record(record)
-        .map_err(|e| invalid("model", "record", e.to_string()))
 }
 
 #[cfg(feature = "wgpu")]

@@ -7,8 +7,9 @@ use avn_env::EpisodeMetrics;
 use avn_rl::{EvalConfig, evaluate_policy};
 
 use super::agents::{ForAgent, RunAgent, eval_action_choice};
+use super::choices::DeviceChoice;
 use super::config::RunConfig;
-use super::device::{DeviceChoice, Devices};
+use super::device::Devices;
 use super::envs::eval_envs;
 use super::error::{Context, Result, invalid};
 use super::world::{World, WorldData, spectrogram_shape};

@@ -26,14 +26,16 @@ pub use agents::{
     trace_checkpoint_episode, trace_policy_episode, wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};
-pub use choices::{AgentKind, DataSource, KernelChoice, ModelPreset, VisualInput};
+pub use choices::{
+    AgentKind, DataSource, DeviceChoice, KernelChoice, ModelPreset, VisualInput, WgpuAdapter,
+};
 pub use config::{
     AfsoSettings, AugmentSettings, ConfigError, EvalSettings, ModelConfig, RunConfig, TrainConfig,
     WorldConfig,
 };
 pub use curves::draw_curves;
 pub(crate) use curves::{aux_loss_keys, metric_rows};
-pub use device::{DeviceChoice, Devices, WgpuAdapter, init_on};
+pub use device::Devices;
 pub use envs::{EvalEnvs, eval_envs, eval_episodes, source_sampler, training_envs};
 pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
@@ -45,7 +47,7 @@ pub use record::EvalRecord;
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use tensorboard::{TensorBoardLog, tag_of};
-pub use trainer::{AgentTrainer, aux_losses, build_trainer, build_trainer_on};
+pub use trainer::{AgentTrainer, aux_losses, build_trainer, build_trainer_on, init_on};
 pub use world::{
     MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,
 };

@@ -8,9 +8,9 @@ use avn_env::metrics::Aggregate;
 use avn_rl::UpdateReport;
 
 use super::agents::{ForAgent, RunAgent};
+use super::choices::DeviceChoice;
 use super::config::RunConfig;
 use super::curves::draw_curves;
-use super::device::DeviceChoice;
 use super::envs::eval_episodes;
 use super::error::{Context, Result, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model_on};

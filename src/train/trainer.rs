@@ -9,10 +9,13 @@ use avn_contrastive::AfsoConfig;
 use avn_env::MultiSceneEnv;
 use avn_models::AuxNeeds;
 use avn_rl::{Ppo, Trainer, TrainerConfig, WeightedAux};
+use burn::prelude::*;
+use burn::store::ModuleRecord;
+use burn::tensor::Bytes;
 
 use super::agents::RunAgent;
 use super::config::RunConfig;
-use super::device::{Devices, init_on};
+use super::device::Devices;
 use super::envs::training_envs;
 use super::error::{Result, invalid};
 use super::world::World;
@@ -65,6 +68,42 @@ pub fn build_trainer_on<A: RunAgent>(
         cfg.train.seed,
         infer,
     )?)
+}
+
+/// Agent `A`'s network for `cfg` with weights from `seed`, on `devices.train`. The weights are
+/// drawn on flex whatever the device (burn draws them from the device's own generator) and
+/// moved through the model's record, so that a run starts from the same weights on every
+/// backend.
+///
+/// # Errors
+/// Invalid model settings.
+pub fn init_on<A: RunAgent>(
+    cfg: &RunConfig,
+    world: &World,
+    seed: u64,
+    devices: &Devices,
+) -> Result<A> {
+    let on_flex = A::init(cfg, world, seed, &Device::flex().autodiff())?;
+    if devices.choice.is_cpu() {
+        return Ok(on_flex);
+    }
+    let bytes = on_flex
+        .into_record()
+        .into_bytes()
+        .map_err(|e| invalid("model", "record", e.to_string()))?;
+    move_record(bytes, A::init(cfg, world, seed, &devices.train)?)
+}
+
+/// `model` with the weights of a record's `bytes` (they land on `model`'s device).
+///
+/// # Errors
+/// A record of another network.
+pub(crate) fn move_record<A: RunAgent>(bytes: Bytes, model: A) -> Result<A> {
+    let record =
+        ModuleRecord::from_bytes(bytes).map_err(|e| invalid("model", "record", e.to_string()))?;
+    model
+        .try_load_record(record)
+        .map_err(|e| invalid("model", "record", e.to_string()))
 }
 
 /// The auxiliary losses of `cfg` with their weights: AFSO's contrastive term when
