@@ -1,5 +1,5 @@
 //! Episode videos ([`write_episode_video`]): one frame per decision of the agent
-//! ([`frame`]: the home from above with the path so far, what it saw, the binaural spectrogram
+//! (`frame.rs`: the home from above with the path so far, what it saw, the binaural spectrogram
 //! it heard, the action it took) and, as the sound track, the second of binaural audio it heard
 //! at each decision, rendered again from the recorded pose exactly as the sensor rendered it. A
 //! viewer hears the source get louder and move between the ears as the agent turns and walks.
