@@ -96,22 +96,13 @@ fn videos(
 ) -> anyhow::Result<()> {
     use anyhow::Context;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let ext = if avn::video::ffmpeg_available() {
-        "mp4"
-    } else {
+    let ext = avn::video::default_extension();
+    if ext == "gif" {
         eprintln!("ffmpeg is not on PATH: writing animated GIFs with a WAV beside each");
-        "gif"
-    };
-    let (scenes, lists, sound_set) = avn::train::eval_episodes(world, set, sounds, n, args.seed)?;
-    let picked = scenes
-        .into_iter()
-        .zip(lists)
-        .flat_map(|(scene, eps)| {
-            let scene = Arc::new(scene);
-            eps.into_iter().map(move |e| (Arc::clone(&scene), e))
-        })
-        .take(args.video_episodes);
-    for (i, (scene, ep)) in picked.enumerate() {
+    }
+    let (picked, sound_set) =
+        avn::train::first_eval_episodes(world, set, sounds, n, args.seed, args.video_episodes)?;
+    for (i, (scene, ep)) in picked.into_iter().enumerate() {
         let trace = avn::train::trace_checkpoint_episode(
             ckpt,
             world,

@@ -19,12 +19,13 @@ pub(super) fn section(
     let cfg = checkpoint_config(ckpt)?;
     let world = World::new(&cfg)?;
     let e = &cfg.eval;
-    let (scenes, lists, sounds) = crate::train::eval_episodes(
+    let (picked, sounds) = crate::train::first_eval_episodes(
         &world,
         &e.test_scenes,
         &e.test_sounds,
         opts.episodes,
         opts.seed,
+        opts.episodes,
     )?;
     let ckpt_name = ckpt
         .file_name()
@@ -36,21 +37,9 @@ pub(super) fn section(
         escape(&e.test_scenes),
         escape(&e.test_sounds)
     );
-    let ext = if crate::video::ffmpeg_available() {
-        "mp4"
-    } else {
-        "gif"
-    };
-    let picked = scenes
-        .into_iter()
-        .zip(lists)
-        .flat_map(|(scene, eps)| {
-            let scene = Arc::new(scene);
-            eps.into_iter().map(move |ep| (Arc::clone(&scene), ep))
-        })
-        .take(opts.episodes);
+    let ext = crate::video::default_extension();
     let mut n = 0;
-    for (i, (scene, ep)) in picked.enumerate() {
+    for (i, (scene, ep)) in picked.into_iter().enumerate() {
         let trace = crate::train::trace_checkpoint_episode(
             ckpt,
             &world,
@@ -64,18 +53,11 @@ pub(super) fn section(
         crate::train::draw_trace(&png, &scene, &trace)?;
         let video = scratch.file(&format!("{label}-{i}.{ext}"));
         let v = crate::video::write_episode_video(&video, &world, &scene, &sounds, &trace)?;
-        let m = &trace.metrics;
         s.push_str(&format!(
-            "<div class=\"episode\">\n<p>{} in {}: {}, SPL {:.3}, {} actions</p>\n",
+            "<div class=\"episode\">\n<p>{} in {}: {}</p>\n",
             escape(&ep.sound),
             escape(&ep.scene_id),
-            if m.success > 0.5 {
-                "success"
-            } else {
-                "failure"
-            },
-            m.spl,
-            m.num_actions
+            escape(&trace.outcome())
         ));
         s.push_str(&png_img(&png, &format!("episode {i} from above"))?);
         let bytes = std::fs::read(&v.path).map_err(io_err(&v.path))?;

@@ -156,6 +156,36 @@ pub fn eval_episodes(
     Ok((scenes, lists, sound_set))
 }
 
+/// An episode with the scene it happens in.
+pub type SceneEpisode = (std::sync::Arc<Scene>, EpisodeSpec);
+
+/// The first `k` episodes of [`eval_episodes`]' set of `n_episodes` (in its order: scene by
+/// scene), each with its scene; for recording a few episodes of an evaluation.
+///
+/// # Errors
+/// As [`eval_episodes`].
+pub fn first_eval_episodes(
+    world: &World,
+    scene_set: &str,
+    sounds: &str,
+    n_episodes: usize,
+    seed: u64,
+    k: usize,
+) -> Result<(Vec<SceneEpisode>, SoundSet)> {
+    let (scenes, lists, sound_set) = eval_episodes(world, scene_set, sounds, n_episodes, seed)?;
+    let picked = scenes
+        .into_iter()
+        .zip(lists)
+        .flat_map(|(scene, eps)| {
+            let scene = std::sync::Arc::new(scene);
+            eps.into_iter()
+                .map(move |e| (std::sync::Arc::clone(&scene), e))
+        })
+        .take(k)
+        .collect();
+    Ok((picked, sound_set))
+}
+
 /// Agent `A`'s evaluation environments (one per scene) for [`eval_episodes`]' set, with the
 /// episodes; no sampler (evaluation never augments).
 ///

@@ -36,7 +36,10 @@ pub use config::{
 pub use curves::draw_curves;
 pub(crate) use curves::{aux_loss_keys, metric_rows};
 pub use device::Devices;
-pub use envs::{EvalEnvs, eval_envs, eval_episodes, source_sampler, training_envs};
+pub use envs::{
+    EvalEnvs, SceneEpisode, eval_envs, eval_episodes, first_eval_episodes, source_sampler,
+    training_envs,
+};
 pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
 pub use evaluate::{

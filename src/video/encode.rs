@@ -46,6 +46,12 @@ impl VideoFormat {
     }
 }
 
+/// The extension videos get when the caller does not choose: `mp4` when ffmpeg is on `PATH`,
+/// else `gif` (with its WAV beside it).
+pub fn default_extension() -> &'static str {
+    if ffmpeg_available() { "mp4" } else { "gif" }
+}
+
 /// Whether `ffmpeg` runs (it is on `PATH`).
 pub fn ffmpeg_available() -> bool {
     Command::new("ffmpeg")

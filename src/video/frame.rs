@@ -83,17 +83,7 @@ pub(crate) fn draw_frame<DB: DrawingBackend>(
         format!("{hops} grid steps from the source"),
     ];
     if k + 1 == trace.steps.len() {
-        let m = &trace.metrics;
-        lines.push(format!(
-            "{}: SPL {:.3}, {} actions",
-            if m.success > 0.5 {
-                "success"
-            } else {
-                "failure"
-            },
-            m.spl,
-            m.num_actions
-        ));
+        lines.push(trace.outcome());
     }
     for (i, line) in lines.iter().enumerate() {
         text_area.draw(&Text::new(

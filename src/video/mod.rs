@@ -19,7 +19,7 @@ use avn_core::AudioBuffer;
 use avn_env::Scene;
 use avn_env::sensors::AudioSensor;
 
-pub use encode::{VideoFormat, ffmpeg_available};
+pub use encode::{VideoFormat, default_extension, ffmpeg_available};
 pub use frame::{HEIGHT, WIDTH};
 
 use crate::train::{EpisodeTrace, World};
@@ -110,7 +110,7 @@ pub struct VideoSummary {
 
 /// Each step's spectrogram and binaural waveform (`[left, right]`, one second each), rendered
 /// again from the recorded poses with the episode's sound.
-struct Heard {
+struct HeardTrack {
     spectrograms: Vec<Spectrogram>,
     audio: AudioBuffer,
 }
@@ -124,7 +124,7 @@ fn render_audio(
     scene: &Scene,
     sounds: &SoundSet,
     trace: &EpisodeTrace,
-) -> Result<Heard, VideoError> {
+) -> Result<HeardTrack, VideoError> {
     let env_err = |source| VideoError::Env {
         path: out.to_owned(),
         source,
@@ -148,7 +148,7 @@ fn render_audio(
     }
     let audio =
         AudioBuffer::new(sounds.sample_rate(), vec![left, right]).map_err(|e| audio_err(&e))?;
-    Ok(Heard {
+    Ok(HeardTrack {
         spectrograms,
         audio,
     })

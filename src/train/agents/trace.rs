@@ -209,6 +209,17 @@ impl EpisodeTrace {
         }
     }
 
+    /// How the episode ended, for a caption: `success: SPL 0.600, 18 actions`.
+    pub fn outcome(&self) -> String {
+        let m = &self.metrics;
+        let how = if m.success > 0.5 {
+            "success"
+        } else {
+            "failure"
+        };
+        format!("{how}: SPL {:.3}, {} actions", m.spl, m.num_actions)
+    }
+
     /// The waypoints chosen before step `k` (all of them for `k ≥` the number of steps).
     pub fn waypoints_until(&self, k: usize) -> Vec<(f64, f64)> {
         self.steps
