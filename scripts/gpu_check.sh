@@ -32,9 +32,10 @@ echo "=== cargo check --features cuda"
 # network; DOCS_RS skips that download (as on docs.rs), so that avn's code against the CUDA
 # backend type-checks on a machine without that network or a CUDA toolkit. A real build
 # (`cargo build --features cuda`) needs the download.
-if DOCS_RS=1 cargo check --release --locked --features cuda -q 2>/tmp/avn-cuda-check.log; then
+log="$(mktemp)"
+if DOCS_RS=1 cargo check --release --locked --features cuda -q 2>"$log"; then
   echo "the cuda feature type-checks"
 else
-  echo "the cuda feature does not compile here:"; tail -20 /tmp/avn-cuda-check.log; exit 1
+  echo "the cuda feature does not compile here:"; tail -20 "$log"; exit 1
 fi
 echo "gpu_check passed"
