@@ -67,12 +67,13 @@ fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
         };
         let net = cfg.init(0, &ad).expect("preset network");
         let batch = obs(&cfg, ROWS, &ad);
+        let inputs = net.take_inputs(batch.clone()).expect("AV-NAV's inputs");
         let actions = Tensor::<2, Int>::zeros([ROWS, 1], &ad);
         let (h0, m) = (Tensor::<2>::zeros([ENVS, h], &ad), masks(&ad));
         g.bench_function(format!("network/{name}"), |b| {
             b.iter(|| {
                 let e = net.evaluate_actions(
-                    batch.clone(),
+                    inputs.clone(),
                     h0.clone(),
                     m.clone(),
                     ENVS,
@@ -97,7 +98,9 @@ fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
             b.iter(|| black_box(aud.forward(batch.spectrogram.clone()).sum().backward()))
         });
         let inf = cfg.init(0, &plain).expect("preset network");
-        let small = obs(&cfg, ENVS, &plain);
+        let small = inf
+            .take_inputs(obs(&cfg, ENVS, &plain))
+            .expect("AV-NAV's inputs");
         let (h5, m5) = (
             Tensor::<2>::zeros([ENVS, h], &plain),
             Tensor::<2>::ones([ENVS, 1], &plain),

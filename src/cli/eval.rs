@@ -3,10 +3,13 @@
 use std::io::Write;
 use std::sync::Arc;
 
+use anyhow::Context;
 use avn::train::{CheckpointOverrides, RunConfig, World};
-use avn_env::listening::{DirectionFollower, evaluate_listening};
+use avn_env::listening::evaluate_listening;
 use avn_env::metrics::MeanCi;
-use avn_env::task::{OracleAgent, RandomAgent, evaluate};
+use avn_env::task::evaluate;
+
+use super::baseline::Baseline;
 use avn_env::{Aggregate, AudioGoalConfig, EpisodeSpec};
 
 /// Episodes of an embedded evaluation when `--episodes` is not given.
@@ -15,8 +18,8 @@ const EMBEDDED_EPISODES: usize = 200;
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
     /// `random`, `oracle` (shortest path; knows the goal) or `direction-follower` (listens).
-    #[arg(long, required_unless_present = "checkpoint")]
-    agent: Option<String>,
+    #[arg(long, value_enum, required_unless_present = "checkpoint")]
+    agent: Option<Baseline>,
     /// A trained agent's checkpoint (`RUN_DIR/best.avnckpt` or `ckpt-<update>.avnckpt`; the
     /// run's `config.toml` must sit beside it). Actions are sampled, as SoundSpaces evaluates.
     #[arg(long, conflicts_with = "agent")]
@@ -180,42 +183,40 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             World::new(&cfg)?
         }
     };
-    let agent = args.agent.as_deref().unwrap_or_default();
+    let baseline = args
+        .agent
+        .context("give --agent (an agent without learning) or --checkpoint")?;
     let (scenes, lists, sound_set) = avn::train::eval_episodes(&world, set, sounds, n, args.seed)?;
     let episodes: Vec<EpisodeSpec> = lists.into_iter().flatten().collect();
     let cfg = AudioGoalConfig::default();
-    let metrics = match agent {
-        "random" => evaluate(&scenes, &episodes, &mut RandomAgent::new(args.seed), cfg)?,
-        "oracle" => evaluate(&scenes, &episodes, &mut OracleAgent::default(), cfg)?,
-        "direction-follower" => {
-            let mut all = Vec::new();
-            for scene in scenes {
-                let id = scene.id().to_owned();
-                let mine: Vec<EpisodeSpec> = episodes
-                    .iter()
-                    .filter(|e| e.scene_id == id)
-                    .cloned()
-                    .collect();
-                let mut env = avn::train::primitive_env(
-                    &world,
-                    Arc::new(scene),
-                    sound_set.clone(),
-                    cfg,
-                    args.seed,
-                )?;
-                all.extend(evaluate_listening(
-                    &mut env,
-                    &mine,
-                    &mut DirectionFollower::default(),
-                )?);
-            }
-            all
+    let mut agent = baseline.agent(args.seed);
+    // An agent that listens runs through each scene's environment (its sensors render the
+    // audio); the others run on the task alone.
+    let metrics = if !agent.listens() {
+        evaluate(&scenes, &episodes, agent.as_mut(), cfg)?
+    } else {
+        let mut all = Vec::new();
+        for scene in scenes {
+            let id = scene.id().to_owned();
+            let mine: Vec<EpisodeSpec> = episodes
+                .iter()
+                .filter(|e| e.scene_id == id)
+                .cloned()
+                .collect();
+            let mut env = avn::train::primitive_env(
+                &world,
+                Arc::new(scene),
+                sound_set.clone(),
+                cfg,
+                args.seed,
+            )?;
+            all.extend(evaluate_listening(&mut env, &mine, agent.as_mut())?);
         }
-        other => anyhow::bail!("unknown agent {other:?}: use random, oracle or direction-follower"),
+        all
     };
     report(
         args,
-        agent,
+        baseline.name(),
         set,
         sounds,
         &world,

@@ -1,5 +1,6 @@
 //! Subcommands of the `avn` tool.
 
+mod baseline;
 mod bench;
 mod compare;
 mod convolve;

@@ -4,11 +4,14 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use anyhow::Context;
 use avn::train::{EpisodeTrace, RunConfig, World};
 use avn_acoustics::SoundSet;
-use avn_env::listening::{DirectionFollower, run_listening_episode};
-use avn_env::task::{NavAgent, OracleAgent, RandomAgent, run_episode};
+use avn_env::listening::run_listening_episode;
+use avn_env::task::run_episode;
 use avn_env::{AudioGoalConfig, EpisodeSampling, EpisodeSpec, Preset, Scene};
+
+use super::baseline::Baseline;
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
@@ -22,8 +25,8 @@ pub(crate) struct Args {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// `oracle`, `random` or `direction-follower`.
-    #[arg(long, default_value = "oracle")]
-    agent: String,
+    #[arg(long, value_enum, default_value_t = Baseline::Oracle)]
+    agent: Baseline,
     /// Run a trained agent instead (its run's `config.toml` beside it; the world preset is the
     /// run's).
     #[arg(long)]
@@ -125,7 +128,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 }
             };
             let trace = walk(args, &world, &scene, &ep, &sounds)?;
-            (args.agent.clone(), world, trace)
+            (args.agent.name().to_owned(), world, trace)
         }
     };
     if let Some(png) = &args.output {
@@ -158,29 +161,18 @@ fn walk(
     sounds: &SoundSet,
 ) -> anyhow::Result<EpisodeTrace> {
     let cfg = AudioGoalConfig::default();
-    let (trajectory, metrics) = match args.agent.as_str() {
-        "oracle" | "random" => {
-            let mut agent: Box<dyn NavAgent> = if args.agent == "oracle" {
-                Box::new(OracleAgent::default())
-            } else {
-                Box::new(RandomAgent::new(args.seed))
-            };
-            let task = run_episode(scene, ep, agent.as_mut(), cfg)?;
-            (task.trajectory().to_vec(), task.metrics())
-        }
-        "direction-follower" => {
-            let mut env = avn::train::primitive_env(
-                world,
-                Arc::clone(scene),
-                sounds.clone(),
-                cfg,
-                args.seed,
-            )?;
-            let metrics = run_listening_episode(&mut env, ep, &mut DirectionFollower::default())?;
-            let task = env.task().expect("the episode ran");
-            (task.trajectory().to_vec(), metrics)
-        }
-        other => anyhow::bail!("unknown agent {other:?}: use oracle, random or direction-follower"),
+    let mut agent = args.agent.agent(args.seed);
+    // An agent that listens runs through the environment (its sensors render the audio); the
+    // others run on the task alone.
+    let (trajectory, metrics) = if !agent.listens() {
+        let task = run_episode(scene, ep, agent.as_mut(), cfg)?;
+        (task.trajectory().to_vec(), task.metrics())
+    } else {
+        let mut env =
+            avn::train::primitive_env(world, Arc::clone(scene), sounds.clone(), cfg, args.seed)?;
+        let metrics = run_listening_episode(&mut env, ep, agent.as_mut())?;
+        let task = env.task().context("the episode ran")?;
+        (task.trajectory().to_vec(), metrics)
     };
     Ok(EpisodeTrace::from_walk(ep, &trajectory, metrics))
 }

@@ -68,22 +68,22 @@ pub fn bench_train(
     let m = model_config(&learner_cfg, world.preset)?;
     let dev = super::Devices::of(learner_cfg.model.device)?.infer;
     let layout = layout(&m, false);
-    let infer = |b: usize| -> f64 {
+    let infer = |b: usize| -> Result<f64> {
         // Zero observations: the cost does not depend on the values.
         let batch = avn_rl::ObsRows::new(layout, b);
         let (hidden, masks) = (vec![0.0; b * m.hidden], vec![1.0; b]);
         let mut times = Vec::new();
         for k in 0..repeats * 10 + 3 {
             let clock = Instant::now();
-            let out = policy_step(&model, &layout, batch.all(), &hidden, &masks, &dev);
+            let out = policy_step(&model, &layout, batch.all(), &hidden, &masks, &dev)?;
             std::hint::black_box(out);
             if k >= 3 {
                 times.push(clock.elapsed().as_secs_f64() * 1e3);
             }
         }
-        median(times)
+        Ok(median(times))
     };
-    let (b5, b16) = (infer(5), infer(16));
+    let (b5, b16) = (infer(5)?, infer(16)?);
     drop(t);
     // The whole loop of the given configuration with this preset's network.
     let mut loop_cfg = loop_config;

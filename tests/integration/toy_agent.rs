@@ -7,6 +7,7 @@
 use avn::core::seed::{SplitMixRng, derive};
 use avn::env::AudioGoalEnv;
 use avn::models::init::orthogonal;
+use avn::models::inputs::absent;
 use avn::models::{AgentOutput, AudioEmbedder, Dense, MaskedGru, ObsBatch, Policy, Visual};
 use avn::rl::ObsLayout;
 use avn::train::{
@@ -43,14 +44,23 @@ impl AudioEmbedder for BlindGru {
 }
 
 impl Policy for BlindGru {
+    /// The spectrograms: all it reads.
+    type Inputs = Tensor<4>;
+
+    fn take_inputs(&self, batch: ObsBatch) -> avn::models::Result<Tensor<4>> {
+        absent("blind GRU", "images", &batch.visual)?;
+        absent("blind GRU", "maps", &batch.maps)?;
+        Ok(batch.spectrogram)
+    }
+
     fn forward(
         &self,
-        obs: ObsBatch,
+        spectrogram: Tensor<4>,
         hidden: Tensor<2>,
         masks: Tensor<2>,
         n_envs: usize,
     ) -> AgentOutput {
-        let audio = self.embed_audio(obs.spectrogram);
+        let audio = self.embed_audio(spectrogram);
         let (out, hidden) = self.gru.forward(audio.clone(), hidden, masks, n_envs);
         AgentOutput {
             logits: self.actor.forward(out.clone()),

@@ -65,6 +65,10 @@ pub enum Error {
         /// What a valid value looks like.
         reason: &'static str,
     },
+    /// An agent could not act (a learned policy whose inputs do not fit the observation, or
+    /// whose action is not one of the task's); the agent's own error.
+    #[error("the agent could not act: {0}")]
+    Agent(Box<dyn std::error::Error + Send + Sync>),
     /// An error of the geometry layer.
     #[error(transparent)]
     Core(#[from] avn_core::Error),

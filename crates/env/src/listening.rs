@@ -1,18 +1,10 @@
-//! Agents that listen: the direction follower, and evaluation through the environment.
+//! Agents that listen: the direction follower, and the episode loop through an environment's
+//! sensors (for any [`NavAgent`]).
 
-use crate::Result;
 use crate::env::{AudioGoalEnv, Environment, Observation};
 use crate::metrics::EpisodeMetrics;
-use crate::task::{Action, EpisodeSpec};
-
-/// An agent acting on observations.
-pub trait ListeningAgent {
-    /// Called at the start of every episode with its first observation.
-    fn reset(&mut self, first: &Observation);
-
-    /// The next action.
-    fn act(&mut self, obs: &Observation) -> Action;
-}
+use crate::task::{Action, AgentView, EpisodeSpec, NavAgent};
+use crate::{Error, Result};
 
 /// The classic heuristic: turn toward the louder ear, walk forward, stop when the level stops
 /// rising.
@@ -62,14 +54,26 @@ fn ears(obs: &Observation, first_band: usize) -> (f32, f32) {
     (mean(0), mean(1))
 }
 
-impl ListeningAgent for DirectionFollower {
-    fn reset(&mut self, _: &Observation) {
+impl NavAgent for DirectionFollower {
+    fn listens(&self) -> bool {
+        true
+    }
+
+    fn reset(&mut self, _: &AgentView<'_>) {
         self.before_forward = None;
         self.turns_in_a_row = 0;
         self.queued.clear();
     }
 
-    fn act(&mut self, obs: &Observation) -> Action {
+    fn act(&mut self, view: &AgentView<'_>) -> Result<Action> {
+        let obs = view.require_observation("direction follower")?;
+        Ok(self.next_action(obs))
+    }
+}
+
+impl DirectionFollower {
+    /// The rule itself, on one observation.
+    fn next_action(&mut self, obs: &Observation) -> Action {
         if let Some(a) = self.queued.pop_front() {
             return a;
         }
@@ -109,7 +113,7 @@ impl ListeningAgent for DirectionFollower {
 pub fn evaluate_listening(
     env: &mut AudioGoalEnv,
     episodes: &[EpisodeSpec],
-    agent: &mut dyn ListeningAgent,
+    agent: &mut dyn NavAgent,
 ) -> Result<Vec<EpisodeMetrics>> {
     episodes
         .iter()
@@ -117,26 +121,40 @@ pub fn evaluate_listening(
         .collect()
 }
 
-/// Runs `agent` through `env` on one episode to its end and returns its metrics; the
-/// finished task (its trajectory) stays in `env` ([`AudioGoalEnv::task`]) until the next
-/// reset. The episode loop of [`evaluate_listening`] and `avn render-episode`.
+/// Runs `agent` (any [`NavAgent`], listening or not) through `env` on one episode to its end
+/// and returns its metrics; the finished task (its trajectory) stays in `env`
+/// ([`AudioGoalEnv::task`]) until the next reset. The episode loop of [`evaluate_listening`]
+/// and `avn render-episode`.
 ///
 /// # Errors
-/// Errors of the environment's reset and step.
+/// Errors of the environment's reset and step, and the agent's.
 pub fn run_listening_episode(
     env: &mut AudioGoalEnv,
     episode: &EpisodeSpec,
-    agent: &mut dyn ListeningAgent,
+    agent: &mut dyn NavAgent,
 ) -> Result<EpisodeMetrics> {
     let mut obs = env.reset(episode)?;
-    agent.reset(&obs);
+    agent.reset(&view(env, &obs)?);
     loop {
-        let a = agent.act(&obs);
+        let a = agent.act(&view(env, &obs)?)?;
         let step = env.step(&a)?;
         if step.terminated || step.truncated {
             break;
         }
         obs = step.observation;
     }
-    Ok(env.task().expect("reset made a task").metrics())
+    Ok(view(env, &obs)?.task.metrics())
+}
+
+/// What an agent sees of `env` after a reset: its scene, its task and `obs`.
+fn view<'a>(env: &'a AudioGoalEnv, obs: &'a Observation) -> Result<AgentView<'a>> {
+    Ok(AgentView {
+        scene: env.scene(),
+        task: env.task().ok_or(Error::InvalidConfig {
+            name: "environment",
+            value: "no task".to_owned(),
+            reason: "an episode loop reads the task only after a reset",
+        })?,
+        observation: Some(obs),
+    })
 }

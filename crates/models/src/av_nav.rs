@@ -7,6 +7,7 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, audio_cnn, visual_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
+use crate::inputs::{absent, present};
 use crate::layers::{Dense, Kernels, ProjectionHead};
 use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
 use crate::{Error, Result};
@@ -173,30 +174,63 @@ impl AudioEmbedder for AvNav {
     }
 }
 
+/// What AV-NAV reads of a batch (see [`ObsBatch`] for the shapes): the spectrograms, and the
+/// images and the point goal exactly when the network has inputs for them.
+#[derive(Clone, Debug)]
+pub struct AvNavInputs {
+    spectrogram: Tensor<4>,
+    images: Option<Tensor<4>>,
+    pointgoal: Option<Tensor<2>>,
+}
+
 impl Policy for AvNav {
+    type Inputs = AvNavInputs;
+
+    fn take_inputs(&self, batch: ObsBatch) -> Result<AvNavInputs> {
+        const NET: &str = "AV-NAV";
+        let images = if self.visual.is_some() {
+            Some(present(NET, "images", batch.visual)?)
+        } else {
+            absent(NET, "images", &batch.visual)?;
+            None
+        };
+        let pointgoal = if self.pointgoal {
+            Some(present(NET, "point goal", batch.pointgoal)?)
+        } else {
+            absent(NET, "point goal", &batch.pointgoal)?;
+            None
+        };
+        Ok(AvNavInputs {
+            spectrogram: batch.spectrogram,
+            images,
+            pointgoal,
+        })
+    }
+
     fn forward(
         &self,
-        obs: ObsBatch,
+        obs: AvNavInputs,
         hidden: Tensor<2>,
         masks: Tensor<2>,
         n_envs: usize,
     ) -> AgentOutput {
-        let (audio, visual) = match &self.visual {
-            Some(v) => {
-                let images = obs.visual.expect("this network takes images");
+        // `take_inputs` pairs the images with the visual encoder: both or neither.
+        let (audio, visual) = match (&self.visual, obs.images) {
+            (Some(v), Some(images)) => {
                 let (a, v) = crate::cnn::encode_two(&self.audio, obs.spectrogram, v, images);
                 (a, Some(v))
             }
-            None => (self.audio.forward(obs.spectrogram), None),
+            _ => (self.audio.forward(obs.spectrogram), None),
         };
-        let mut parts = Vec::with_capacity(3);
-        if self.pointgoal {
-            parts.push(obs.pointgoal.expect("this network takes the point goal"));
-        }
-        parts.push(audio.clone());
-        parts.extend(visual);
+        let mut parts: Vec<Tensor<2>> = obs
+            .pointgoal
+            .into_iter()
+            .chain([audio.clone()])
+            .chain(visual)
+            .collect();
+        // Audio only (the blind agent): no concatenation, no copy.
         let x = if parts.len() == 1 {
-            parts.pop().expect("one part")
+            parts.swap_remove(0)
         } else {
             Tensor::cat(parts, 1)
         };

@@ -9,8 +9,9 @@ use burn::prelude::*;
 use crate::cnn::{ConvEncoder, map_cnn, wan_audio_cnn};
 use crate::gru::MaskedGru;
 use crate::init::orthogonal;
+use crate::inputs::{absent, present};
 use crate::layers::{Dense, Kernels, ProjectionHead};
-use crate::policy::{AgentOutput, AudioEmbedder, ObsBatch, Policy};
+use crate::policy::{AgentOutput, AudioEmbedder, MapBatch, ObsBatch, Policy};
 use crate::{Error, Result};
 
 /// What the actor adds to a masked action's logit: its probability is then exactly 0 in `f32`
@@ -147,15 +148,36 @@ impl AudioEmbedder for AvWan {
     }
 }
 
+/// What AV-WaN reads of a batch (see [`ObsBatch`] for the shapes): the spectrograms and the
+/// maps with their action mask.
+#[derive(Clone, Debug)]
+pub struct AvWanInputs {
+    spectrogram: Tensor<4>,
+    maps: MapBatch,
+}
+
 impl Policy for AvWan {
+    type Inputs = AvWanInputs;
+
+    fn take_inputs(&self, batch: ObsBatch) -> Result<AvWanInputs> {
+        const NET: &str = "AV-WaN";
+        // Depth only builds the maps (as released); the network reads no image.
+        absent(NET, "images", &batch.visual)?;
+        absent(NET, "point goal", &batch.pointgoal)?;
+        Ok(AvWanInputs {
+            spectrogram: batch.spectrogram,
+            maps: present(NET, "maps", batch.maps)?,
+        })
+    }
+
     fn forward(
         &self,
-        obs: ObsBatch,
+        obs: AvWanInputs,
         hidden: Tensor<2>,
         masks: Tensor<2>,
         n_envs: usize,
     ) -> AgentOutput {
-        let maps = obs.maps.expect("AV-WaN takes the maps");
+        let maps = obs.maps;
         let [audio, geometric, acoustic] = crate::cnn::encode_three(
             [&self.audio, &self.geometric, &self.acoustic],
             [obs.spectrogram, maps.geometric, maps.acoustic],

@@ -7,12 +7,13 @@ mod error;
 pub mod fast;
 mod gru;
 pub mod init;
+pub mod inputs;
 mod layers;
 mod params;
 mod policy;
 
-pub use av_nav::{AvNav, AvNavConfig, Visual};
-pub use av_wan::{AvWan, AvWanConfig, MASKED_LOGIT};
+pub use av_nav::{AvNav, AvNavConfig, AvNavInputs, Visual};
+pub use av_wan::{AvWan, AvWanConfig, AvWanInputs, MASKED_LOGIT};
 pub use cnn::{
     ConvEncoder, Stack, VISUAL_STACK, audio_cnn, audio_kernel_rule, map_cnn, map_kernel_rule,
     visual_cnn, wan_audio_cnn,

@@ -6,7 +6,10 @@ use burn::prelude::*;
 use burn::tensor::activation::{log_softmax, softmax};
 use rand_core::Rng;
 
-/// A batch of observations as tensors, `batch = steps · n_envs` rows in time-major order.
+/// A batch of observations as tensors, `batch = steps · n_envs` rows in time-major order: every
+/// input some network reads, each present when the observation layout holds it. A network
+/// takes what it reads with [`Policy::take_inputs`], which refuses a batch that lacks any of
+/// it, so its [`Policy::forward`] gets a value holding exactly its inputs.
 ///
 /// # Shapes
 /// - `visual`: `[batch, channels, size, size]` (depth in `[0, 1]`, RGB in `[0, 1]`, RGB
@@ -76,6 +79,17 @@ pub struct ActionEvaluation {
 
 /// A recurrent actor-critic over discrete actions.
 pub trait Policy: Module {
+    /// What the network reads of a batch, each input it needs present by construction: only
+    /// [`Policy::take_inputs`] makes one.
+    type Inputs: Clone + Send + std::fmt::Debug;
+
+    /// Takes the inputs this network reads out of `batch` (and drops the rest).
+    ///
+    /// # Errors
+    /// [`crate::Error::Inputs`] when `batch` lacks an input the network reads, or holds images
+    /// or a point goal that it has no use for (a layout built for another network).
+    fn take_inputs(&self, batch: ObsBatch) -> crate::Result<Self::Inputs>;
+
     /// Runs `batch / n_envs` steps of `n_envs` environments.
     ///
     /// # Shapes
@@ -83,7 +97,7 @@ pub trait Policy: Module {
     /// (0 where a step starts an episode).
     fn forward(
         &self,
-        obs: ObsBatch,
+        obs: Self::Inputs,
         hidden: Tensor<2>,
         masks: Tensor<2>,
         n_envs: usize,
@@ -101,7 +115,7 @@ pub trait Policy: Module {
     /// The default runs [`Policy::forward`] and a categorical distribution over its logits.
     fn evaluate_actions(
         &self,
-        obs: ObsBatch,
+        obs: Self::Inputs,
         hidden: Tensor<2>,
         masks: Tensor<2>,
         n_envs: usize,

@@ -1,9 +1,9 @@
-//! A trained policy as a [`ListeningAgent`]: one observation in, one action out, the GRU state
+//! A trained policy as a [`NavAgent`]: one observation in, one action out, the GRU state
 //! carried between steps (for rendering episodes and for one-environment loops).
 
 use avn_core::seed::SplitMixRng;
-use avn_env::listening::ListeningAgent;
-use avn_env::{Action, Observation};
+use avn_env::Action;
+use avn_env::task::{AgentView, NavAgent};
 use avn_models::Policy;
 use burn::prelude::*;
 
@@ -70,7 +70,7 @@ impl<A: Policy> PolicyAgent<A> {
             &self.hidden,
             &mask,
             &self.device,
-        );
+        )?;
         self.first = false;
         self.hidden = out.hidden;
         let lp = out.log_probs;
@@ -78,18 +78,25 @@ impl<A: Policy> PolicyAgent<A> {
     }
 }
 
-impl<A: Policy> ListeningAgent for PolicyAgent<A> {
-    fn reset(&mut self, _: &Observation) {
+impl<A: Policy> NavAgent for PolicyAgent<A> {
+    fn listens(&self) -> bool {
+        true
+    }
+
+    fn reset(&mut self, _: &AgentView<'_>) {
         self.start_episode();
     }
 
-    /// # Panics
-    /// If the observation does not fit the layout (an environment without the sensors the
-    /// model takes), or the policy has other than four actions.
-    fn act(&mut self, obs: &Observation) -> Action {
+    /// # Errors
+    /// [`avn_env::Error::Agent`] when the observation does not fit the layout (an environment
+    /// without the sensors the model takes) or the policy's action is not a primitive one (a
+    /// waypoint policy: it acts through `act_index` on its waypoint environment).
+    fn act(&mut self, view: &AgentView<'_>) -> avn_env::Result<Action> {
+        let obs = view.require_observation("policy")?;
         let a = self
             .act_index(obs)
-            .expect("the observation fits the model's layout");
-        Action::from_index(a).expect("the policy has four actions")
+            .map_err(|e| avn_env::Error::Agent(Box::new(e)))?;
+        // An index past the four primitive actions is the env's own `InvalidConfig`.
+        Action::from_index(a)
     }
 }

@@ -19,7 +19,7 @@ use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
 
 use crate::input::{PolicyAction, PolicyInput};
-use crate::obs_rows::ObsField;
+use crate::obs::ObsField;
 use crate::trainer::Trainer;
 use crate::window::EpisodeWindow;
 use crate::{Error, Result};
@@ -271,8 +271,8 @@ where
             .flat_map(|b| b.to_le_bytes())
             .collect();
         let (rows, masks) = self.rollout.slot(0);
-        let n = self.envs.len();
-        let extra = &self.rollout.obs.field(ObsField::ExtraView)[..n * self.layout.extra_len()];
+        let mut observations: Vec<Vec<u8>> = ObsField::ALL.map(|f| f32s(rows.field(f))).to_vec();
+        observations.push(f32s(masks));
         let envs = serde_json::to_vec(&(
             self.rng.state(),
             self.update,
@@ -282,14 +282,7 @@ where
         .map_err(|e| bad(Path::new("<digest>"), e.to_string()))?;
         Ok(StateDigest {
             model: fnv1a(&[&model]),
-            observations: fnv1a(&[
-                &f32s(rows.spec),
-                &f32s(rows.visual),
-                &f32s(rows.pointgoal),
-                &f32s(rows.maps),
-                &f32s(extra),
-                &f32s(masks),
-            ]),
+            observations: fnv1a(&observations.iter().map(Vec::as_slice).collect::<Vec<_>>()),
             recurrent: fnv1a(&[&f32s(&self.rollout.hidden0), &f32s(&self.episode_return)]),
             counters_and_envs: fnv1a(&[&envs]),
         })

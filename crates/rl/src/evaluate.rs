@@ -95,7 +95,7 @@ where
             .iter()
             .flat_map(|&i| hidden[i].iter().copied())
             .collect();
-        let out = policy_step(policy, &layout, batch.all(), &h0, &masks, device);
+        let out = policy_step(policy, &layout, batch.all(), &h0, &masks, device)?;
         let actions = sample_actions(&out.log_probs, n_actions, config.actions, &mut rng);
         for (r, &i) in active.iter().enumerate() {
             hidden[i].copy_from_slice(&out.hidden[r * h..(r + 1) * h]);

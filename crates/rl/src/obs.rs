@@ -1,5 +1,7 @@
-//! Observations → host buffers → tensors: the one place that knows both the environment's
-//! [`Observation`] and the models' [`ObsBatch`].
+//! The observation schema: the named fields of an observation row ([`ObsField`]), their sizes
+//! from an [`ObsLayout`], how an observation is written into them and how host rows become the
+//! models' [`ObsBatch`]. The one place that knows both the environment's observations
+//! ([`PolicyInput`]) and the models' inputs.
 
 use avn_models::{MapBatch, ObsBatch, Visual};
 use burn::prelude::*;
@@ -73,117 +75,189 @@ impl ObsLayout {
         self.maps.map_or(0, |m| m.len())
     }
 
-    /// Writes one observation into its host slots: `spec` (`spec_len`), `visual`
-    /// (`visual_len`, channel-major, RGB then depth, all in `[0, 1]`), `pointgoal` (2 or 0),
-    /// `maps` (`maps_len`: geometric, acoustic, action mask) and `extra` (`spec_len` or 0).
+    /// Floats of `field` per observation.
+    pub fn field_len(&self, field: ObsField) -> usize {
+        match field {
+            ObsField::Spectrogram => self.spec_len(),
+            ObsField::Visual => self.visual_len(),
+            ObsField::PointGoal => self.pointgoal_len(),
+            ObsField::Maps => self.maps_len(),
+            ObsField::ExtraView => self.extra_len(),
+        }
+    }
+
+    /// Floats per observation, every field together.
+    pub fn row_len(&self) -> usize {
+        ObsField::ALL.iter().map(|&f| self.field_len(f)).sum()
+    }
+
+    /// Writes `field` of one observation into its slot (`field_len(field)` floats): the
+    /// spectrogram as it is; the image channel-major, RGB then depth, all in `[0, 1]`; the
+    /// point goal; the maps as geometric, acoustic, action mask; the extra view. A field the
+    /// layout leaves out (length 0) writes nothing.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] when the observation lacks an input the model takes or has
+    /// [`Error::InvalidConfig`] when the observation lacks an input the layout holds or has
     /// another size.
-    pub fn write<O: PolicyInput + ?Sized>(&self, obs: &O, slots: ObsSlots<'_>) -> Result<()> {
-        let spectrogram = obs.spectrogram();
-        let [c, f, t] = spectrogram.shape();
-        if [c, f, t] != [2, self.spectrogram[0], self.spectrogram[1]] {
-            return Err(Error::InvalidConfig {
-                name: "spectrogram shape",
-                value: format!("{c}×{f}×{t}"),
-                reason: "differs from the model's (another world preset or sample rate?)",
-            });
-        }
-        slots.spec.copy_from_slice(spectrogram.as_slice());
-        let px = self.image_size * self.image_size;
-        let mut off = 0;
-        if matches!(self.visual, Visual::Rgb | Visual::RgbDepth) {
-            let rgb = obs.rgb().ok_or(missing("rgb"))?;
-            check_len("rgb image", rgb.len(), 3 * px)?;
-            for (p, px_rgb) in rgb.chunks_exact(3).enumerate() {
-                for (ch, &v) in px_rgb.iter().enumerate() {
-                    slots.visual[ch * px + p] = f32::from(v) / 255.0;
+    ///
+    /// # Panics
+    /// If `slot` is not `field_len(field)` long.
+    pub fn write_field<O: PolicyInput + ?Sized>(
+        &self,
+        field: ObsField,
+        obs: &O,
+        slot: &mut [f32],
+    ) -> Result<()> {
+        match field {
+            ObsField::Spectrogram => {
+                let spectrogram = obs.spectrogram();
+                let [c, f, t] = spectrogram.shape();
+                if [c, f, t] != [2, self.spectrogram[0], self.spectrogram[1]] {
+                    return Err(Error::InvalidConfig {
+                        name: "spectrogram shape",
+                        value: format!("{c}×{f}×{t}"),
+                        reason: "differs from the model's (another world preset or sample rate?)",
+                    });
+                }
+                slot.copy_from_slice(spectrogram.as_slice());
+            }
+            ObsField::Visual => {
+                let px = self.image_size * self.image_size;
+                let mut off = 0;
+                if matches!(self.visual, Visual::Rgb | Visual::RgbDepth) {
+                    let rgb = obs.rgb().ok_or(missing("rgb"))?;
+                    check_len("rgb image", rgb.len(), 3 * px)?;
+                    for (p, px_rgb) in rgb.chunks_exact(3).enumerate() {
+                        for (ch, &v) in px_rgb.iter().enumerate() {
+                            slot[ch * px + p] = f32::from(v) / 255.0;
+                        }
+                    }
+                    off = 3 * px;
+                }
+                if matches!(self.visual, Visual::Depth | Visual::RgbDepth) {
+                    let d = obs.depth().ok_or(missing("depth"))?;
+                    check_len("depth image", d.len(), px)?;
+                    slot[off..off + px].copy_from_slice(d);
                 }
             }
-            off = 3 * px;
-        }
-        if matches!(self.visual, Visual::Depth | Visual::RgbDepth) {
-            let d = obs.depth().ok_or(missing("depth"))?;
-            check_len("depth image", d.len(), px)?;
-            slots.visual[off..off + px].copy_from_slice(d);
-        }
-        if self.pointgoal {
-            slots
-                .pointgoal
-                .copy_from_slice(&obs.pointgoal().ok_or(missing("point goal"))?);
-        }
-        if let Some(m) = self.maps {
-            let maps = obs.maps().ok_or(missing("maps"))?;
-            let g = 2 * m.geometric * m.geometric;
-            let a = m.acoustic * m.acoustic;
-            check_len("geometric map", maps.geometric.len(), g)?;
-            check_len("acoustic map", maps.acoustic.len(), a)?;
-            check_len("action mask", maps.action_mask.len(), m.actions)?;
-            slots.maps[..g].copy_from_slice(maps.geometric);
-            slots.maps[g..g + a].copy_from_slice(maps.acoustic);
-            slots.maps[g + a..].copy_from_slice(maps.action_mask);
-        }
-        if self.extra_views {
-            let extra = obs.extra_view().ok_or(missing("extra view"))?;
-            slots.extra.copy_from_slice(extra.as_slice());
+            ObsField::PointGoal => {
+                if self.pointgoal {
+                    slot.copy_from_slice(&obs.pointgoal().ok_or(missing("point goal"))?);
+                }
+            }
+            ObsField::Maps => {
+                if let Some(m) = self.maps {
+                    let maps = obs.maps().ok_or(missing("maps"))?;
+                    let g = 2 * m.geometric * m.geometric;
+                    let a = m.acoustic * m.acoustic;
+                    check_len("geometric map", maps.geometric.len(), g)?;
+                    check_len("acoustic map", maps.acoustic.len(), a)?;
+                    check_len("action mask", maps.action_mask.len(), m.actions)?;
+                    slot[..g].copy_from_slice(maps.geometric);
+                    slot[g..g + a].copy_from_slice(maps.acoustic);
+                    slot[g + a..].copy_from_slice(maps.action_mask);
+                }
+            }
+            ObsField::ExtraView => {
+                if self.extra_views {
+                    let extra = obs.extra_view().ok_or(missing("extra view"))?;
+                    slot.copy_from_slice(extra.as_slice());
+                }
+            }
         }
         Ok(())
     }
 
-    /// A batch of `rows` observations from contiguous host buffers, on `device`.
-    pub fn batch(&self, host: HostRows<'_>, rows: usize, device: &Device) -> ObsBatch {
-        let HostRows {
-            spec,
-            visual,
-            pointgoal,
-            maps,
-        } = host;
+    /// The model inputs of `host`'s rows as tensors on `device`: every field the layout holds
+    /// except the extra view, which is not a model input (PPO hands it to the auxiliary
+    /// losses).
+    pub fn batch(&self, host: HostRows<'_>, device: &Device) -> ObsBatch {
+        let rows = host.rows;
         let [f, t] = self.spectrogram;
         let s = self.image_size;
+        let field = |f: ObsField| host.field(f);
         ObsBatch {
-            maps: self.maps.map(|m| map_batch(&m, maps, rows, device)),
+            spectrogram: tensor(field(ObsField::Spectrogram), [rows, 2, f, t], device),
             visual: (self.visual != Visual::Blind).then(|| {
-                Tensor::from_data(
-                    TensorData::new(visual.to_vec(), [rows, self.visual.channels(), s, s]),
-                    device,
-                )
+                let shape = [rows, self.visual.channels(), s, s];
+                tensor(field(ObsField::Visual), shape, device)
             }),
-            spectrogram: Tensor::from_data(TensorData::new(spec.to_vec(), [rows, 2, f, t]), device),
             pointgoal: self
                 .pointgoal
-                .then(|| Tensor::from_data(TensorData::new(pointgoal.to_vec(), [rows, 2]), device)),
+                .then(|| tensor(field(ObsField::PointGoal), [rows, 2], device)),
+            maps: self
+                .maps
+                .map(|m| map_batch(&m, host.field(ObsField::Maps), rows, device)),
         }
     }
 }
 
-/// Mutable host slots of one observation (see [`ObsLayout::write`]).
-#[derive(Debug)]
-pub struct ObsSlots<'a> {
-    /// The spectrogram.
-    pub spec: &'a mut [f32],
-    /// The image channels.
-    pub visual: &'a mut [f32],
-    /// The point goal.
-    pub pointgoal: &'a mut [f32],
-    /// The maps (geometric, acoustic, action mask).
-    pub maps: &'a mut [f32],
-    /// The extra view.
-    pub extra: &'a mut [f32],
+/// A field of an observation row, in storage order. Adding a sensor is a variant here, its
+/// length in [`ObsLayout::field_len`], its writing in [`ObsLayout::write_field`] and, when
+/// models read it, its tensor in [`ObsLayout::batch`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ObsField {
+    /// The binaural spectrogram, `2 · freq · time`.
+    Spectrogram,
+    /// The image channels, `channels · size²` (0 for a blind model).
+    Visual,
+    /// The point goal, 2 (0 when the model does not take it).
+    PointGoal,
+    /// AV-WaN's maps and action mask ([`MapLayout::len`], 0 without maps).
+    Maps,
+    /// AFSO's positive view, `2 · freq · time` (0 when no loss needs extra views).
+    ExtraView,
 }
 
-/// Contiguous host rows of several observations (what [`ObsLayout::batch`] takes): each
-/// buffer holds `rows ·` its per-observation length.
+impl ObsField {
+    /// The number of fields.
+    pub const COUNT: usize = 5;
+
+    /// Every field, in storage order.
+    pub const ALL: [Self; Self::COUNT] = [
+        Self::Spectrogram,
+        Self::Visual,
+        Self::PointGoal,
+        Self::Maps,
+        Self::ExtraView,
+    ];
+}
+
+/// Contiguous host rows of several observations (what [`ObsLayout::batch`] takes): for each
+/// field, `rows ·` its per-observation length.
 #[derive(Clone, Copy, Debug)]
 pub struct HostRows<'a> {
-    /// Spectrograms.
-    pub spec: &'a [f32],
-    /// Images.
-    pub visual: &'a [f32],
-    /// Point goals.
-    pub pointgoal: &'a [f32],
-    /// Maps.
-    pub maps: &'a [f32],
+    rows: usize,
+    fields: [&'a [f32]; ObsField::COUNT],
+}
+
+impl<'a> HostRows<'a> {
+    /// `rows` rows whose field `f` is `fields[f as usize]`.
+    ///
+    /// # Panics
+    /// If a field's length is not a multiple of `rows` (when there are rows).
+    pub fn new(rows: usize, fields: [&'a [f32]; ObsField::COUNT]) -> Self {
+        assert!(
+            fields.iter().all(|f| f.len() % rows.max(1) == 0),
+            "each field holds whole rows"
+        );
+        Self { rows, fields }
+    }
+
+    /// The number of rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Every row's values of `field`.
+    pub fn field(&self, field: ObsField) -> &'a [f32] {
+        self.fields[field as usize]
+    }
+}
+
+/// A tensor of `shape` holding `values` (row-major), on `device`.
+fn tensor<const D: usize>(values: &[f32], shape: [usize; D], device: &Device) -> Tensor<D> {
+    Tensor::from_data(TensorData::new(values.to_vec(), shape), device)
 }
 
 /// Splits `rows` map rows into the geometric, acoustic and mask tensors.

@@ -1,57 +1,13 @@
-//! The observation schema: the named fields of an observation row ([`ObsField`]), their sizes
-//! from an [`ObsLayout`], and [`ObsRows`], the one host buffer of rows that rollouts, PPO's
-//! minibatches, evaluation, single-environment agents and the benches all use. Writing,
-//! slicing, gathering and moving rows are written here once, for every field.
+//! [`ObsRows`], the one host buffer of observation rows that rollouts, PPO's minibatches,
+//! evaluation, single-environment agents and the benches all use, laid out by the schema of
+//! [`crate::obs`] (its [`ObsField`]s and their sizes). Writing, slicing, gathering and moving
+//! rows are written here once, for every field.
 
 use std::ops::Range;
 
 use crate::Result;
 use crate::input::PolicyInput;
-use crate::obs::{HostRows, ObsLayout, ObsSlots};
-
-/// A field of an observation row, in storage order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ObsField {
-    /// The binaural spectrogram, `2 · freq · time`.
-    Spectrogram,
-    /// The image channels, `channels · size²` (0 for a blind model).
-    Visual,
-    /// The point goal, 2 (0 when the model does not take it).
-    PointGoal,
-    /// AV-WaN's maps and action mask ([`crate::MapLayout::len`], 0 without maps).
-    Maps,
-    /// AFSO's positive view, `2 · freq · time` (0 when no loss needs extra views).
-    ExtraView,
-}
-
-impl ObsField {
-    /// Every field, in storage order.
-    pub const ALL: [Self; 5] = [
-        Self::Spectrogram,
-        Self::Visual,
-        Self::PointGoal,
-        Self::Maps,
-        Self::ExtraView,
-    ];
-}
-
-impl ObsLayout {
-    /// Floats of `field` per observation.
-    pub fn field_len(&self, field: ObsField) -> usize {
-        match field {
-            ObsField::Spectrogram => self.spec_len(),
-            ObsField::Visual => self.visual_len(),
-            ObsField::PointGoal => self.pointgoal_len(),
-            ObsField::Maps => self.maps_len(),
-            ObsField::ExtraView => self.extra_len(),
-        }
-    }
-
-    /// Floats per observation, every field together.
-    pub fn row_len(&self) -> usize {
-        ObsField::ALL.iter().map(|&f| self.field_len(f)).sum()
-    }
-}
+use crate::obs::{HostRows, ObsField, ObsLayout};
 
 /// `rows` observations laid out by an [`ObsLayout`], one contiguous buffer per field (row `k`
 /// of a field is `[k · len, (k + 1) · len)`), so that consecutive rows are what
@@ -60,7 +16,7 @@ impl ObsLayout {
 pub struct ObsRows {
     layout: ObsLayout,
     rows: usize,
-    data: [Vec<f32>; 5],
+    data: [Vec<f32>; ObsField::COUNT],
 }
 
 impl ObsRows {
@@ -111,25 +67,15 @@ impl ObsRows {
     /// # Panics
     /// If `row` is out of range.
     pub fn write<O: PolicyInput + ?Sized>(&mut self, row: usize, obs: &O) -> Result<()> {
-        let layout = self.layout;
-        let [spec, visual, pointgoal, maps, extra] = &mut self.data;
-        fn slot(v: &mut [f32], len: usize, row: usize) -> &mut [f32] {
-            &mut v[row * len..(row + 1) * len]
+        for f in ObsField::ALL {
+            let l = self.layout.field_len(f);
+            let slot = &mut self.data[f as usize][row * l..(row + 1) * l];
+            self.layout.write_field(f, obs, slot)?;
         }
-        let len = |f: ObsField| layout.field_len(f);
-        layout.write(
-            obs,
-            ObsSlots {
-                spec: slot(spec, len(ObsField::Spectrogram), row),
-                visual: slot(visual, len(ObsField::Visual), row),
-                pointgoal: slot(pointgoal, len(ObsField::PointGoal), row),
-                maps: slot(maps, len(ObsField::Maps), row),
-                extra: slot(extra, len(ObsField::ExtraView), row),
-            },
-        )
+        Ok(())
     }
 
-    /// The model inputs of rows `range` (the extra view is not a model input).
+    /// Rows `range`, every field.
     ///
     /// # Panics
     /// If `range` is out of bounds.
@@ -138,15 +84,10 @@ impl ObsRows {
             let l = self.layout.field_len(f);
             &self.data[f as usize][range.start * l..range.end * l]
         };
-        HostRows {
-            spec: part(ObsField::Spectrogram),
-            visual: part(ObsField::Visual),
-            pointgoal: part(ObsField::PointGoal),
-            maps: part(ObsField::Maps),
-        }
+        HostRows::new(range.len(), ObsField::ALL.map(part))
     }
 
-    /// The model inputs of every row.
+    /// Every row, every field.
     pub fn all(&self) -> HostRows<'_> {
         self.host(0..self.rows)
     }
@@ -239,8 +180,13 @@ mod tests {
             assert_eq!(g.field(f), want, "{f:?}");
         }
         let h = r.host(1..3);
-        assert_eq!(h.spec, [1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 2.0]);
-        assert_eq!(h.pointgoal, [1.0, 1.0, 2.0, 2.0]);
+        assert_eq!(h.rows(), 2);
+        assert_eq!(
+            h.field(ObsField::Spectrogram),
+            [1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 2.0]
+        );
+        assert_eq!(h.field(ObsField::PointGoal), [1.0, 1.0, 2.0, 2.0]);
+        assert_eq!(h.field(ObsField::ExtraView).len(), 8);
         let mut c = numbered(4);
         c.copy_within(3..4, 0);
         for f in ObsField::ALL {

@@ -48,8 +48,12 @@ pub struct HostStep {
 /// parts per step). Measured on the paper network at batch 5: faster in 5 of 5 alternated
 /// criterion pairs (3.16–3.78 against 3.35–4.88 ms).
 ///
+/// # Errors
+/// [`crate::Error::Model`] when the rows do not hold what the policy reads
+/// ([`Policy::take_inputs`]: a layout built for another network).
+///
 /// # Panics
-/// If the buffers do not hold `masks.len()` rows.
+/// If `host` does not hold `masks.len()` rows.
 pub fn policy_step<A: Policy>(
     policy: &A,
     layout: &ObsLayout,
@@ -57,7 +61,7 @@ pub fn policy_step<A: Policy>(
     hidden: &[f32],
     masks: &[f32],
     device: &Device,
-) -> HostStep {
+) -> Result<HostStep> {
     // burn's modules are `Send`, not `Sync`: the pool's thread gets a clone (shared weights).
     let policy = policy.clone();
     rayon::scope(move |_| step_in_pool(&policy, layout, host, hidden, masks, device))
@@ -71,10 +75,11 @@ fn step_in_pool<A: Policy>(
     hidden: &[f32],
     masks: &[f32],
     device: &Device,
-) -> HostStep {
+) -> Result<HostStep> {
     let (rows, h) = (masks.len(), policy.hidden_size());
+    assert_eq!(host.rows(), rows, "one mask per row");
     let out = policy.forward(
-        layout.batch(host, rows, device),
+        policy.take_inputs(layout.batch(host, device))?,
         Tensor::from_data(TensorData::new(hidden.to_vec(), [rows, h]), device),
         Tensor::from_data(TensorData::new(masks.to_vec(), [rows, 1]), device),
         rows,
@@ -84,9 +89,9 @@ fn step_in_pool<A: Policy>(
             .try_to_vec::<f32>()
             .expect("the model computes in f32")
     };
-    HostStep {
+    Ok(HostStep {
         log_probs: host(log_softmax(out.logits, 1)),
         values: host(out.values),
         hidden: host(out.hidden),
-    }
+    })
 }

@@ -10,7 +10,7 @@ use burn::prelude::*;
 use crate::advantage::{gae, normalise};
 use crate::finite::{ensure_finite, ensure_finite_parameters};
 use crate::grad_clip::clip_global_norm;
-use crate::obs_rows::ObsField;
+use crate::obs::ObsField;
 use crate::ppo_loss::{PpoBatch, ppo_loss};
 use crate::rollout::Rollout;
 use crate::{Error, Result};
@@ -391,7 +391,9 @@ impl<A: Policy + 'static> Ppo<A> {
             .flat_map(|&i| r.hidden0[i * h..(i + 1) * h].iter().copied())
             .collect();
         let col = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [rows, 1]), dev);
-        let obs = r.layout.batch(minibatch.all(), rows, dev);
+        let obs = self
+            .model
+            .take_inputs(r.layout.batch(minibatch.all(), dev))?;
         let eval = self.model.evaluate_actions(
             obs,
             Tensor::from_data(TensorData::new(h0, [m, h]), dev),

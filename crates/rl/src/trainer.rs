@@ -227,7 +227,7 @@ where
                 log_probs,
                 values,
                 hidden: h_next,
-            } = self.infer(&model, t, &hidden, &dev);
+            } = self.infer(&model, t, &hidden, &dev)?;
             hidden = h_next;
             let actions =
                 sample_actions(&log_probs, n_actions, ActionChoice::Sample, &mut self.rng);
@@ -268,7 +268,7 @@ where
         }
         let clock = Instant::now();
         self.rollout.hidden_last.clone_from(&hidden);
-        let bootstrap = self.infer(&model, steps, &hidden, &dev).values;
+        let bootstrap = self.infer(&model, steps, &hidden, &dev)?.values;
         t_infer += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
         let stats = self.ppo.update(
@@ -299,7 +299,7 @@ where
     }
 
     /// Rollout inference on slot `t` with the GRU states `hidden`.
-    fn infer(&self, model: &A, t: usize, hidden: &[f32], dev: &Device) -> HostStep {
+    fn infer(&self, model: &A, t: usize, hidden: &[f32], dev: &Device) -> Result<HostStep> {
         let (rows, masks) = self.rollout.slot(t);
         policy_step(model, &self.layout, rows, hidden, masks, dev)
     }

@@ -54,7 +54,9 @@ fn afso_gradients(model: &AvNav, dev: &Device) -> Vec<(String, Option<f32>)> {
     let views = random([ROWS, 2, SPEC[0], SPEC[1]], &mut rng, dev);
     let n_envs = 3;
     let out = model.forward(
-        obs,
+        model
+            .take_inputs(obs)
+            .expect("the batch holds AV-NAV's inputs"),
         Tensor::zeros([n_envs, model.hidden_size()], dev),
         Tensor::ones([ROWS, 1], dev),
         n_envs,

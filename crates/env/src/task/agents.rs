@@ -1,4 +1,5 @@
-//! Agents without learning, and the evaluation loop over an episode set.
+//! The one seam of every agent that acts episode by episode ([`NavAgent`]), the agents without
+//! learning or sensors (random, oracle), and the episode loop on the task alone.
 
 use std::collections::VecDeque;
 
@@ -6,20 +7,69 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
 use super::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
-use crate::Result;
+use crate::env::Observation;
 use crate::metrics::EpisodeMetrics;
 use crate::scene::{Heading, NodeHandle, Scene};
+use crate::{Error, Result};
 
-/// An agent that picks actions from the task's state (no learning).
-///
-/// Agents that listen (the direction follower) arrive with the sensors; this seam is the one
-/// they will implement.
+/// What an agent may look at when it acts: the scene and the task's state (the oracle plans
+/// on them), and the sensors' observation when the episode runs through an environment.
+#[derive(Clone, Copy, Debug)]
+pub struct AgentView<'a> {
+    /// The scene of the episode.
+    pub scene: &'a Scene,
+    /// The task: the agent's pose, the goal, the steps taken.
+    pub task: &'a AudioGoal,
+    /// What the sensors report now, or `None` on the task alone ([`run_episode`]).
+    pub observation: Option<&'a Observation>,
+}
+
+impl<'a> AgentView<'a> {
+    /// The view of `task` on `scene` without sensors.
+    pub fn of_task(scene: &'a Scene, task: &'a AudioGoal) -> Self {
+        Self {
+            scene,
+            task,
+            observation: None,
+        }
+    }
+
+    /// The observation, or [`Error::InvalidConfig`] naming `agent` when the episode runs on the
+    /// task alone (an agent whose [`NavAgent::listens`] is wrongly `false`).
+    pub fn require_observation(&self, agent: &'static str) -> Result<&'a Observation> {
+        self.observation.ok_or_else(|| needs_sensors(agent))
+    }
+}
+
+/// The refusal of an agent that acts on observations where there are none.
+fn needs_sensors(agent: &str) -> Error {
+    Error::InvalidConfig {
+        name: "agent",
+        value: agent.to_owned(),
+        reason: "acts on the sensors' observations: run it through an environment \
+                 (listening::run_listening_episode)",
+    }
+}
+
+/// An agent acting episode by episode: the agents without learning (random, oracle, the
+/// direction follower) and a trained policy (`avn_rl::PolicyAgent`) all implement it, and one
+/// loop runs each kind: [`run_episode`] on the task alone, or
+/// [`crate::listening::run_listening_episode`] through an environment's sensors.
 pub trait NavAgent {
+    /// Whether [`NavAgent::act`] reads the sensors' observation. Such an agent runs only
+    /// through an environment; [`run_episode`] refuses it. One that does not also runs on the
+    /// task alone, without rendering audio.
+    fn listens(&self) -> bool;
+
     /// Called at the start of every episode.
-    fn reset(&mut self, scene: &Scene, task: &AudioGoal);
+    fn reset(&mut self, view: &AgentView<'_>);
 
     /// The next action.
-    fn act(&mut self, scene: &Scene, task: &AudioGoal) -> Action;
+    ///
+    /// # Errors
+    /// An agent that cannot act on `view` (no observation where it needs one; a policy whose
+    /// inputs do not fit the observation).
+    fn act(&mut self, view: &AgentView<'_>) -> Result<Action>;
 }
 
 /// Uniformly random actions (STOP included), seeded.
@@ -38,10 +88,14 @@ impl RandomAgent {
 }
 
 impl NavAgent for RandomAgent {
-    fn reset(&mut self, _: &Scene, _: &AudioGoal) {}
+    fn listens(&self) -> bool {
+        false
+    }
 
-    fn act(&mut self, _: &Scene, _: &AudioGoal) -> Action {
-        Action::ALL[self.rng.random_range(0..4)]
+    fn reset(&mut self, _: &AgentView<'_>) {}
+
+    fn act(&mut self, _: &AgentView<'_>) -> Result<Action> {
+        Ok(Action::ALL[self.rng.random_range(0..4)])
     }
 }
 
@@ -116,12 +170,17 @@ impl OracleAgent {
 }
 
 impl NavAgent for OracleAgent {
-    fn reset(&mut self, scene: &Scene, task: &AudioGoal) {
-        self.plan = Self::plan(scene, task.node(), task.heading(), task.episode().goal).into();
+    fn listens(&self) -> bool {
+        false
     }
 
-    fn act(&mut self, _: &Scene, _: &AudioGoal) -> Action {
-        self.plan.pop_front().unwrap_or(Action::Stop)
+    fn reset(&mut self, view: &AgentView<'_>) {
+        let task = view.task;
+        self.plan = Self::plan(view.scene, task.node(), task.heading(), task.episode().goal).into();
+    }
+
+    fn act(&mut self, _: &AgentView<'_>) -> Result<Action> {
+        Ok(self.plan.pop_front().unwrap_or(Action::Stop))
     }
 }
 
@@ -130,7 +189,7 @@ impl NavAgent for OracleAgent {
 ///
 /// # Errors
 /// [`crate::Error::InvalidConfig`] for an episode whose scene is not in `scenes` or whose nodes
-/// are not on its graph.
+/// are not on its graph, and for an agent that [listens](NavAgent::listens).
 pub fn evaluate(
     scenes: &[Scene],
     episodes: &[EpisodeSpec],
@@ -153,21 +212,26 @@ pub fn evaluate(
         .collect()
 }
 
-/// Runs `agent` on one episode of `scene` to its end and returns the finished task (its
-/// metrics and trajectory): the episode loop of [`evaluate`] and `avn render-episode`.
+/// Runs `agent` on one episode of `scene` to its end, on the task alone (no sensors, no
+/// audio rendered), and returns the finished task (its metrics and trajectory): the episode
+/// loop of [`evaluate`] and `avn render-episode`.
 ///
 /// # Errors
-/// An episode whose nodes are not on the scene's graph.
+/// [`Error::InvalidConfig`] for an agent that [listens](NavAgent::listens); an episode whose
+/// nodes are not on the scene's graph; the agent's own errors.
 pub fn run_episode(
     scene: &Scene,
     episode: &EpisodeSpec,
     agent: &mut dyn NavAgent,
     config: AudioGoalConfig,
 ) -> Result<AudioGoal> {
+    if agent.listens() {
+        return Err(needs_sensors("an agent that listens"));
+    }
     let mut task = AudioGoal::reset(scene, episode, config)?;
-    agent.reset(scene, &task);
+    agent.reset(&AgentView::of_task(scene, &task));
     while !task.is_done() {
-        let a = agent.act(scene, &task);
+        let a = agent.act(&AgentView::of_task(scene, &task))?;
         task.step(scene, a);
     }
     Ok(task)

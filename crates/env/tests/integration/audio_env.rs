@@ -476,3 +476,36 @@ fn rendered_rirs_are_node_to_node_at_ear_height() {
         "on the goal {ratio_db:.1} dB above one hop away (direct sounds alone: {expect:.1} dB)"
     );
 }
+
+/// One agent trait, two loops: an agent without sensors gives the same episode on the task
+/// alone and through the environment; one that listens runs only through the environment.
+#[test]
+fn every_agent_runs_through_the_environment_and_listening_ones_only_there() {
+    use avn_env::listening::{DirectionFollower, run_listening_episode};
+    use avn_env::task::{OracleAgent, RandomAgent, run_episode};
+    let (scene, sounds, rirs) = setup();
+    let cfg = AudioGoalConfig::default();
+    let ep = EpisodeSampling::default()
+        .sample(&scene, 2, &["telephone"], 11)
+        .unwrap()
+        .remove(0);
+    let mut env = AudioGoalEnv::new(scene.clone(), sounds, rirs, cfg, 64 << 20, 1).unwrap();
+    for seed in [0, 1] {
+        let on_task = run_episode(&scene, &ep, &mut RandomAgent::new(seed), cfg).unwrap();
+        let through = run_listening_episode(&mut env, &ep, &mut RandomAgent::new(seed)).unwrap();
+        assert_eq!(on_task.metrics(), through);
+        assert_eq!(on_task.trajectory(), env.task().unwrap().trajectory());
+    }
+    let oracle = run_listening_episode(&mut env, &ep, &mut OracleAgent::default()).unwrap();
+    assert!(
+        oracle.success == 1.0 && (oracle.spl - 1.0).abs() < 1e-6,
+        "{oracle:?}"
+    );
+    let heard = run_listening_episode(&mut env, &ep, &mut DirectionFollower::default()).unwrap();
+    assert!(heard.num_actions > 0, "{heard:?}");
+    let e = run_episode(&scene, &ep, &mut DirectionFollower::default(), cfg).unwrap_err();
+    assert!(
+        e.to_string().contains("acts on the sensors' observations"),
+        "{e}"
+    );
+}

@@ -36,7 +36,7 @@ fn forward_shapes_and_seeded_weights() {
         maps: None,
     };
     let out = net.forward(
-        obs.clone(),
+        net.take_inputs(obs.clone()).unwrap(),
         Tensor::zeros([n, 128], &dev),
         Tensor::ones([b, 1], &dev),
         n,
@@ -76,4 +76,64 @@ fn sizes_the_encoders_cannot_take_are_errors() {
     .init(0, &dev)
     .unwrap_err();
     assert!(e.to_string().contains("image size"), "{e}");
+}
+
+#[test]
+fn take_inputs_refuses_a_batch_laid_out_for_another_network() {
+    let dev = Device::flex();
+    let spec = [65, 26];
+    let b = 2;
+    let random =
+        |shape: [usize; 4]| Tensor::random(shape, burn::tensor::Distribution::Default, &dev);
+    let depth = AvNavConfig::cpu(spec).init(0, &dev).unwrap();
+    let blind = AvNavConfig {
+        visual: Visual::Blind,
+        ..AvNavConfig::cpu(spec)
+    }
+    .init(0, &dev)
+    .unwrap();
+    let with_goal = AvNavConfig {
+        pointgoal: true,
+        ..AvNavConfig::cpu(spec)
+    }
+    .init(0, &dev)
+    .unwrap();
+    let audio_only = ObsBatch {
+        visual: None,
+        spectrogram: random([b, 2, 65, 26]),
+        pointgoal: None,
+        maps: None,
+    };
+    let with_images = ObsBatch {
+        visual: Some(random([b, 1, 64, 64])),
+        ..audio_only.clone()
+    };
+    let e = depth.take_inputs(audio_only.clone()).unwrap_err();
+    assert!(e.to_string().contains("AV-NAV: images is missing"), "{e}");
+    let e = blind.take_inputs(with_images.clone()).unwrap_err();
+    assert!(e.to_string().contains("images is present"), "{e}");
+    let e = with_goal.take_inputs(with_images.clone()).unwrap_err();
+    assert!(e.to_string().contains("point goal is missing"), "{e}");
+    let e = depth
+        .take_inputs(ObsBatch {
+            pointgoal: Some(Tensor::zeros([b, 2], &dev)),
+            ..with_images.clone()
+        })
+        .unwrap_err();
+    assert!(e.to_string().contains("point goal is present"), "{e}");
+    // What each network reads: accepted, and the forward pass runs on it.
+    for (net, batch) in [(&depth, with_images.clone()), (&blind, audio_only)] {
+        let out = net.forward(
+            net.take_inputs(batch).unwrap(),
+            Tensor::zeros([b, 128], &dev),
+            Tensor::ones([b, 1], &dev),
+            b,
+        );
+        assert_eq!(out.logits.dims(), [b, 4]);
+    }
+    let goal = ObsBatch {
+        pointgoal: Some(Tensor::zeros([b, 2], &dev)),
+        ..with_images
+    };
+    assert!(with_goal.take_inputs(goal).is_ok());
 }

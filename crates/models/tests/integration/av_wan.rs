@@ -68,7 +68,8 @@ fn the_masked_actor_gives_masked_cells_zero_probability_and_keeps_stop() {
         mask.extend((0..81).map(|k| if k % 2 == 0 || k == 40 { 0.0 } else { 1.0 }));
     }
     let out = net.forward(
-        batch(&cfg, rows, mask.clone(), &dev),
+        net.take_inputs(batch(&cfg, rows, mask.clone(), &dev))
+            .unwrap(),
         Tensor::zeros([n, cfg.hidden], &dev),
         Tensor::ones([rows, 1], &dev),
         n,
@@ -110,4 +111,27 @@ fn the_same_seed_gives_the_same_network() {
         ..cfg
     };
     assert!(even.init(0, &dev).is_err());
+}
+
+#[test]
+fn take_inputs_needs_the_maps_and_refuses_images() {
+    let dev = Device::flex();
+    let cfg = AvWanConfig::cpu([65, 26]);
+    let net = cfg.init(0, &dev).unwrap();
+    let ok = batch(&cfg, 2, vec![1.0; 2 * cfg.n_actions], &dev);
+    assert!(net.take_inputs(ok.clone()).is_ok());
+    let e = net
+        .take_inputs(ObsBatch {
+            maps: None,
+            ..ok.clone()
+        })
+        .unwrap_err();
+    assert!(e.to_string().contains("AV-WaN: maps is missing"), "{e}");
+    let e = net
+        .take_inputs(ObsBatch {
+            visual: Some(Tensor::zeros([2, 1, 8, 8], &dev)),
+            ..ok
+        })
+        .unwrap_err();
+    assert!(e.to_string().contains("images is present"), "{e}");
 }
