@@ -152,6 +152,14 @@ pub struct ModelConfig {
     /// Not written to a run's `config.toml` when `cpu`.
     #[serde(skip_serializing_if = "DeviceChoice::is_cpu")]
     pub device: DeviceChoice,
+    /// Further devices the learner splits every PPO minibatch over, with `device` (data
+    /// parallelism without a collective: each computes the gradient of its share of the
+    /// environments, the sum is taken on `device`, which steps Adam and sends the new weights
+    /// back), e.g. `["cuda:1", "cuda:2", "cuda:3"]` with `device = "cuda:0"`. Empty (the
+    /// default, not written): one device. Rollout inference stays on `device`. `"cpu"` entries
+    /// add flex replicas, which only check the arithmetic (flex is one device).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub data_parallel: Vec<DeviceChoice>,
 }
 
 impl Default for ModelConfig {
@@ -162,6 +170,7 @@ impl Default for ModelConfig {
             visual: VisualInput::Depth,
             kernels: KernelChoice::Avn,
             device: DeviceChoice::Cpu,
+            data_parallel: Vec::new(),
         }
     }
 }

@@ -17,6 +17,9 @@ pub struct Devices {
     pub train: Device,
     /// Where rollouts and evaluations are inferred.
     pub infer: Device,
+    /// Further autodiff devices the learner shards its minibatches over (data parallelism;
+    /// none by default).
+    pub replicas: Vec<Device>,
 }
 
 impl Devices {
@@ -26,7 +29,20 @@ impl Devices {
             choice: DeviceChoice::Cpu,
             train: Device::flex().autodiff(),
             infer: Device::flex(),
+            replicas: Vec::new(),
         }
+    }
+
+    /// The devices of a run's `model.device` with its `model.data_parallel` replicas.
+    ///
+    /// # Errors
+    /// As [`Devices::of`], for the device and each replica.
+    pub fn of_model(model: &super::config::ModelConfig) -> Result<Self> {
+        let mut devices = Self::of(model.device)?;
+        for &choice in &model.data_parallel {
+            devices.replicas.push(Self::of(choice)?.train);
+        }
+        Ok(devices)
     }
 
     /// The devices of `choice`.
@@ -43,6 +59,7 @@ impl Devices {
             choice,
             train: infer.clone().autodiff(),
             infer,
+            replicas: Vec::new(),
         })
     }
 }

@@ -29,7 +29,7 @@ pub type AgentTrainer<A> = Trainer<A, MultiSceneEnv<<A as RunAgent>::SceneEnv>>;
 /// # Errors
 /// Invalid settings; a device this build does not have; environment errors.
 pub fn build_trainer<A: RunAgent>(cfg: &RunConfig, world: &World) -> Result<AgentTrainer<A>> {
-    build_trainer_on(cfg, world, Devices::of(cfg.model.device)?)
+    build_trainer_on(cfg, world, Devices::of_model(&cfg.model)?)
 }
 
 /// [`build_trainer`] on `devices`.
@@ -43,7 +43,10 @@ pub fn build_trainer_on<A: RunAgent>(
 ) -> Result<AgentTrainer<A>> {
     let model = init_on::<A>(cfg, world, cfg.train.seed, &devices)?;
     let Devices {
-        train: dev, infer, ..
+        train: dev,
+        infer,
+        replicas,
+        ..
     } = devices;
     let aux = aux_losses::<A>(cfg)?;
     let needs = aux
@@ -59,7 +62,8 @@ pub fn build_trainer_on<A: RunAgent>(
         .into_iter()
         .fold(Ppo::new(cfg.ppo, model, dev), |ppo, (w, l)| {
             ppo.with_aux(w, l)
-        });
+        })
+        .with_replicas(replicas);
     Ok(Trainer::new(
         trainer_cfg,
         ppo,

@@ -7,6 +7,7 @@ mod afso;
 mod av_wan;
 mod cli;
 mod configs;
+mod data_parallel;
 mod kernels;
 mod probe;
 mod report;

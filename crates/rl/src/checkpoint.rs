@@ -250,6 +250,8 @@ where
         }
         self.ppo.model = loaded;
         self.ppo.optim = optim;
+        // Data-parallel replicas compute with the loaded weights from the first minibatch on.
+        self.ppo.sync_replicas();
         self.rollout.hidden0 = floats(&state.hidden0);
         self.rng = SplitMixRng::from_state(state.rng);
         self.update = state.update;

@@ -3,11 +3,13 @@
 pub mod advantage;
 mod agent;
 mod checkpoint;
+mod data_parallel;
 mod error;
 mod evaluate;
 mod finite;
 mod grad_clip;
 mod input;
+mod minibatch;
 mod obs;
 mod obs_rows;
 mod policy_step;

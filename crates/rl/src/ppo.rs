@@ -3,15 +3,15 @@
 //! clipping, Adam, linear decay of the learning rate and the clip.
 
 use avn_core::seed::SplitMixRng;
-use avn_models::{AuxContext, AuxNeeds, AuxiliaryLoss, Policy};
+use avn_models::{AuxNeeds, AuxiliaryLoss, Policy};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 
 use crate::advantage::{gae, normalise};
+use crate::data_parallel::Replica;
 use crate::finite::{ensure_finite, ensure_finite_parameters};
 use crate::grad_clip::clip_global_norm;
-use crate::obs::ObsField;
-use crate::ppo_loss::{PpoBatch, ppo_loss};
+use crate::minibatch::{Targets, minibatch_loss};
 use crate::rollout::Rollout;
 use crate::{Error, Result};
 
@@ -212,6 +212,9 @@ pub struct Ppo<A> {
     pub(crate) config: PpoConfig,
     pub(crate) aux: Vec<WeightedAux<A>>,
     pub(crate) device: Device,
+    /// Copies of the model on further devices, each computing the gradient of its share of
+    /// every minibatch (none: one device).
+    pub(crate) replicas: Vec<Replica<A>>,
 }
 
 impl<A> std::fmt::Debug for Ppo<A> {
@@ -239,6 +242,7 @@ impl<A: Policy + 'static> Ppo<A> {
             config,
             aux: Vec::new(),
             device,
+            replicas: Vec::new(),
         }
     }
 
@@ -348,6 +352,9 @@ impl<A: Policy + 'static> Ppo<A> {
         Ok(stats)
     }
 
+    /// One optimiser step on the rows of environments `envs`: their gradient (on the model, or
+    /// summed over the replicas' shares), clipped by the global norm, then Adam; the replicas
+    /// then take the new weights.
     #[allow(clippy::too_many_arguments)]
     fn step_minibatch(
         &mut self,
@@ -360,97 +367,33 @@ impl<A: Policy + 'static> Ppo<A> {
         update: u64,
         rng: &mut SplitMixRng,
     ) -> Result<([f32; 4], Vec<f32>)> {
-        let dev = &self.device;
-        let (steps, n, m) = (r.steps, r.n_envs, envs.len());
-        let rows = steps * m;
-        let mut picked = Vec::with_capacity(rows);
-        let (mut masks, mut acts, mut old_lp, mut old_v, mut a, mut ret) = (
-            Vec::with_capacity(rows),
-            Vec::with_capacity(rows),
-            Vec::with_capacity(rows),
-            Vec::with_capacity(rows),
-            Vec::with_capacity(rows),
-            Vec::with_capacity(rows),
-        );
-        for t in 0..steps {
-            for &i in envs {
-                let k = t * n + i;
-                picked.push(k);
-                masks.push(r.masks[k]);
-                acts.push(r.actions[k]);
-                old_lp.push(r.log_probs[k]);
-                old_v.push(r.values[k]);
-                a.push(adv[k]);
-                ret.push(returns[k]);
-            }
-        }
-        let minibatch = r.obs.gather(&picked);
-        let h = r.hidden_size;
-        let h0: Vec<f32> = envs
-            .iter()
-            .flat_map(|&i| r.hidden0[i * h..(i + 1) * h].iter().copied())
-            .collect();
-        let col = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [rows, 1]), dev);
-        let obs = self
-            .model
-            .take_inputs(r.layout.batch(minibatch.all(), dev))?;
-        let eval = self.model.evaluate_actions(
-            obs,
-            Tensor::from_data(TensorData::new(h0, [m, h]), dev),
-            col(masks),
-            m,
-            Tensor::from_data(TensorData::new(acts, [rows, 1]), dev),
-        );
-        let loss = ppo_loss(
-            PpoBatch {
-                log_probs: eval.log_probs,
-                values: eval.values,
-                entropy: eval.entropy,
-                old_log_probs: col(old_lp),
-                old_values: col(old_v),
-                advantages: col(a),
-                returns: col(ret),
-            },
+        let targets = Targets {
+            advantages: adv,
+            returns,
             clip,
-            self.config.value_coef,
-            self.config.entropy_coef,
-        );
-        let mut total = loss.total;
-        let mut aux_values = Vec::with_capacity(self.aux.len());
-        if !self.aux.is_empty() {
-            let [f, t] = r.layout.spectrogram;
-            let extra_t = r.layout.extra_views.then(|| {
-                let extra = minibatch.field(ObsField::ExtraView).to_vec();
-                Tensor::<4>::from_data(TensorData::new(extra, [rows, 2, f, t]), dev)
-            });
-            let ctx = AuxContext {
-                audio_features: &eval.audio_features,
-                extra_views: extra_t.as_ref(),
-            };
-            for (w, aux) in &self.aux {
-                let l = aux.loss(&self.model, ctx, rng);
-                let value = l.clone().into_scalar::<f32>();
-                ensure_finite(update, &format!("the {} loss", aux.name()), value)?;
-                aux_values.push(value);
-                total = total + l.mul_scalar(*w);
-            }
-        }
-        let scalars = [
-            loss.policy.into_scalar::<f32>(),
-            loss.value.into_scalar::<f32>(),
-            loss.entropy.into_scalar::<f32>(),
-        ];
-        for (name, &v) in ["the policy loss", "the value loss", "the entropy"]
-            .iter()
-            .zip(&scalars)
-        {
-            ensure_finite(update, name, v)?;
-        }
-        let mut grads = GradientsParams::from_grads(total.backward(), &self.model);
+            update,
+        };
+        let (mut grads, scalars, aux_values) = if self.replicas.is_empty() {
+            let l = minibatch_loss(
+                &self.model,
+                &self.aux,
+                &self.config,
+                &self.device,
+                r,
+                envs,
+                targets,
+                rng,
+            )?;
+            let grads = GradientsParams::from_grads(l.total.backward(), &self.model);
+            (grads, l.scalars, l.aux)
+        } else {
+            self.sharded_gradients(r, envs, targets, rng)?
+        };
         let norm = clip_global_norm(&self.model, &mut grads, self.config.max_grad_norm);
         ensure_finite(update, "the gradient norm", norm)?;
         let model = self.model.clone();
         self.model = self.optim.step(lr, model, grads);
+        self.sync_replicas();
         Ok(([scalars[0], scalars[1], scalars[2], norm], aux_values))
     }
 }

@@ -136,6 +136,7 @@ where
         infer_device: Device,
     ) -> Result<Self> {
         config.ppo.validate(envs.len())?;
+        ppo.check_shards(envs.len())?;
         if config.num_steps == 0 || config.num_updates == 0 {
             return Err(Error::InvalidConfig {
                 name: "num_steps / num_updates",

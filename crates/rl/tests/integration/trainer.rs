@@ -67,9 +67,23 @@ fn try_trainer(
     aux: Option<Box<dyn AuxiliaryLoss<AvNav>>>,
     layout: ObsLayout,
 ) -> avn_rl::Result<Trainer<AvNav, CueEnv>> {
+    try_trainer_on(seed, ppo, num_steps, updates, aux, layout, 0)
+}
+
+/// [`try_trainer`] whose learner has `replicas` data-parallel replicas (on flex too: the
+/// arithmetic, not the speed).
+fn try_trainer_on(
+    seed: u64,
+    ppo: PpoConfig,
+    num_steps: usize,
+    updates: u64,
+    aux: Option<Box<dyn AuxiliaryLoss<AvNav>>>,
+    layout: ObsLayout,
+    replicas: usize,
+) -> avn_rl::Result<Trainer<AvNav, CueEnv>> {
     let dev = Device::flex().autodiff();
     let model = model_config().init(seed, &dev).unwrap();
-    let mut learner = Ppo::new(ppo, model, dev);
+    let mut learner = Ppo::new(ppo, model, dev.clone()).with_replicas(vec![dev; replicas]);
     if let Some(a) = aux {
         learner = learner.with_aux(0.1, a);
     }
@@ -451,4 +465,101 @@ fn ppo_settings_must_be_finite_and_in_range() {
         assert!(e.contains(name), "{name}: {e}");
     }
     base.validate(4).unwrap();
+}
+
+/// Data parallelism changes where the gradient is computed, not the update: sharding the
+/// minibatch over 2 or 4 replicas gives the one-device losses and gradient norm to rounding,
+/// and the parameters after two updates within Adam's bound for near-zero gradients whose
+/// sign flips with the summation order (each step moves a parameter by at most about `lr`).
+#[test]
+fn data_parallel_replicas_give_the_one_device_update() {
+    let ppo = PpoConfig {
+        epochs: 2,
+        ..fast_ppo()
+    };
+    let run = |replicas| {
+        let mut t = try_trainer_on(3, ppo, 8, 2, None, layout(false), replicas).unwrap();
+        assert_eq!(t.ppo().devices(), 1 + replicas);
+        let stats: Vec<_> = (0..2).map(|_| t.update().unwrap().stats).collect();
+        let params: Vec<f32> = avn_models::parameter_bits(t.ppo().model())
+            .into_iter()
+            .map(f32::from_bits)
+            .collect();
+        (stats, params)
+    };
+    let (one, p1) = run(0);
+    // Every optimiser step after the first is computed on the replicas' copies, so these agree
+    // only if each step's weights reach them.
+    for replicas in [1, 3] {
+        let (many, pn) = run(replicas);
+        for (a, b) in one.iter().zip(&many) {
+            for (x, y, what) in [
+                (a.policy_loss, b.policy_loss, "policy loss"),
+                (a.value_loss, b.value_loss, "value loss"),
+                (a.entropy, b.entropy, "entropy"),
+                (a.grad_norm, b.grad_norm, "gradient norm"),
+            ] {
+                assert!(
+                    (x - y).abs() <= 1e-4 * x.abs().max(1.0),
+                    "{replicas} replicas: {what} {y} against {x}"
+                );
+            }
+        }
+        // 2 updates × 2 epochs × 1 minibatch optimiser steps.
+        let bound = 2.0 * ppo.lr as f32 * 4.0;
+        let diffs: Vec<f32> = p1.iter().zip(&pn).map(|(a, b)| (a - b).abs()).collect();
+        let max = diffs.iter().copied().fold(0.0, f32::max);
+        let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
+        eprintln!("{replicas} replicas: parameters differ by {max:e} at most, {mean:e} on average");
+        assert!(
+            max <= bound,
+            "{replicas} replicas: largest difference {max} > {bound}"
+        );
+        assert!(
+            mean <= bound * 1e-3,
+            "{replicas} replicas: mean difference {mean}"
+        );
+    }
+    // More devices than a minibatch has environments: refused.
+    let e = try_trainer_on(3, ppo, 8, 2, None, layout(false), 4)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("5 devices for minibatches of 4 environments"),
+        "{e}"
+    );
+}
+
+/// A data-parallel run resumes bit for bit too: loading a checkpoint gives the replicas the
+/// loaded weights (a fresh trainer from another seed would otherwise shard with its own).
+#[test]
+fn a_data_parallel_run_resumes_bit_for_bit() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let ppo = PpoConfig::default();
+        let dp = |seed| try_trainer_on(seed, ppo, 12, 10, None, layout(false), 1).unwrap();
+        let mut straight = dp(3);
+        for _ in 0..3 {
+            straight.update().unwrap();
+        }
+        let mut first = dp(3);
+        for _ in 0..2 {
+            first.update().unwrap();
+        }
+        let path = dir.path().join("ckpt-2.avnckpt");
+        first.save_checkpoint(&path, serde_json::json!({})).unwrap();
+        let mut resumed = dp(99);
+        resumed.load_checkpoint(&path).unwrap();
+        resumed.update().unwrap();
+        assert!(
+            avn_models::parameter_bits(resumed.ppo().model())
+                == avn_models::parameter_bits(straight.ppo().model()),
+            "the resumed data-parallel run's parameters differ from the uninterrupted run's"
+        );
+    });
 }
