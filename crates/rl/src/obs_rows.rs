@@ -32,7 +32,7 @@ impl ObsRows {
     /// The rows of `observations`, in order.
     ///
     /// # Errors
-    /// An observation that does not fit `layout` (see [`ObsLayout::write`]).
+    /// An observation that does not fit `layout` (see [`ObsLayout::write_field`]).
     pub fn from_observations<'a, O: PolicyInput + 'a>(
         layout: ObsLayout,
         observations: impl ExactSizeIterator<Item = &'a O>,
