@@ -35,9 +35,16 @@ fn test_device() -> DeviceChoice {
 type Run = (Vec<([f64; 4], (u64, u64))>, Vec<f32>);
 
 fn run<A: RunAgent>(cfg: &RunConfig, device: DeviceChoice) -> Run {
+    let mut cfg = cfg.clone();
+    cfg.model.device = device;
+    run_devices::<A>(&cfg)
+}
+
+/// [`run`] on the devices `cfg.model` names (its `device` and `data_parallel` replicas).
+fn run_devices<A: RunAgent>(cfg: &RunConfig) -> Run {
     let world = World::new(cfg).unwrap();
     let mut t: AgentTrainer<A> =
-        build_trainer_on(cfg, &world, Devices::of(device).unwrap()).unwrap();
+        build_trainer_on(cfg, &world, Devices::of_model(&cfg.model).unwrap()).unwrap();
     let mut lines = Vec::new();
     for _ in 0..cfg.train.num_updates {
         let r = t.update().unwrap();
@@ -156,4 +163,18 @@ fn a_checkpoint_trained_on_flex_evaluates_the_same_on_wgpu() {
         assert_eq!((a.num_actions, a.success), (b.num_actions, b.success));
         assert!((a.spl - b.spl).abs() < 1e-9);
     }
+}
+
+/// Data parallelism across backends: a flex learner with a replica on the test device. The
+/// replica's gradients come to flex (`GradientsParams::to_device`) and the stepped weights go
+/// back to it (`fork`), so the update is flex's to the two backends' rounding.
+#[test]
+fn a_wgpu_replica_of_a_flex_learner_gives_the_flex_update() {
+    let mut cfg: RunConfig = toml::from_str(&TINY.replace("minibatches = 2", "minibatches = 1"))
+        .unwrap();
+    cfg.train.num_updates = 2;
+    let flex = run::<avn::models::AvNav>(&cfg, DeviceChoice::Cpu);
+    cfg.model.data_parallel = vec![test_device()];
+    let split = run_devices::<avn::models::AvNav>(&cfg);
+    agree("AV-NAV, flex + a replica", &cfg, &flex, &split);
 }
