@@ -174,5 +174,22 @@ fn a_third_agent_trains_with_and_without_afso_through_the_same_builder() {
         assert!(trace.steps.iter().all(|s| s.view.is_none()));
         avn::train::draw_trace(&png, &scene, &trace).unwrap();
         assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+        // The trained policy is a `NavAgent` like the agents without learning: the episode
+        // loop through an environment runs it, the loop on the task alone refuses it.
+        let mut agent = avn::rl::PolicyAgent::new(
+            t.inference_model(),
+            t.layout(),
+            avn::rl::ActionChoice::Sample,
+            0,
+            Device::flex(),
+        );
+        let task = avn::env::AudioGoalConfig::default();
+        let sounds =
+            avn::env::sound_set_by_name("heard", world.preset.params().sample_rate).unwrap();
+        let mut env = avn::train::primitive_env(&world, scene.clone(), sounds, task, 0).unwrap();
+        let m = avn::env::listening::run_listening_episode(&mut env, &ep, &mut agent).unwrap();
+        assert!(m.num_actions > 0);
+        let e = avn::env::task::run_episode(&scene, &ep, &mut agent, task).unwrap_err();
+        assert!(e.to_string().contains("sensors' observations"), "{e}");
     }
 }

@@ -170,8 +170,8 @@ fn a_checkpoint_trained_on_flex_evaluates_the_same_on_wgpu() {
 /// back to it (`fork`), so the update is flex's to the two backends' rounding.
 #[test]
 fn a_wgpu_replica_of_a_flex_learner_gives_the_flex_update() {
-    let mut cfg: RunConfig = toml::from_str(&TINY.replace("minibatches = 2", "minibatches = 1"))
-        .unwrap();
+    let mut cfg: RunConfig =
+        toml::from_str(&TINY.replace("minibatches = 2", "minibatches = 1")).unwrap();
     cfg.train.num_updates = 2;
     let flex = run::<avn::models::AvNav>(&cfg, DeviceChoice::Cpu);
     cfg.model.data_parallel = vec![test_device()];
