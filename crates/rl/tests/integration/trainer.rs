@@ -151,6 +151,13 @@ fn ppo_learns_a_visible_cue() {
 
 #[test]
 fn resume_gives_the_same_parameters_bit_for_bit() {
+    resume_matches_the_uninterrupted_run(0);
+}
+
+/// Runs 3 updates straight, and 2 + a checkpoint + 1 in a fresh trainer from another seed
+/// (with `replicas` data-parallel replicas each): the same parameters, and the same state over
+/// a few more updates.
+fn resume_matches_the_uninterrupted_run(replicas: usize) {
     // One thread: rayon's float reductions are not ordered across threads.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -159,11 +166,12 @@ fn resume_gives_the_same_parameters_bit_for_bit() {
     pool.install(|| {
         let dir = tempfile::tempdir().unwrap();
         let ppo = PpoConfig::default();
-        let mut straight = trainer(3, ppo, 12, 10, None);
+        let make = |seed| try_trainer_on(seed, ppo, 12, 10, None, layout(false), replicas).unwrap();
+        let mut straight = make(3);
         for _ in 0..3 {
             straight.update().unwrap();
         }
-        let mut first = trainer(3, ppo, 12, 10, None);
+        let mut first = make(3);
         for _ in 0..2 {
             first.update().unwrap();
         }
@@ -173,7 +181,7 @@ fn resume_gives_the_same_parameters_bit_for_bit() {
             .unwrap();
         drop(first);
         // A fresh trainer from another seed: everything must come from the checkpoint.
-        let mut resumed = trainer(99, ppo, 12, 10, None);
+        let mut resumed = make(99);
         let extra = resumed.load_checkpoint(&path).unwrap();
         assert_eq!(extra["best"], 0.5);
         assert_eq!(resumed.updates_done(), 2);
@@ -535,31 +543,5 @@ fn data_parallel_replicas_give_the_one_device_update() {
 /// loaded weights (a fresh trainer from another seed would otherwise shard with its own).
 #[test]
 fn a_data_parallel_run_resumes_bit_for_bit() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let ppo = PpoConfig::default();
-        let dp = |seed| try_trainer_on(seed, ppo, 12, 10, None, layout(false), 1).unwrap();
-        let mut straight = dp(3);
-        for _ in 0..3 {
-            straight.update().unwrap();
-        }
-        let mut first = dp(3);
-        for _ in 0..2 {
-            first.update().unwrap();
-        }
-        let path = dir.path().join("ckpt-2.avnckpt");
-        first.save_checkpoint(&path, serde_json::json!({})).unwrap();
-        let mut resumed = dp(99);
-        resumed.load_checkpoint(&path).unwrap();
-        resumed.update().unwrap();
-        assert!(
-            avn_models::parameter_bits(resumed.ppo().model())
-                == avn_models::parameter_bits(straight.ppo().model()),
-            "the resumed data-parallel run's parameters differ from the uninterrupted run's"
-        );
-    });
+    resume_matches_the_uninterrupted_run(1);
 }
