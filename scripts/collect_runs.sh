@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
 # Copies the compact results of finished experiment runs into the repository:
 #   docs/experiments/NAME/RUN/   config.toml, metrics.jsonl, test.json, eval-*.json, curves.png
-#   pretrained/NAME/RUN/         config.toml and the last checkpoint (what `avn eval --checkpoint`
-#                                and `avn probe` need)
+#   pretrained/NAME/RUN/         config.toml and the last checkpoint's weights (`avn weights`:
+#                                what `avn eval --checkpoint` and `avn probe` need, a third of
+#                                the full checkpoint; the run folder keeps the resumable one)
 # A run is finished when every evaluation the experiment asked for has been written (eval-*.json
 # beside its test.json); unfinished runs are skipped with a note.
 #
 #   bash scripts/collect_runs.sh RUNS_DIR NAME [EVALUATIONS]
 #
 # e.g. bash scripts/collect_runs.sh /path/to/runs/unheard unheard 2
+# (AVN names the avn binary; default target/release/avn)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs="${1:?usage: collect_runs.sh RUNS_DIR NAME [EVALUATIONS]}"
 name="${2:?usage: collect_runs.sh RUNS_DIR NAME [EVALUATIONS]}"
 want="${3:-2}"
+avn="${AVN:-target/release/avn}"
+[ -x "$avn" ] || { echo "no $avn: build it (cargo build --release) or set AVN" >&2; exit 1; }
 for dir in "$runs"/*/; do
   run="$(basename "$dir")"
   evals=$(find "$dir" -maxdepth 1 -name 'eval-*.json' | wc -l)
@@ -30,7 +34,7 @@ for dir in "$runs"/*/; do
     sed "s|$(cd "$runs" && pwd)/|runs/$name/|g" "$f" > "docs/experiments/$name/$run/$(basename "$f")"
   done
   cp "$dir/config.toml" "pretrained/$name/$run/"
-  cp "$dir/ckpt-$last.avnckpt" "pretrained/$name/$run/"
+  "$avn" weights "$dir/ckpt-$last.avnckpt" -o "pretrained/$name/$run/ckpt-$last.avnckpt"
   echo "collected $run (checkpoint $last)"
 done
 du -sh pretrained 2>/dev/null || true

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::sync::Arc;
 
 use anyhow::Context;
-use avn::train::{CheckpointOverrides, RunConfig, World};
+use avn::train::{CheckpointOverrides, RunConfig, SetKeys, World};
 use avn_env::listening::evaluate_listening;
 use avn_env::metrics::MeanCi;
 use avn_env::task::evaluate;
@@ -151,6 +151,17 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     } else {
         EMBEDDED_EPISODES
     });
+    // The embedded world's sets are checked first, so that an error names the flag at fault.
+    let embedded = match data {
+        Some(_) => None,
+        None => {
+            let mut cfg = RunConfig::default();
+            cfg.world.preset = args.preset.parse()?;
+            let world = World::new(&cfg)?;
+            world.check_set(SetKeys::FLAGS, set, sounds, n)?;
+            Some(world)
+        }
+    };
     if let Some(ckpt) = &args.checkpoint {
         let over = CheckpointOverrides {
             sample: args.actions.map(|a| a == Actions::Sample),
@@ -175,14 +186,8 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             &Aggregate::new(&metrics, args.seed),
         );
     }
-    let world = match data {
-        Some(w) => w,
-        None => {
-            let mut cfg = RunConfig::default();
-            cfg.world.preset = args.preset.parse()?;
-            World::new(&cfg)?
-        }
-    };
+    // Exactly one of the two is set.
+    let world = data.or(embedded).context("no world to evaluate in")?;
     let baseline = args
         .agent
         .context("give --agent (an agent without learning) or --checkpoint")?;

@@ -17,6 +17,7 @@ mod scenes;
 mod sounds;
 mod spectrogram;
 mod train;
+mod weights;
 
 use clap::{Parser, Subcommand};
 
@@ -80,6 +81,9 @@ enum Command {
     /// The procedural sound catalog: list, export as WAV, plot.
     #[command(subcommand)]
     Sounds(sounds::Command),
+    /// A checkpoint's weights alone, without the optimizer's state (a third of its size): for
+    /// evaluation, probes and sharing, not for resuming.
+    Weights(weights::Args),
 }
 
 /// Runs one parsed command line.
@@ -100,5 +104,6 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Rir(args) => rir::run(&args),
         Command::Scenes(cmd) => scenes::run(&cmd),
         Command::Sounds(cmd) => sounds::run(&cmd),
+        Command::Weights(args) => weights::run(&args),
     }
 }

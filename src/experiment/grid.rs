@@ -6,7 +6,7 @@ use avn_env::metrics::Aggregate;
 
 use super::spec::{CheckpointPick, ExperimentSpec};
 use crate::train::{
-    Context, EvalRecord, Progress, Result, RunConfig, RunOptions, TrainError, World,
+    Context, EvalRecord, Progress, Result, RunConfig, RunOptions, SetKeys, TrainError, World,
     checkpoint_config, checkpoints, evaluate_checkpoint, invalid, io, tested_checkpoint, train,
 };
 
@@ -71,6 +71,16 @@ pub fn run_experiment(
     events: &mut dyn FnMut(RunEvent<'_>),
 ) -> Result<Vec<PathBuf>> {
     let runs = spec.runs()?;
+    // Every extra evaluation is checked in every run's world before the first update, so that
+    // a bad set fails now rather than after hours of training.
+    for (cfg, dir) in &runs {
+        let world = World::new(cfg).context_with(|| format!("run {}", dir.display()))?;
+        for e in &spec.evaluations {
+            world
+                .check_set(SetKeys::EXPERIMENT, &e.scenes, &e.sounds, e.episodes)
+                .context_with(|| format!("evaluation {:?}", e.name))?;
+        }
+    }
     let total = runs.len();
     let mut dirs = Vec::with_capacity(total);
     for (index, (cfg, dir)) in runs.into_iter().enumerate() {

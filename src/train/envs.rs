@@ -13,7 +13,8 @@ use avn_models::AuxNeeds;
 use super::agents::{RunAgent, agent_scene_env};
 use super::config::RunConfig;
 use super::error::{Context, Result, invalid};
-use super::world::{SceneEpisodes, World, WorldData};
+use super::sets::SetKeys;
+use super::world::{SceneEpisodes, World, WorldData, check_episode_count};
 
 /// Evaluation environments (one per scene) and each one's episodes.
 pub type EvalEnvs<E> = (Vec<E>, Vec<Vec<EpisodeSpec>>);
@@ -22,14 +23,14 @@ pub type EvalEnvs<E> = (Vec<E>, Vec<Vec<EpisodeSpec>>);
 /// the episode-sound swap).
 ///
 /// # Errors
-/// A reversal probability outside `[0, 1]` or a negative α.
+/// A reversal probability outside `[0, 1]`, an α that is negative or not finite.
 pub fn source_sampler(cfg: &RunConfig, sounds: SoundSet) -> Result<AfsoSampler> {
     let a = cfg.augment;
-    if a.mixup_alpha < 0.0 {
+    if !(a.mixup_alpha.is_finite() && a.mixup_alpha >= 0.0) {
         return Err(invalid(
             "augment.mixup_alpha",
             a.mixup_alpha,
-            "must be positive (or 0 to turn mix-up off)",
+            "must be finite and positive (or 0 to turn mix-up off)",
         ));
     }
     AfsoSamplerConfig {
@@ -64,16 +65,16 @@ pub fn training_envs<A: RunAgent>(
         return Err(invalid("train.n_envs", 0, "must be at least 1"));
     }
     let seed = cfg.train.seed;
-    let (scenes, sounds) = world
-        .scene_episodes(
-            &cfg.world.scenes,
-            &cfg.world.sounds,
-            cfg.world.episodes_per_scene,
-            None,
-            seed,
-            "train",
-        )
-        .context_with(|| format!("world.scenes = {:?}", cfg.world.scenes))?;
+    let w = &cfg.world;
+    world.check_set(SetKeys::WORLD, &w.scenes, &w.sounds, w.episodes_per_scene)?;
+    let (scenes, sounds) = world.scene_episodes(
+        &w.scenes,
+        &w.sounds,
+        w.episodes_per_scene,
+        None,
+        seed,
+        "train",
+    )?;
     if scenes.len() < n {
         return Err(invalid(
             "train.n_envs",
@@ -146,6 +147,7 @@ pub fn eval_episodes(
             "an evaluation needs at least one episode",
         ));
     }
+    check_episode_count("episodes", n_episodes)?;
     let per_scene = match &world.data {
         WorldData::Embedded => n_episodes.div_ceil(scene_set.parse::<SceneSet>()?.seeds().count()),
         WorldData::SoundSpaces(_) => 0,

@@ -16,6 +16,7 @@ mod evaluate;
 mod record;
 mod run;
 mod run_dir;
+mod sets;
 mod tensorboard;
 mod trainer;
 mod world;
@@ -49,6 +50,7 @@ pub use evaluate::{
 pub use record::EvalRecord;
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
+pub use sets::SetKeys;
 pub use tensorboard::{TensorBoardLog, tag_of};
 pub use trainer::{AgentTrainer, aux_losses, build_trainer, build_trainer_on, init_on};
 pub use world::{

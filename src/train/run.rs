@@ -11,14 +11,14 @@ use super::agents::{ForAgent, RunAgent};
 use super::choices::DeviceChoice;
 use super::config::RunConfig;
 use super::curves::draw_curves;
-use super::envs::eval_episodes;
 use super::error::{Context, Result, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model_on};
 use super::record::EvalRecord;
 use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to, tested_checkpoint};
+use super::sets::SetKeys;
 use super::tensorboard::TensorBoardLog;
 use super::trainer::build_trainer;
-use super::world::{World, check_episode_count};
+use super::world::World;
 
 /// How to start or continue a run.
 #[derive(Clone, Debug)]
@@ -107,6 +107,17 @@ pub fn train(
                  to continue it or choose another --out",
             ));
         }
+        if dir.is_dir() && std::fs::read_dir(dir).map_err(io(dir))?.next().is_some() {
+            return Err(invalid(
+                "--out",
+                dir.display(),
+                "is a folder that is not empty and holds no avn run; a run writes its files \
+                 into a new or empty folder",
+            ));
+        }
+        if dir.exists() && !dir.is_dir() {
+            return Err(invalid("--out", dir.display(), "is a file, not a folder"));
+        }
         if cfg.train.checkpoint_interval == 0 {
             return Err(invalid(
                 "train.checkpoint_interval",
@@ -181,27 +192,23 @@ fn train_agent<A: RunAgent>(
         // Everything is checked before the run directory is touched, so that a bad value
         // leaves nothing behind that would block the corrected config or --resume.
         let world = World::new(&cfg)?;
-        let trainer = build_trainer::<A>(&cfg, &world)?;
-        for (what, scenes, sounds, n) in [
+        let (w, e) = (&cfg.world, &cfg.eval);
+        world.check_set(SetKeys::WORLD, &w.scenes, &w.sounds, w.episodes_per_scene)?;
+        for (keys, scenes, sounds, n) in [
+            (SetKeys::VAL, &e.val_scenes, &e.val_sounds, e.val_episodes),
             (
-                "eval.val",
-                &cfg.eval.val_scenes,
-                &cfg.eval.val_sounds,
-                cfg.eval.val_episodes,
-            ),
-            (
-                "eval.test",
-                &cfg.eval.test_scenes,
-                &cfg.eval.test_sounds,
-                cfg.eval.test_episodes,
+                SetKeys::TEST,
+                &e.test_scenes,
+                &e.test_sounds,
+                e.test_episodes,
             ),
         ] {
-            check_episode_count("eval.val_episodes / eval.test_episodes", n)?;
+            // A set with no episodes is never built.
             if n > 0 {
-                eval_episodes(&world, scenes, sounds, 1, 0)
-                    .context_with(|| format!("{what}_scenes / {what}_sounds"))?;
+                world.check_set(keys, scenes, sounds, n)?;
             }
         }
+        let trainer = build_trainer::<A>(&cfg, &world)?;
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let metrics = dir.join("metrics.jsonl");
         if opts.resume && metrics.exists() {

@@ -160,6 +160,34 @@ fn an_afso_run_logs_its_loss_and_resumes_bit_for_bit() {
     assert_eq!(learning_lines(&b), la);
 }
 
+/// An extra evaluation's bad sound set fails before the first update, naming it, instead of
+/// after the grid has trained.
+#[test]
+fn an_experiment_with_a_bad_evaluation_fails_before_training() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tmp.path().join("base.toml");
+    std::fs::write(&base, tiny().to_toml()).unwrap();
+    let out = tmp.path().join("exp");
+    let spec = tmp.path().join("exp.toml");
+    std::fs::write(
+        &spec,
+        format!(
+            "out = {:?}\nconfigs = [{:?}]\nseeds = [5]\nupdates = 2\n\n[[evaluations]]\n\
+             name = \"odd\"\nscenes = \"test\"\nsounds = \"nope\"\nepisodes = 2\n",
+            out.to_str().unwrap(),
+            base.to_str().unwrap(),
+        ),
+    )
+    .unwrap();
+    let o = avn(&["experiment", spec.to_str().unwrap()]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && msg.contains("evaluations.sounds = \"nope\"") && msg.contains("odd"),
+        "{msg}"
+    );
+    assert!(!out.join("base-seed5").exists(), "a run was started");
+}
+
 #[test]
 fn an_experiment_trains_its_grid_resumes_and_compares() {
     let tmp = tempfile::tempdir().unwrap();

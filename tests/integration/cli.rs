@@ -88,6 +88,35 @@ fn spectrogram_resamples_and_summarises() {
     assert!(text.contains("[1, 65, 69]"), "{text}");
 }
 
+/// `avn … | head`: a reader that closes the pipe early ends the command quietly and
+/// successfully (the JSON writer once reported "error: Broken pipe").
+#[test]
+fn output_piped_into_a_reader_that_stops_early_is_no_error() {
+    use std::io::Read;
+    let dir = tempfile::tempdir().unwrap();
+    let wav = dir.path().join("long.wav");
+    // 20 s: its JSON spectrogram is far larger than a pipe's buffer.
+    let tone: Vec<f32> = (0..320_000).map(|i| (i as f32 * 0.1).sin() * 0.5).collect();
+    write_wav(&wav, &AudioBuffer::mono(SampleRate(16_000), tone).unwrap()).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_avn"))
+        .args(["spectrogram", wav.to_str().unwrap(), "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 16];
+    stdout.read_exact(&mut first).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.is_empty(),
+        "{:?} {err}",
+        out.status
+    );
+}
+
 #[test]
 fn bad_input_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
@@ -423,6 +452,20 @@ fn eval_prints_json_metrics() {
     );
     let out = avn(&["eval", "--agent", "clever", "--episodes", "4"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("clever"));
+    // Bad sets and counts name the flag and the value given (the count was once reported
+    // divided by the scene count).
+    for (args, expect) in [
+        (["--sounds", "nope"], "--sounds = \"nope\""),
+        (["--scenes", "nope"], "--scenes = \"nope\""),
+        (["--episodes", "100000000000"], "--episodes = 100000000000"),
+    ] {
+        let out = avn(&[&["eval", "--agent", "random"][..], &args[..]].concat());
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && msg.contains(expect),
+            "{args:?}: {msg}"
+        );
+    }
 }
 
 #[test]

@@ -350,6 +350,11 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         ("world.max_steps", "max_steps = 0"),
         ("eval.val_episodes", "val_episodes = 100000000000"),
         ("train.keep_checkpoints", "keep_checkpoints = 0"),
+        (
+            "augment.mixup_alpha",
+            "[augment]\nepisode_sound = true\nmixup_alpha = nan",
+        ),
+        ("projection = 1000000000", "[afso]\nprojection = 1000000000"),
     ]
     .into_iter()
     .enumerate()
@@ -360,6 +365,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
             "world.max_steps" => TINY.replace("max_steps = 40", line),
             "eval.val_episodes" => TINY.replace("val_episodes = 3", line),
             "train.keep_checkpoints" => TINY.replace("seed = 5", &format!("seed = 5\n{line}")),
+            k if !k.starts_with("ppo.") => format!("{TINY}\n{line}\n"),
             _ => TINY.replace("[ppo]\n", &format!("[ppo]\n{line}\n")),
         };
         std::fs::write(&cfg, text).unwrap();
@@ -375,6 +381,146 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         assert!(!o.status.success() && msg.contains(key), "{key}: {msg}");
         assert!(!out.exists(), "{key}: the run directory was created");
     }
+}
+
+/// `avn weights` writes a checkpoint without the optimizer's state: a third of the size, the
+/// same evaluation, and `--resume` refuses it with the reason.
+#[test]
+fn a_weights_only_checkpoint_evaluates_alike_and_is_not_resumed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = train_run(tmp.path(), "a", TINY);
+    let w = tmp.path().join("w");
+    std::fs::create_dir(&w).unwrap();
+    std::fs::copy(a.join("config.toml"), w.join("config.toml")).unwrap();
+    let (full, light) = (a.join("ckpt-3.avnckpt"), w.join("ckpt-3.avnckpt"));
+    ok(&avn(&[
+        "weights",
+        full.to_str().unwrap(),
+        "-o",
+        light.to_str().unwrap(),
+    ]));
+    let (n_full, n_light) = (
+        std::fs::metadata(&full).unwrap().len(),
+        std::fs::metadata(&light).unwrap().len(),
+    );
+    assert!(
+        3 * n_light < n_full + n_full / 10,
+        "{n_light} of {n_full} bytes"
+    );
+    let eval = |ckpt: &Path| {
+        let j = ok(&avn(&[
+            "eval",
+            "--checkpoint",
+            ckpt.to_str().unwrap(),
+            "--episodes",
+            "3",
+            "--json",
+        ]));
+        j.replace(ckpt.parent().unwrap().to_str().unwrap(), "RUN")
+    };
+    assert_eq!(eval(&light), eval(&full));
+    let o = avn(&["train", "--resume", w.to_str().unwrap()]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && msg.contains("weights alone") && msg.contains("ckpt-3.avnckpt"),
+        "{msg}"
+    );
+    let o = avn(&[
+        "weights",
+        full.to_str().unwrap(),
+        "-o",
+        full.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success(),
+        "overwrote the checkpoint with its weights"
+    );
+}
+
+/// A bad scene or sound set is reported under its own key (a bad `world.sounds` once read
+/// "world.scenes = …"), before anything is written.
+#[test]
+fn each_bad_set_is_reported_under_its_own_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, (key, from, to)) in [
+        ("world.scenes", "scenes = \"val\"", "scenes = \"nope\""),
+        (
+            "world.sounds",
+            "scenes = \"val\"",
+            "scenes = \"val\"\nsounds = \"nope\"",
+        ),
+        (
+            "eval.val_sounds",
+            "val_episodes = 3",
+            "val_episodes = 3\nval_sounds = \"nope\"",
+        ),
+        (
+            "eval.test_scenes",
+            "test_episodes = 4",
+            "test_episodes = 4\ntest_scenes = \"nope\"",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let cfg = tmp.path().join(format!("bad{i}.toml"));
+        std::fs::write(&cfg, TINY.replace(from, to)).unwrap();
+        let out = tmp.path().join(format!("run{i}"));
+        let o = avn(&[
+            "train",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{key}: accepted");
+        assert!(msg.contains(&format!("{key} = \"nope\"")), "{key}: {msg}");
+        let others = ["world.scenes", "world.sounds", "eval.val_", "eval.test_"];
+        let named: Vec<_> = others.iter().filter(|k| msg.contains(*k)).collect();
+        assert_eq!(named.len(), 1, "{key}: names more than its key: {msg}");
+        assert!(!out.exists(), "{key}: the run directory was created");
+    }
+}
+
+/// `--out` refuses a folder that holds other files (a home folder, a dataset) and leaves them
+/// be; an empty folder is fine.
+#[test]
+fn a_non_empty_folder_that_is_no_run_is_refused_as_out() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(&cfg, TINY.replace("num_updates = 3", "num_updates = 1")).unwrap();
+    let out = tmp.path().join("papers");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let train_into = |out: &Path| {
+        avn(&[
+            "train",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = train_into(&out);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && msg.contains("not empty and holds no avn run"),
+        "{msg}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["notes.txt"], "the folder was written to");
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    ok(&train_into(&empty));
+    assert!(empty.join("ckpt-1.avnckpt").exists());
 }
 
 #[test]

@@ -146,6 +146,11 @@ pub struct ProjectionHead {
 }
 
 impl ProjectionHead {
+    /// The widest head [`Self::optional`] builds: 4096 (a 4096 × 4096 second layer is 64 MiB
+    /// of weights, 192 MiB with Adam's moments), so that a mistyped width is an error, not an
+    /// allocation the machine cannot make.
+    pub const MAX_WIDTH: usize = 4096;
+
     /// A head of width `w` on `d_in` features, weights drawn from `rng`.
     pub fn new(
         d_in: usize,
@@ -172,7 +177,8 @@ impl ProjectionHead {
     /// `d_in` features for `Some(w)`.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidConfig`] for `Some(0)`.
+    /// [`crate::Error::InvalidConfig`] for `Some(0)` or a width above
+    /// [`Self::MAX_WIDTH`].
     pub fn optional(
         width: Option<usize>,
         d_in: usize,
@@ -185,6 +191,12 @@ impl ProjectionHead {
                 name: "projection",
                 value: "0".into(),
                 reason: "a projection head needs a positive width",
+            }),
+            Some(w) if w > Self::MAX_WIDTH => Err(crate::Error::InvalidConfig {
+                name: "projection",
+                value: w.to_string(),
+                reason: "at most 4096 wide (the head's second layer holds width² weights; \
+                         SimCLR-style heads are 128 to 2048)",
             }),
             Some(w) => Ok(Some(Self::new(d_in, w, rng, device))),
         }

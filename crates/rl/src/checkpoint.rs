@@ -208,6 +208,13 @@ where
     /// (environments, rollout length, model); [`Error::Io`]; environment errors.
     pub fn load_checkpoint(&mut self, path: &Path) -> Result<serde_json::Value> {
         let (json, model, optim) = read_parts(path)?;
+        if optim.is_empty() {
+            return Err(bad(
+                path,
+                "holds the weights alone, without the optimizer's state (a file for \
+                 evaluation, made by `avn weights`): resume from the run's own checkpoint",
+            ));
+        }
         let state: State<E::Snapshot> =
             serde_json::from_slice(&json).map_err(|e| bad(path, format!("state: {e}")))?;
         let n = self.envs.len();
@@ -289,6 +296,19 @@ where
             counters_and_envs: fnv1a(&[&envs]),
         })
     }
+}
+
+/// The bytes of checkpoint `path` without its optimizer state: the same JSON state and model,
+/// an empty optimizer part (Adam's two moments are twice the model's size, so this is about a
+/// third of the file). [`load_model`] reads it as it reads the full checkpoint (evaluation,
+/// probes, reports); [`Trainer::load_checkpoint`] refuses it, as a run cannot continue without
+/// its optimizer.
+///
+/// # Errors
+/// [`Error::Checkpoint`] for a truncated or corrupt file; [`Error::Io`].
+pub fn weights_only(path: &Path) -> Result<Vec<u8>> {
+    let (json, model, _) = read_parts(path)?;
+    Ok(frame_checkpoint(&json, &model, &[]))
 }
 
 /// Loads only the model of a checkpoint into `model` (for evaluation), with the caller's extra

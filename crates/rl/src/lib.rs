@@ -21,7 +21,7 @@ mod trainer;
 mod window;
 
 pub use agent::PolicyAgent;
-pub use checkpoint::{StateDigest, frame_checkpoint, load_model, write_atomic};
+pub use checkpoint::{StateDigest, frame_checkpoint, load_model, weights_only, write_atomic};
 pub use error::{Error, Result};
 pub use evaluate::{EvalConfig, evaluate_policy};
 pub use grad_clip::clip_global_norm;
