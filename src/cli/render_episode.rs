@@ -192,10 +192,12 @@ fn report(agent: &str, scene: &Scene, trace: &EpisodeTrace) {
             )
         })
         .unwrap_or_default();
+    let start = g.node(ep.start).position;
     eprintln!(
-        "{agent} from {:?} to the {} at ({:.1}, {:.1}){waypoints}; {} actions, success {}, \
-         SPL {:.3}",
-        g.node(ep.start).position,
+        "{agent} from ({:.1}, {:.1}) to the {} at ({:.1}, {:.1}){waypoints}; {} actions, \
+         success {}, SPL {:.3}",
+        start.x,
+        start.y,
         ep.sound,
         goal.x,
         goal.y,
