@@ -9,7 +9,9 @@ use avn_env::metrics::MeanCi;
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
-    /// Run directories (each with `config.toml`, `metrics.jsonl` and its evaluations).
+    /// Run directories (each with `config.toml`, `metrics.jsonl` and its evaluations). Files
+    /// among them are skipped with a note, so that a glob over an experiment's folder
+    /// (`docs/experiments/NAME/*`, which also holds its pictures) works.
     #[arg(required = true)]
     runs: Vec<PathBuf>,
     /// Where to draw the curves (default `compare.png` beside the first run).
@@ -22,18 +24,24 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
+    let (files, runs): (Vec<PathBuf>, Vec<PathBuf>) =
+        args.runs.iter().cloned().partition(|p| p.is_file());
+    for f in &files {
+        eprintln!("skipping {}: a file, not a run directory", f.display());
+    }
+    anyhow::ensure!(!runs.is_empty(), "no run directory among the arguments");
     let plot = args.plot.clone().unwrap_or_else(|| {
-        args.runs[0]
+        runs[0]
             .parent()
             .unwrap_or(Path::new("."))
             .join("compare.png")
     });
     print_comparison(
         &mut std::io::stdout().lock(),
-        &args.runs,
+        &runs,
         args.baseline.as_deref(),
     )?;
-    draw_comparison(&args.runs, &plot)?;
+    draw_comparison(&runs, &plot)?;
     eprintln!("curves of all runs: {}", plot.display());
     Ok(())
 }

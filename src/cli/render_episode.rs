@@ -196,13 +196,6 @@ fn report(agent: &str, scene: &Scene, trace: &EpisodeTrace) {
     eprintln!(
         "{agent} from ({:.1}, {:.1}) to the {} at ({:.1}, {:.1}){waypoints}; {} actions, \
          success {}, SPL {:.3}",
-        start.x,
-        start.y,
-        ep.sound,
-        goal.x,
-        goal.y,
-        m.num_actions,
-        m.success,
-        m.spl
+        start.x, start.y, ep.sound, goal.x, goal.y, m.num_actions, m.success, m.spl
     );
 }

@@ -283,6 +283,17 @@ fn an_experiment_trains_its_grid_resumes_and_compares() {
     ]));
     assert!(t.contains("SPL") && t.contains("with_afso-seed5"), "{t}");
     assert!(std::fs::metadata(&plot).unwrap().len() > 1000);
+    // A glob over the experiment's folder also passes its picture: skipped with a note.
+    let o = avn(&[
+        "compare",
+        out.join("base-seed5").to_str().unwrap(),
+        out.join("compare.png").to_str().unwrap(),
+        run.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(ok(&o), t);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("skipping"));
 }
 
 #[test]

@@ -47,3 +47,39 @@ fn the_unheard_experiment_compares_like_with_like() {
         }
     }
 }
+
+/// The committed results compare on a fresh clone as the results page says:
+/// `avn compare docs/experiments/unheard/*` (every run of the experiment, its pictures
+/// skipped), with the paired differences of each agent's AFSO arm.
+#[test]
+fn the_committed_experiment_results_compare() {
+    let dir = Path::new("docs/experiments/unheard");
+    let mut args: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path().to_string_lossy().into_owned())
+        .collect();
+    args.sort();
+    let plot = tempfile::tempdir().unwrap();
+    let png = plot.path().join("all.png");
+    for (baseline, arm) in [
+        ("av_nav_unheard_cpu", "av_nav_afso_cpu"),
+        ("av_wan_unheard_cpu", "av_wan_afso_cpu"),
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_avn"))
+            .arg("compare")
+            .args(&args)
+            .args(["--baseline", baseline, "--plot", png.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let paired = text
+            .lines()
+            .find(|l| {
+                let words: Vec<&str> = l.split_whitespace().collect();
+                words.starts_with(&["unheard", arm]) && words.get(2) == Some(&"seeds")
+            })
+            .unwrap_or_else(|| panic!("no paired unheard line for {arm}: {text}"));
+        assert!(paired.contains("ΔSPL"), "{paired}");
+    }
+}

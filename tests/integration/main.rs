@@ -9,6 +9,7 @@ mod cli;
 mod configs;
 mod data_parallel;
 mod kernels;
+mod pretrained;
 mod probe;
 mod report;
 mod resume;
