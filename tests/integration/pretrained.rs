@@ -18,7 +18,7 @@ use avn::train::{EvalRecord, evaluate_checkpoint};
 #[test]
 fn a_pretrained_checkpoint_repeats_its_recorded_unheard_evaluation() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let run = "av_nav_afso_cpu-seed0";
+    let run = "av_nav_afso_cpu-seed2";
     let ckpt = root.join(format!("pretrained/unheard/{run}/ckpt-1550.avnckpt"));
     let record =
         EvalRecord::read(&root.join(format!("docs/experiments/unheard/{run}/eval-unheard.json")))
