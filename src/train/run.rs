@@ -192,8 +192,8 @@ fn train_agent<A: RunAgent>(
         // Everything is checked before the run directory is touched, so that a bad value
         // leaves nothing behind that would block the corrected config or --resume.
         let world = World::new(&cfg)?;
-        let (w, e) = (&cfg.world, &cfg.eval);
-        world.check_set(SetKeys::WORLD, &w.scenes, &w.sounds, w.episodes_per_scene)?;
+        // The training set is checked by `build_trainer` (through `training_envs`).
+        let e = &cfg.eval;
         for (keys, scenes, sounds, n) in [
             (SetKeys::VAL, &e.val_scenes, &e.val_sounds, e.val_episodes),
             (
