@@ -147,9 +147,13 @@ pub fn eval_episodes(
             "an evaluation needs at least one episode",
         ));
     }
-    check_episode_count("episodes", n_episodes)?;
     let per_scene = match &world.data {
-        WorldData::Embedded => n_episodes.div_ceil(scene_set.parse::<SceneSet>()?.seeds().count()),
+        WorldData::Embedded => {
+            // Checked before dividing, so that an error names the count asked for.
+            check_episode_count("episodes", n_episodes)?;
+            n_episodes.div_ceil(scene_set.parse::<SceneSet>()?.seeds().count())
+        }
+        // The files bound it; `usize::MAX` asks for all of them.
         WorldData::SoundSpaces(_) => 0,
     };
     let (pairs, sound_set) =

@@ -52,12 +52,13 @@ impl SetKeys {
 }
 
 impl World {
-    /// Checks that `scenes` and `sounds` name sets of this world and that `episodes` is within
-    /// [`MAX_EPISODES`](super::MAX_EPISODES), each error naming its key from `keys`.
+    /// Checks that `scenes` and `sounds` name sets of this world and, on the embedded world,
+    /// that `episodes` is within [`MAX_EPISODES`](super::MAX_EPISODES), each error naming its
+    /// key from `keys`.
     ///
     /// Embedded: the scene set is parsed and the sound set built (a `dir:` set's files are read
     /// and checked). SoundSpaces: the split's first episode is read; `sounds` is not used (the
-    /// episode files name the sounds).
+    /// episode files name the sounds) and the count is bounded by the files (`usize::MAX`: all).
     ///
     /// # Errors
     /// An unknown scene set, split or sound set; unreadable sound or data files; too many
@@ -69,9 +70,9 @@ impl World {
         sounds: &str,
         episodes: usize,
     ) -> Result<()> {
-        check_episode_count(keys.episodes, episodes)?;
         match &self.data {
             WorldData::Embedded => {
+                check_episode_count(keys.episodes, episodes)?;
                 scenes
                     .parse::<SceneSet>()
                     .context_with(|| format!("{} = {scenes:?}", keys.scenes))?;
