@@ -40,6 +40,17 @@ pub(crate) fn avn(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `avn train --config CONFIG --out OUT`.
+pub(crate) fn train_into(config: &Path, out: &Path) -> Output {
+    avn(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 pub(crate) fn ok(o: &Output) -> String {
     assert!(
         o.status.success(),
@@ -54,13 +65,7 @@ pub(crate) fn train_run(dir: &Path, name: &str, config: &str) -> std::path::Path
     let cfg = dir.join(format!("{name}.toml"));
     std::fs::write(&cfg, config).unwrap();
     let run = dir.join(name);
-    ok(&avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    ok(&train_into(&cfg, &run));
     run
 }
 
@@ -99,13 +104,7 @@ fn train_resume_and_evaluate_a_checkpoint() {
     let cfg = tmp.path().join("tiny.toml");
     std::fs::write(&cfg, TINY).unwrap();
     let a = tmp.path().join("a");
-    let out = ok(&avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        a.to_str().unwrap(),
-    ]));
+    let out = ok(&train_into(&cfg, &a));
     assert!(
         out.contains("3 updates") && out.contains("success"),
         "{out}"
@@ -128,13 +127,7 @@ fn train_resume_and_evaluate_a_checkpoint() {
         "validation every 2 updates"
     );
     // The same directory again is refused.
-    let again = avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        a.to_str().unwrap(),
-    ]);
+    let again = train_into(&cfg, &a);
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
 
@@ -260,13 +253,7 @@ fn a_config_with_an_unknown_key_is_an_error_naming_it() {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tmp.path().join("typo.toml");
     std::fs::write(&cfg, "[ppo]\nentropy = 0.1\n").unwrap();
-    let o = avn(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        tmp.path().join("r").to_str().unwrap(),
-    ]);
+    let o = train_into(&cfg, &tmp.path().join("r"));
     assert!(!o.status.success());
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -304,15 +291,6 @@ fn the_shipped_configs_parse() {
 fn a_bad_config_leaves_the_run_directory_usable() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("r");
-    let train_into = |config: &Path| {
-        avn(&[
-            "train",
-            "--config",
-            config.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-    };
     let bad = tmp.path().join("bad.toml");
     std::fs::write(
         &bad,
@@ -322,15 +300,15 @@ fn a_bad_config_leaves_the_run_directory_usable() {
         ),
     )
     .unwrap();
-    let o = train_into(&bad);
+    let o = train_into(&bad, &out);
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && msg.contains("nope"), "{msg}");
     assert!(!out.join("config.toml").exists(), "nothing written");
     let good = tmp.path().join("good.toml");
     std::fs::write(&good, TINY.replace("num_updates = 3", "num_updates = 1")).unwrap();
-    ok(&train_into(&good));
+    ok(&train_into(&good, &out));
     std::fs::remove_file(out.join("config.toml")).unwrap();
-    let o = train_into(&good);
+    let o = train_into(&good, &out);
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && msg.contains("already holds a run"),
@@ -370,13 +348,7 @@ fn non_finite_or_absurd_settings_are_refused_before_anything_is_written() {
         };
         std::fs::write(&cfg, text).unwrap();
         let out = tmp.path().join(format!("run{i}"));
-        let o = avn(&[
-            "train",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = train_into(&cfg, &out);
         let msg = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && msg.contains(key), "{key}: {msg}");
         assert!(!out.exists(), "{key}: the run directory was created");
@@ -466,13 +438,7 @@ fn each_bad_set_is_reported_under_its_own_key() {
         let cfg = tmp.path().join(format!("bad{i}.toml"));
         std::fs::write(&cfg, TINY.replace(from, to)).unwrap();
         let out = tmp.path().join(format!("run{i}"));
-        let o = avn(&[
-            "train",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = train_into(&cfg, &out);
         let msg = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{key}: accepted");
         assert!(msg.contains(&format!("{key} = \"nope\"")), "{key}: {msg}");
@@ -493,16 +459,7 @@ fn a_non_empty_folder_that_is_no_run_is_refused_as_out() {
     let out = tmp.path().join("papers");
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
-    let train_into = |out: &Path| {
-        avn(&[
-            "train",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-    };
-    let o = train_into(&out);
+    let o = train_into(&cfg, &out);
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && msg.contains("not empty and holds no avn run"),
@@ -519,7 +476,7 @@ fn a_non_empty_folder_that_is_no_run_is_refused_as_out() {
     );
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
-    ok(&train_into(&empty));
+    ok(&train_into(&cfg, &empty));
     assert!(empty.join("ckpt-1.avnckpt").exists());
 }
 
