@@ -11,7 +11,9 @@
 //! - `{preset}/infer_b5/{conv}`: the plain-device forward for 5 environments, on a thread of
 //!   rayon's pool as rollouts run it;
 //! - `{preset}/linear_b5`: the visual encoder's linear layer for 5 environments (the largest
-//!   small-batch product of inference).
+//!   small-batch product of inference);
+//! - `gemm/{avn,gemm_crate}/MxKxN`: avn's fixed-order product (`fast::matmul`, what the learner
+//!   runs) against burn-flex's `matmul` (the `gemm` crate) on the learner's shapes.
 //!
 //! `cargo bench --bench learner`; `cargo bench --bench learner -- paper` for one preset.
 
@@ -146,7 +148,33 @@ fn bench_preset(c: &mut Criterion, preset: &str, base: AvNavConfig) {
     g.finish();
 }
 
+/// avn's GEMM against the `gemm` crate's on the shapes of the learner's products: a dense
+/// layer's weight gradient and input gradient at 256 rows, a first convolution's weight
+/// gradient over a run of 1024 positions, and its forward.
+fn bench_gemm(c: &mut Criterion) {
+    let dev = Device::flex();
+    let mut g = c.benchmark_group("gemm");
+    for [m, k, n] in [
+        [512, 256, 128],
+        [256, 512, 128],
+        [32, 1024, 64],
+        [1024, 64, 32],
+    ] {
+        let a = random([m, k], 3, &dev);
+        let b = random([k, n], 4, &dev);
+        let name = format!("{m}x{k}x{n}");
+        g.bench_function(format!("avn/{name}"), |bench| {
+            bench.iter(|| black_box(avn_models::fast::matmul(a.clone(), b.clone())))
+        });
+        g.bench_function(format!("gemm_crate/{name}"), |bench| {
+            bench.iter(|| black_box(a.clone().matmul(b.clone())))
+        });
+    }
+    g.finish();
+}
+
 fn learner(c: &mut Criterion) {
+    bench_gemm(c);
     bench_preset(c, "cpu", AvNavConfig::cpu(SPEC));
     bench_preset(c, "paper", AvNavConfig::paper(SPEC));
 }

@@ -4,7 +4,9 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use avn::experiment::{compare_rows, draw_comparison, paired_differences, seed_summaries};
+use avn::experiment::{
+    build_warnings, compare_rows, draw_comparison, paired_differences, seed_summaries,
+};
 use avn_env::metrics::MeanCi;
 
 #[derive(Debug, clap::Args)]
@@ -55,6 +57,9 @@ pub(crate) fn print_comparison(
     baseline: Option<&str>,
 ) -> anyhow::Result<()> {
     let rows = compare_rows(dirs)?;
+    for w in build_warnings(&rows) {
+        eprintln!("warning: {w}");
+    }
     let width = rows.iter().map(|r| r.run.len()).max().unwrap_or(3).max(3);
     let cell = |m: &MeanCi| format!("{:.3} [{:.3}, {:.3}]", m.mean, m.lo, m.hi);
     let mut last = None;

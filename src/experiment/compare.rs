@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::plot::{LinePanel, line_panels};
-use crate::train::{EvalRecord, Result, aux_loss_keys, invalid, io, metric_rows};
+use crate::train::{BuildInfo, EvalRecord, Result, aux_loss_keys, invalid, io, metric_rows};
 
 /// The evaluations of one run directory: its own test (`test.json`) and an experiment's extra
 /// evaluations (`eval-<name>.json`), by name, `test` first, the rest sorted.
@@ -171,6 +171,57 @@ pub fn compare_rows(dirs: &[PathBuf]) -> Result<Vec<CompareRow>> {
     Ok(rows)
 }
 
+/// What a reader of a comparison must be told about the binaries behind `rows`: one line when
+/// its records come from more than one commit, one when from more than one SIMD level (each
+/// naming which runs), and one naming the runs whose records predate the build field. Empty
+/// when every record names the same build.
+pub fn build_warnings(rows: &[CompareRow]) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let mut unrecorded: Vec<&str> = Vec::new();
+    for (what, key) in [
+        (
+            "binaries",
+            (|b: &BuildInfo| b.commit.clone()) as fn(&BuildInfo) -> String,
+        ),
+        ("SIMD levels", |b: &BuildInfo| b.simd.clone()),
+    ] {
+        // (value, runs), in the order first met.
+        let mut seen: Vec<(String, Vec<&str>)> = Vec::new();
+        for r in rows {
+            let Some(b) = &r.record.build else {
+                if !unrecorded.contains(&r.run.as_str()) {
+                    unrecorded.push(&r.run);
+                }
+                continue;
+            };
+            let v = key(b);
+            match seen.iter_mut().find(|(s, _)| *s == v) {
+                Some((_, runs)) if runs.contains(&r.run.as_str()) => {}
+                Some((_, runs)) => runs.push(&r.run),
+                None => seen.push((v, vec![&r.run])),
+            }
+        }
+        if seen.len() > 1 {
+            let parts: Vec<String> = seen
+                .iter()
+                .map(|(v, runs)| format!("{v} ({})", runs.join(", ")))
+                .collect();
+            warnings.push(format!(
+                "these runs come from different {what}: {}",
+                parts.join("; ")
+            ));
+        }
+    }
+    if !unrecorded.is_empty() {
+        warnings.push(format!(
+            "these runs' records do not say which binary made them (written before records \
+             carried it): {}",
+            unrecorded.join(", ")
+        ));
+    }
+    warnings
+}
+
 /// Draws the runs' training curves into one picture at `out`: training return, success and
 /// SPL (the last 50 episodes), validation SPL and success, and every auxiliary loss, one line
 /// per run, against frames.
@@ -217,4 +268,51 @@ pub fn draw_comparison(dirs: &[PathBuf], out: &Path) -> Result<()> {
         panels.push(panel(k, k));
     }
     Ok(line_panels(out, &panels, 3)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use avn_env::metrics::Aggregate;
+
+    fn row(run: &str, build: Option<(&str, &str)>) -> CompareRow {
+        let mut record = EvalRecord::new(
+            Path::new("best.avnckpt"),
+            "test",
+            "test",
+            Aggregate::new(&[], 0),
+        );
+        record.build = build.map(|(commit, simd)| BuildInfo {
+            commit: commit.to_owned(),
+            simd: simd.to_owned(),
+        });
+        CompareRow {
+            run: run.to_owned(),
+            evaluation: "test".to_owned(),
+            record,
+        }
+    }
+
+    #[test]
+    fn runs_of_other_binaries_or_levels_are_named_in_a_warning() {
+        let same = [
+            row("a-seed0", Some(("abc", "v3"))),
+            row("b-seed0", Some(("abc", "v3"))),
+        ];
+        assert!(build_warnings(&same).is_empty());
+        let mixed = [
+            row("a-seed0", Some(("abc", "v3"))),
+            row("a-seed1", Some(("def", "v3"))),
+            row("b-seed0", Some(("abc", "scalar"))),
+            row("old-seed0", None),
+        ];
+        let w = build_warnings(&mixed);
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert!(
+            w[0].contains("different binaries") && w[0].contains("def (a-seed1)"),
+            "{w:?}"
+        );
+        assert!(w[1].contains("different SIMD levels") && w[1].contains("scalar (b-seed0)"));
+        assert!(w[2].contains("old-seed0"), "{w:?}");
+    }
 }

@@ -12,7 +12,8 @@ mod probe;
 mod spec;
 
 pub use compare::{
-    CompareRow, RunResults, SeedSummary, compare_rows, draw_comparison, seed_summaries,
+    CompareRow, RunResults, SeedSummary, build_warnings, compare_rows, draw_comparison,
+    seed_summaries,
 };
 pub use grid::{RunEvent, RunStatus, run_experiment};
 pub use paired::{PairedDiff, paired_differences, two_way_bootstrap};

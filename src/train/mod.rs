@@ -13,6 +13,7 @@ mod device;
 mod envs;
 mod error;
 mod evaluate;
+mod fingerprint;
 mod record;
 mod run;
 mod run_dir;
@@ -47,7 +48,8 @@ pub use evaluate::{
     CheckpointOverrides, check_unheard, checkpoint_config, evaluate_checkpoint, evaluate_model,
     load_checkpoint_model, load_checkpoint_model_on,
 };
-pub use record::EvalRecord;
+pub use fingerprint::{FINGERPRINT_UPDATES, fingerprints};
+pub use record::{BuildInfo, EvalRecord};
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use sets::SetKeys;

@@ -20,11 +20,36 @@ pub struct EvalRecord {
     pub sounds: String,
     /// Means with 95 % bootstrap intervals.
     pub results: Aggregate,
+    /// The binary that made the record; `None` in records written before this field existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub build: Option<BuildInfo>,
     /// Every episode's metrics, in the episode set's order (the same order for every agent
     /// evaluated on the same set and seed, so that two records pair episode by episode); empty
     /// in records written before this field existed.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub episodes: Vec<EpisodeMetrics>,
+}
+
+/// Which binary made a record: the commit it was built from and the SIMD level its kernels ran
+/// at. Training gives the same bits on every machine at one level, so two runs with the same
+/// build, config and seed are the same run.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct BuildInfo {
+    /// The commit (12 hex digits; `+dirty` when the tree differed from it, `unknown` outside a
+    /// git checkout).
+    pub commit: String,
+    /// The SIMD level (`scalar`, `v3`, `v4`, `native`), as `AVN_SIMD` names it.
+    pub simd: String,
+}
+
+impl BuildInfo {
+    /// This binary, at this process's level.
+    pub fn current() -> Self {
+        Self {
+            commit: env!("AVN_COMMIT").to_owned(),
+            simd: avn_core::simd::simd_level().as_str().to_owned(),
+        }
+    }
 }
 
 impl EvalRecord {
@@ -37,6 +62,7 @@ impl EvalRecord {
             scenes: scenes.to_owned(),
             sounds: sounds.to_owned(),
             results,
+            build: Some(BuildInfo::current()),
             episodes: Vec::new(),
         }
     }

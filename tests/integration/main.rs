@@ -8,6 +8,7 @@ mod av_wan;
 mod cli;
 mod configs;
 mod data_parallel;
+mod goldens;
 mod kernels;
 mod pretrained;
 mod probe;

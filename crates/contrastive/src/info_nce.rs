@@ -2,6 +2,7 @@
 //! Predictive Coding"; Chen et al. 2020, "SimCLR"), as AFSO's released `InfoNCELoss` computes it
 //! (`docs/reference/av_wan_and_afso.md` §2.2).
 
+use avn_models::fast;
 use burn::prelude::*;
 
 /// Features shorter than this are not scaled up by the L2 normalisation (as
@@ -41,14 +42,13 @@ pub fn info_nce(anchors: Tensor<2>, positives: Tensor<2>, temperature: f32) -> T
     let device = anchors.device();
     let z = Tensor::cat(vec![anchors, positives], 0);
     // max(‖z‖, ε) as max(‖z‖², ε²) under the root: no infinite slope at a zero feature.
-    let norm = z
-        .clone()
-        .powi_scalar(2)
-        .sum_dim(1)
+    // The row sums, the broadcast of the norms and the product through avn's kernels: one order
+    // of summation on every machine (`avn_models::fast`).
+    let norm = fast::sum_rows(z.clone().powi_scalar(2))
         .clamp_min(NORM_EPS * NORM_EPS)
         .sqrt();
-    let z = z / norm;
-    let logits = z.clone().matmul(z.transpose()).div_scalar(temperature);
+    let z = z / fast::expand_cols(norm, d);
+    let logits = fast::matmul(z.clone(), z.transpose()).div_scalar(temperature);
     let rows = 2 * n;
     let eye = Tensor::<2, Int>::eye(rows, &device).equal_elem(1);
     let logits = logits.mask_fill(eye, MASKED_LOGIT);
@@ -57,6 +57,6 @@ pub fn info_nce(anchors: Tensor<2>, positives: Tensor<2>, temperature: f32) -> T
     let positive = logits.clone().gather(1, pairs);
     // A numerically stable log-sum-exp over each row.
     let max = logits.clone().max_dim(1).detach();
-    let lse = (logits - max.clone()).exp().sum_dim(1).log() + max;
-    (lse - positive).mean()
+    let lse = fast::sum_rows((logits - max.clone()).exp()).log() + max;
+    fast::mean(lse - positive)
 }

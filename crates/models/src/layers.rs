@@ -121,11 +121,12 @@ impl Dense {
         self.bias.dims()[0]
     }
 
-    /// Applies the layer (for a few rows on the inference device through
-    /// [`crate::fast::try_linear`]).
+    /// Applies the layer: on flex through avn's kernels (for a few rows on the inference
+    /// device [`crate::fast::try_linear`], else [`crate::fast::try_dense`], with the same bits
+    /// on every machine), elsewhere burn's `matmul`.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let (w, b) = (self.weight.val(), self.bias.val());
-        if let Some(y) = fast::try_linear(&x, &w, &b) {
+        if let Some(y) = fast::try_linear(&x, &w, &b).or_else(|| fast::try_dense(&x, &w, &b)) {
             return y;
         }
         x.matmul(w) + b.unsqueeze::<2>()

@@ -3,7 +3,6 @@
 //! extra loss term PPO adds; AFSO is one).
 
 use burn::prelude::*;
-use burn::tensor::activation::{log_softmax, softmax};
 use rand_core::Rng;
 
 /// A batch of observations as tensors, `batch = steps · n_envs` rows in time-major order: every
@@ -122,8 +121,9 @@ pub trait Policy: Module {
         actions: Tensor<2, Int>,
     ) -> ActionEvaluation {
         let out = self.forward(obs, hidden, masks, n_envs);
-        let logp_all = log_softmax(out.logits.clone(), 1);
-        let entropy = (softmax(out.logits, 1) * logp_all.clone()).sum_dim(1).neg();
+        // Through `fast`'s row sums: one order of summation on every machine.
+        let logp_all = crate::fast::log_softmax(out.logits);
+        let entropy = crate::fast::sum_rows(logp_all.clone().exp() * logp_all.clone()).neg();
         ActionEvaluation {
             log_probs: logp_all.gather(1, actions),
             entropy,

@@ -14,7 +14,9 @@ struct SquaredNorm<'a> {
 impl ModuleVisitor for SquaredNorm<'_> {
     fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
         if let Some(g) = self.grads.get::<D>(p.id) {
-            self.total += f64::from(g.square().sum().into_scalar::<f32>());
+            // On flex in one fixed order (the same bits on every machine), else on the device.
+            self.total += avn_models::fast::try_sum_of_squares(&g)
+                .unwrap_or_else(|| f64::from(g.square().sum().into_scalar::<f32>()));
         }
     }
 }

@@ -3,7 +3,6 @@
 
 use avn_models::Policy;
 use burn::prelude::*;
-use burn::tensor::activation::log_softmax;
 
 use crate::Result;
 use crate::input::PolicyInput;
@@ -90,7 +89,7 @@ fn step_in_pool<A: Policy>(
             .expect("the model computes in f32")
     };
     Ok(HostStep {
-        log_probs: host(log_softmax(out.logits, 1)),
+        log_probs: host(avn_models::fast::log_softmax(out.logits)),
         values: host(out.values),
         hidden: host(out.hidden),
     })

@@ -1,6 +1,8 @@
 //! The clipped PPO objective (Schulman et al., "Proximal Policy Optimization Algorithms", 2017)
-//! with SoundSpaces' clipped value loss (`docs/reference/soundspaces.md` §7).
+//! with SoundSpaces' clipped value loss (`docs/reference/soundspaces.md` §7). Its means sum in
+//! one order on every machine ([`avn_models::fast::mean`]).
 
+use avn_models::fast::mean;
 use burn::prelude::*;
 
 /// The inputs of one minibatch's loss, all `[batch, 1]`.
@@ -41,12 +43,12 @@ pub fn ppo_loss(b: PpoBatch, epsilon: f32, value_coef: f32, entropy_coef: f32) -
     let ratio = (b.log_probs - b.old_log_probs).exp();
     let surr1 = ratio.clone() * b.advantages.clone();
     let surr2 = ratio.clamp(1.0 - epsilon, 1.0 + epsilon) * b.advantages;
-    let policy = surr1.min_pair(surr2).mean().neg();
+    let policy = mean(surr1.min_pair(surr2)).neg();
     let clipped = b.old_values.clone() + (b.values.clone() - b.old_values).clamp(-epsilon, epsilon);
     let v_loss = (b.values - b.returns.clone()).powi_scalar(2);
     let v_clipped = (clipped - b.returns).powi_scalar(2);
-    let value = v_loss.max_pair(v_clipped).mean().mul_scalar(0.5);
-    let entropy = b.entropy.mean();
+    let value = mean(v_loss.max_pair(v_clipped)).mul_scalar(0.5);
+    let entropy = mean(b.entropy);
     let total = value.clone().mul_scalar(value_coef) + policy.clone()
         - entropy.clone().mul_scalar(entropy_coef);
     PpoLoss {

@@ -22,13 +22,15 @@ pub(super) fn values(t: &FlexTensor) -> &[f32] {
 }
 
 /// `a · b` for the matrices `a` `[m, k]` and `b` `[k, n]`, either of which may be a strided
-/// view (a [`FlexTensor::transpose`], a [`FlexTensor::narrow`]): burn-flex's GEMM, the `gemm`
-/// crate, whose AVX-512 kernels the workspace turns on (burn's `x86-v4` feature; the crate picks
-/// the kernel for the CPU at run time, AVX2 where there is no AVX-512). It splits only the
-/// output's rows and columns across threads, never the sum, so the bits do not depend on the
-/// thread count.
+/// view (a [`FlexTensor::transpose`], a [`FlexTensor::narrow`]; copied to row-major first):
+/// avn's GEMM ([`super::gemm`]), whose bits depend on the operands alone, not on the CPU's
+/// caches, its core count or its SIMD width.
 pub(super) fn matmul(a: &FlexTensor, b: &FlexTensor) -> FlexTensor {
-    burn::backend::flex::ops::matmul::matmul(a.clone(), b.clone())
+    let [m, k] = a.layout().shape().dims::<2>();
+    let [kb, n] = b.layout().shape().dims::<2>();
+    assert_eq!(k, kb, "matmul of [{m}, {k}] by [{kb}, {n}]");
+    let (a, b) = (contiguous(a), contiguous(b));
+    tensor(super::gemm::gemm(values(&a), values(&b), m, k, n), [m, n])
 }
 
 /// `n` zeros, written rather than `calloc`ed: `col2im` reads before it writes, and a read of a

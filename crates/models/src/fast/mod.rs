@@ -1,8 +1,10 @@
 //! avn's kernels for the SoundSpaces networks on burn-flex (issue 10): the encoders'
 //! convolutions (channels last; direct from the input, or im2col + GEMM for short patches)
 //! and the masked GRU's recurrence (fused, one backward pass
-//! through time), forward and backward, each a custom autodiff operation; and linear layers
-//! on a few rows for rollout inference ([`try_linear`]).
+//! through time), forward and backward, each a custom autodiff operation; linear layers
+//! ([`try_dense`], forward and backward) and, on a few rows for rollout inference, their
+//! streamed forward ([`try_linear`]). Their products run avn's GEMM, whose bits depend only on
+//! the operands (not on the CPU's caches, core count or SIMD width).
 //!
 //! [`conv2d`], [`try_gru`] and [`try_linear`] run them when their tensors live on burn-flex
 //! (`f32`; plain, or with autodiff without gradient checkpointing, [`try_linear`] plain only);
@@ -15,11 +17,16 @@ mod conv_autodiff;
 mod conv_direct;
 mod conv_geometry;
 mod conv_kernels;
+mod gemm;
 mod gru_autodiff;
 mod gru_kernels;
 mod host;
 mod microkernel;
+mod product_autodiff;
+mod rows;
 
+use burn::backend::flex::FlexTensor;
+use burn::backend::tensor::FloatTensor;
 use burn::backend::{Autodiff, Flex};
 use burn::prelude::*;
 use burn::tensor::DType;
@@ -286,4 +293,141 @@ pub fn try_linear(x: &Tensor<2>, w: &Tensor<2>, b: &Tensor<1>) -> Option<Tensor<
         y,
         [rows, d_out],
     )))
+}
+
+/// `x · w + b` through avn's GEMM on flex (plain, or with autodiff, recorded as one node whose
+/// backward runs avn's GEMM too), or `None` elsewhere (another backend or dtype, shapes that
+/// disagree: burn's `matmul` then runs it). Unlike burn-flex's `matmul`, its sums run in one
+/// order on every machine.
+///
+/// # Shapes
+/// `x` `[rows, d_in]`, `w` `[d_in, d_out]`, `b` `[d_out]` → `[rows, d_out]`.
+pub fn try_dense(x: &Tensor<2>, w: &Tensor<2>, b: &Tensor<1>) -> Option<Tensor<2>> {
+    let [_, d_in] = x.dims();
+    let [wi, d_out] = w.dims();
+    if wi != d_in || b.dims() != [d_out] || x.dtype() != DType::F32 {
+        return None;
+    }
+    if let Ok(xp) = x.clone().try_into_primitive::<Flex>() {
+        let wp = w.clone().try_into_primitive::<Flex>().ok()?;
+        let bp = b.clone().try_into_primitive::<Flex>().ok()?;
+        return Some(Tensor::from_primitive::<Flex>(product_autodiff::forward(
+            &xp, &wp, &bp,
+        )));
+    }
+    let xa = x.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let wa = w.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    let ba = b.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
+    Some(Tensor::from_primitive::<Autodiff<Flex>>(
+        product_autodiff::dense(xa, wa, ba),
+    ))
+}
+
+/// `Σ x²` over every value of a flex tensor, summed in `f64` in the order of the values (the
+/// same bits on every machine: burn-flex's `sum` runs SIMD lanes as wide as the CPU has, so
+/// its order follows the CPU), or `None` for a tensor on another backend or of another dtype.
+pub fn try_sum_of_squares<const D: usize>(x: &Tensor<D>) -> Option<f64> {
+    if x.dtype() != DType::F32 {
+        return None;
+    }
+    let p = host::contiguous(&x.clone().try_into_primitive::<Flex>().ok()?);
+    Some(
+        host::values(&p)
+            .iter()
+            .map(|&v| f64::from(v) * f64::from(v))
+            .sum(),
+    )
+}
+
+/// How one of the operations below runs: on plain flex, on autodiff flex (recorded as one node),
+/// or on another backend (burn's own operation).
+enum Place<T> {
+    Plain(FlexTensor),
+    Tracked(FloatTensor<Autodiff<Flex>>),
+    Other(T),
+}
+
+/// Where `x` lives, for the operations below (`f32` only; another dtype runs burn's).
+fn place<const D: usize>(x: Tensor<D>) -> Place<Tensor<D>> {
+    if x.dtype() != DType::F32 {
+        return Place::Other(x);
+    }
+    match x.clone().try_into_primitive::<Flex>() {
+        Ok(p) => Place::Plain(p),
+        Err(_) => match x.clone().try_into_primitive::<Autodiff<Flex>>() {
+            Ok(p) => Place::Tracked(p),
+            Err(_) => Place::Other(x),
+        },
+    }
+}
+
+/// Each row's sum, `[rows, cols]` → `[rows, 1]`, left to right on flex (the same bits on every
+/// machine, and so its gradient, [`expand_cols`]); burn's `sum_dim(1)` elsewhere.
+pub fn sum_rows(x: Tensor<2>) -> Tensor<2> {
+    match place(x) {
+        Place::Plain(p) => Tensor::from_primitive::<Flex>(rows::sum_rows_forward(&p)),
+        Place::Tracked(p) => Tensor::from_primitive::<Autodiff<Flex>>(rows::sum_rows(p)),
+        Place::Other(x) => x.sum_dim(1),
+    }
+}
+
+/// A column repeated `cols` times, `[rows, 1]` → `[rows, cols]`: an explicit broadcast whose
+/// gradient is [`sum_rows`] on flex (burn's broadcasting sums it with `sum_dim`); burn's
+/// `expand` elsewhere.
+pub fn expand_cols(v: Tensor<2>, cols: usize) -> Tensor<2> {
+    match place(v) {
+        Place::Plain(p) => Tensor::from_primitive::<Flex>(rows::expand_cols_forward(&p, cols)),
+        Place::Tracked(p) => Tensor::from_primitive::<Autodiff<Flex>>(rows::expand_cols(p, cols)),
+        Place::Other(v) => {
+            let rows = v.dims()[0];
+            v.expand([rows, cols])
+        }
+    }
+}
+
+/// The mean of all values, `[rows, cols]` → `[1]`: their sum in row-major order
+/// ([`sum_rows`]) over their count.
+pub fn mean(x: Tensor<2>) -> Tensor<1> {
+    let n = x.dims().iter().product::<usize>();
+    sum_rows(x.reshape([1, n]))
+        .div_scalar(n as f32)
+        .reshape([1])
+}
+
+/// `log softmax` over each row, `x − max − log Σ exp(x − max)`, from [`sum_rows`] and
+/// [`expand_cols`] (the row maximum detached, as log-softmax does not change with it).
+pub fn log_softmax(x: Tensor<2>) -> Tensor<2> {
+    let cols = x.dims()[1];
+    let shifted = x.clone() - x.max_dim(1).detach();
+    let lse = sum_rows(shifted.clone().exp()).log();
+    shifted - expand_cols(lse, cols)
+}
+
+/// `a · b` through avn's GEMM on flex (with autodiff, one node whose backward runs it too),
+/// burn's `matmul` elsewhere.
+///
+/// # Shapes
+/// `a` `[m, k]`, `b` `[k, n]` → `[m, n]`.
+///
+/// # Panics
+/// If the inner sizes differ.
+pub fn matmul(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
+    match (place(a), place(b)) {
+        (Place::Plain(a), Place::Plain(b)) => {
+            Tensor::from_primitive::<Flex>(product_autodiff::matmul_forward(&a, &b))
+        }
+        (Place::Tracked(a), Place::Tracked(b)) => {
+            Tensor::from_primitive::<Autodiff<Flex>>(product_autodiff::matmul(a, b))
+        }
+        (a, b) => back(a).matmul(back(b)),
+    }
+}
+
+/// The tensor of a [`Place`] again.
+fn back<const D: usize>(p: Place<Tensor<D>>) -> Tensor<D> {
+    match p {
+        Place::Plain(p) => Tensor::from_primitive::<Flex>(p),
+        Place::Tracked(p) => Tensor::from_primitive::<Autodiff<Flex>>(p),
+        Place::Other(x) => x,
+    }
 }

@@ -4,4 +4,5 @@
 mod av_nav;
 mod av_wan;
 mod fast_kernels;
+mod fixed_order;
 mod gru;
