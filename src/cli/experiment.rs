@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use avn::experiment::{ExperimentSpec, RunEvent, RunStatus, draw_comparison, run_experiment};
 
-use super::compare::print_comparison;
+use super::compare::{Contrasts, print_comparison};
 use super::progress::{TrainingProgress, show_update, training_bar};
 
 #[derive(Debug, clap::Args)]
@@ -61,7 +61,15 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let out = spec.out.unwrap_or_else(|| PathBuf::from("runs"));
     let plot = out.join("compare.png");
     draw_comparison(&dirs, &plot)?;
-    print_comparison(&mut std::io::stdout().lock(), &dirs, None)?;
+    print_comparison(
+        &mut std::io::stdout().lock(),
+        &dirs,
+        &Contrasts {
+            baseline: None,
+            gap: None,
+            primary: &[],
+        },
+    )?;
     eprintln!("curves of all runs: {}", plot.display());
     Ok(())
 }

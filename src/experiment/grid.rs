@@ -7,7 +7,8 @@ use avn_env::metrics::Aggregate;
 use super::spec::{CheckpointPick, ExperimentSpec};
 use crate::train::{
     Context, EvalRecord, Progress, Result, RunConfig, RunOptions, SetKeys, TrainError, World,
-    checkpoint_config, checkpoints, evaluate_checkpoint, invalid, io, tested_checkpoint, train,
+    checkpoint_config, checkpoints, eval_episode_ids, evaluate_checkpoint, invalid, io,
+    tested_checkpoint, train,
 };
 
 /// What is done with a run of the grid.
@@ -151,12 +152,14 @@ pub fn run_experiment(
                 Default::default(),
             )
             .context_with(|| format!("run {}", dir.display()))?;
+            let ids = eval_episode_ids(&world, &e.scenes, &e.sounds, e.episodes, e.seed)?;
             EvalRecord::new(
                 &ckpt,
                 &e.scenes,
                 world.sounds_label(&e.sounds),
                 Aggregate::new(&m, e.seed),
             )
+            .with_episode_set(e.seed, ids)
             .with_episodes(m)
             .write(&path)?;
         }

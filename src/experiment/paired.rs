@@ -15,6 +15,8 @@ use avn_env::EpisodeMetrics;
 use avn_env::metrics::MeanCi;
 
 use super::compare::CompareRow;
+use super::seed_t::{per_seed_means, seed_t_interval};
+use crate::train::{Result, invalid};
 
 /// One arm's paired difference to the baseline on one evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +37,12 @@ pub struct PairedDiff {
     pub success: MeanCi,
     /// SNA difference.
     pub sna: MeanCi,
+    /// The SPL difference's seed-level interval (t over the per-seed paired means).
+    pub spl_seed_t: MeanCi,
+    /// The success difference's seed-level interval.
+    pub success_seed_t: MeanCi,
+    /// The SNA difference's seed-level interval.
+    pub sna_seed_t: MeanCi,
 }
 
 /// The mean of `d[s][i]` over the grid and its two-way bootstrap interval (seeded; every row
@@ -65,12 +73,50 @@ pub fn two_way_bootstrap(d: &[Vec<f64>], seed: u64) -> MeanCi {
     MeanCi::from_resamples(mean, means)
 }
 
+/// Checks that two records pair episode by episode: where both name their episodes, the ids
+/// must be equal (`place_only`: all but the sound, as a heard and an unheard evaluation share).
+/// Records that do not name them (written before 2026-12-22) pair by position.
+///
+/// # Errors
+/// The first episode that differs, naming both runs and the evaluations.
+pub fn check_same_episodes(a: &CompareRow, b: &CompareRow, place_only: bool) -> Result<()> {
+    let (x, y) = (&a.record.episode_ids, &b.record.episode_ids);
+    if x.is_empty() || y.is_empty() {
+        return Ok(());
+    }
+    let differs = x.len() != y.len()
+        || x.iter()
+            .zip(y)
+            .any(|(p, q)| if place_only { !p.same_place(q) } else { p != q });
+    if differs {
+        let at = x
+            .iter()
+            .zip(y)
+            .position(|(p, q)| if place_only { !p.same_place(q) } else { p != q })
+            .unwrap_or(x.len().min(y.len()));
+        return Err(invalid(
+            "paired records",
+            format!("{}/{} and {}/{}", a.run, a.evaluation, b.run, b.evaluation),
+            format!(
+                "do not hold the same episodes (first difference at episode {at}: {:?} against \
+                 {:?}); they cannot be paired",
+                x.get(at),
+                y.get(at)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Every arm's paired difference to `baseline` (a group name; `None`: the first group met in
 /// `rows`), per evaluation, for the evaluations whose records hold per-episode metrics. Seeds
 /// that only one side has, or whose records differ in length, are left out.
-pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<PairedDiff> {
+///
+/// # Errors
+/// Two records to pair whose episode ids differ ([`check_same_episodes`]).
+pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Result<Vec<PairedDiff>> {
     let Some(base) = baseline.or_else(|| rows.first().map(CompareRow::group)) else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
     let mut evaluations: Vec<&str> = Vec::new();
     let mut arms: Vec<&str> = Vec::new();
@@ -102,6 +148,7 @@ pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<Pa
                 if x.is_empty() || x.len() != y.len() {
                     continue;
                 }
+                check_same_episodes(r, b, false)?;
                 if pairs.first().is_some_and(|p| p.0.len() != x.len()) {
                     continue;
                 }
@@ -116,21 +163,30 @@ pub fn paired_differences(rows: &[CompareRow], baseline: Option<&str>) -> Vec<Pa
                     .iter()
                     .map(|(x, y)| x.iter().zip(*y).map(|(a, b)| f(a) - f(b)).collect())
                     .collect();
-                two_way_bootstrap(&d, tag)
+                (
+                    two_way_bootstrap(&d, tag),
+                    seed_t_interval(&per_seed_means(&d)),
+                )
             };
+            let (spl, spl_seed_t) = diff(|e| e.spl, 1);
+            let (success, success_seed_t) = diff(|e| e.success, 2);
+            let (sna, sna_seed_t) = diff(|e| e.sna, 3);
             out.push(PairedDiff {
                 evaluation: ev.to_owned(),
                 arm: arm.to_owned(),
                 baseline: base.to_owned(),
                 episodes: pairs[0].0.len(),
                 seeds,
-                spl: diff(|e| e.spl, 1),
-                success: diff(|e| e.success, 2),
-                sna: diff(|e| e.sna, 3),
+                spl,
+                success,
+                sna,
+                spl_seed_t,
+                success_seed_t,
+                sna_seed_t,
             });
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -222,11 +222,11 @@ fn comparison(
             &body,
         ));
     }
-    let diffs = paired_differences(rows, opts.baseline.as_deref());
+    let diffs = paired_differences(rows, opts.baseline.as_deref())?;
     if let Some(first) = diffs.first() {
         s.push_str(&format!(
             "<h3>Paired differences to {} (same episodes, seeds paired; 95 % two-way bootstrap \
-             over seeds and episodes)</h3>\n",
+             over seeds and episodes, then the seed-level t interval)</h3>\n",
             escape(&first.baseline)
         ));
         let body: Vec<Vec<String>> = diffs
@@ -236,9 +236,9 @@ fn comparison(
                     d.evaluation.clone(),
                     d.arm.clone(),
                     d.seeds.join(", "),
-                    signed(&d.spl),
-                    signed(&d.success),
-                    signed(&d.sna),
+                    format!("{} / {}", signed(&d.spl), signed(&d.spl_seed_t)),
+                    format!("{} / {}", signed(&d.success), signed(&d.success_seed_t)),
+                    format!("{} / {}", signed(&d.sna), signed(&d.sna_seed_t)),
                 ]
             })
             .collect();

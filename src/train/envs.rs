@@ -13,6 +13,7 @@ use avn_models::AuxNeeds;
 use super::agents::{RunAgent, agent_scene_env};
 use super::config::RunConfig;
 use super::error::{Context, Result, invalid};
+use super::record::EpisodeId;
 use super::sets::SetKeys;
 use super::world::{SceneEpisodes, World, WorldData, check_episode_count};
 
@@ -164,6 +165,22 @@ pub fn eval_episodes(
 
 /// An episode with the scene it happens in.
 pub type SceneEpisode = (std::sync::Arc<Scene>, EpisodeSpec);
+
+/// The ids of [`eval_episodes`]' episodes, in the order an evaluation reports their metrics
+/// (the first scene's episodes first): what a record names its episode set by.
+///
+/// # Errors
+/// As [`eval_episodes`].
+pub fn eval_episode_ids(
+    world: &World,
+    scene_set: &str,
+    sounds: &str,
+    n_episodes: usize,
+    seed: u64,
+) -> Result<Vec<EpisodeId>> {
+    let (_, lists, _) = eval_episodes(world, scene_set, sounds, n_episodes, seed)?;
+    Ok(lists.iter().flatten().map(EpisodeId::of).collect())
+}
 
 /// The first `k` episodes of [`eval_episodes`]' set of `n_episodes` (in its order: scene by
 /// scene), each with its scene; for recording a few episodes of an evaluation.

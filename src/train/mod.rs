@@ -39,8 +39,8 @@ pub use curves::draw_curves;
 pub(crate) use curves::{aux_loss_keys, metric_rows};
 pub use device::Devices;
 pub use envs::{
-    EvalEnvs, SceneEpisode, eval_envs, eval_episodes, first_eval_episodes, source_sampler,
-    training_envs,
+    EvalEnvs, SceneEpisode, eval_envs, eval_episode_ids, eval_episodes, first_eval_episodes,
+    source_sampler, training_envs,
 };
 pub(crate) use error::{Context, invalid, io};
 pub use error::{Result, TrainError};
@@ -49,7 +49,7 @@ pub use evaluate::{
     load_checkpoint_model, load_checkpoint_model_on,
 };
 pub use fingerprint::{FINGERPRINT_UPDATES, fingerprints};
-pub use record::{BuildInfo, EvalRecord};
+pub use record::{BuildInfo, EpisodeId, EvalRecord};
 pub use run::{Progress, RunOptions, RunSummary, train};
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use sets::SetKeys;

@@ -11,6 +11,7 @@ use super::agents::{ForAgent, RunAgent};
 use super::choices::DeviceChoice;
 use super::config::RunConfig;
 use super::curves::draw_curves;
+use super::envs::eval_episode_ids;
 use super::error::{Context, Result, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model_on};
 use super::record::EvalRecord;
@@ -329,14 +330,12 @@ fn train_agent<A: RunAgent>(
             seed,
         )?;
         let agg = Aggregate::new(&m, seed);
-        EvalRecord::new(
-            ckpt,
-            &cfg.eval.test_scenes,
-            world.sounds_label(&cfg.eval.test_sounds),
-            agg,
-        )
-        .with_episodes(m)
-        .write(&dir.join("test.json"))?;
+        let (scenes, sounds) = (&cfg.eval.test_scenes, &cfg.eval.test_sounds);
+        let ids = eval_episode_ids(&world, scenes, sounds, cfg.eval.test_episodes, seed)?;
+        EvalRecord::new(ckpt, scenes, world.sounds_label(sounds), agg)
+            .with_episode_set(seed, ids)
+            .with_episodes(m)
+            .write(&dir.join("test.json"))?;
         if let Some(tb) = &mut tensorboard {
             tb.write_test(&agg, trainer.frames() as i64)?;
         }

@@ -346,7 +346,7 @@ fn paired_differences_pair_seeds_and_episodes() {
         row("afso-seed1", &[false, true, true, true]),
         row("afso-seed2", &[true, true, true, true]),
     ];
-    let d = paired_differences(&rows, None);
+    let d = paired_differences(&rows, None).unwrap();
     assert_eq!(d.len(), 1);
     let d = &d[0];
     assert_eq!((d.arm.as_str(), d.baseline.as_str()), ("afso", "base"));
@@ -361,6 +361,85 @@ fn paired_differences_pair_seeds_and_episodes() {
     let path = tmp.path().join("eval-unheard.json");
     rows[0].record.write(&path).unwrap();
     assert_eq!(EvalRecord::read(&path).unwrap(), rows[0].record);
+}
+
+/// The heard − unheard gap on hand-made records: per arm, its difference to the baseline's,
+/// both intervals; records whose episodes differ are refused, naming the runs.
+#[test]
+fn gaps_pair_heard_and_unheard_episodes_and_records_with_other_episodes_are_refused() {
+    use avn::experiment::{CompareRow, paired_differences, paired_gaps, seed_t_interval};
+    use avn::train::{EpisodeId, EvalRecord};
+    use avn_env::{Aggregate, EpisodeMetrics};
+    let row = |run: &str, evaluation: &str, successes: &[bool]| {
+        let eps: Vec<EpisodeMetrics> = successes
+            .iter()
+            .map(|&s| EpisodeMetrics::new(s, 4.0, 4.0, 0.0, 5, 5))
+            .collect();
+        let sound = if evaluation == "heard" {
+            "bell"
+        } else {
+            "drum"
+        };
+        let ids = (0..eps.len() as u32)
+            .map(|i| EpisodeId("scene-1".into(), i, 90, 10 + i, sound.into()))
+            .collect();
+        let rec = EvalRecord::new(
+            std::path::Path::new("ckpt-2.avnckpt"),
+            "test",
+            sound,
+            Aggregate::new(&eps, 0),
+        )
+        .with_episode_set(7, ids)
+        .with_episodes(eps);
+        CompareRow {
+            run: run.into(),
+            evaluation: evaluation.into(),
+            record: rec,
+        }
+    };
+    let (t, f) = (true, false);
+    let mut rows = vec![
+        // The baseline loses 2, 1 and 2 of 4 episodes when the sound is new; AFSO 0, 1, 0.
+        row("base-seed0", "heard", &[t, t, t, f]),
+        row("base-seed0", "unheard", &[f, t, f, f]),
+        row("base-seed1", "heard", &[t, t, f, f]),
+        row("base-seed1", "unheard", &[t, f, f, f]),
+        row("base-seed2", "heard", &[t, t, t, t]),
+        row("base-seed2", "unheard", &[t, t, f, f]),
+        row("afso-seed0", "heard", &[t, t, f, f]),
+        row("afso-seed0", "unheard", &[t, t, f, f]),
+        row("afso-seed1", "heard", &[t, t, t, f]),
+        row("afso-seed1", "unheard", &[t, f, t, f]),
+        row("afso-seed2", "heard", &[t, f, f, f]),
+        row("afso-seed2", "unheard", &[t, f, f, f]),
+    ];
+    let gaps = paired_gaps(&rows, "heard", "unheard", None).unwrap();
+    assert_eq!(gaps.len(), 3, "{gaps:?}");
+    let (base, afso, diff) = (&gaps[0], &gaps[1], &gaps[2]);
+    assert_eq!(
+        (base.arm.as_str(), base.baseline.as_deref()),
+        ("base", None)
+    );
+    assert!((base.spl.mean - 5.0 / 12.0).abs() < 1e-12, "{base:?}");
+    assert!((afso.spl.mean - 1.0 / 12.0).abs() < 1e-12, "{afso:?}");
+    assert_eq!(diff.baseline.as_deref(), Some("base"));
+    assert!((diff.spl.mean + 4.0 / 12.0).abs() < 1e-12, "{diff:?}");
+    // The seed-level interval is the t interval over the per-seed gaps (−0.5, 0, −0.5).
+    let want = seed_t_interval(&[-0.5, 0.0, -0.5]);
+    assert!((diff.spl_seed_t.lo - want.lo).abs() < 1e-12 && diff.spl_seed_t.hi > diff.spl.hi);
+    // The paired differences carry the same seed-level interval beside the bootstrap.
+    let d = paired_differences(&rows, Some("base")).unwrap();
+    assert!(d.iter().all(|d| d.spl_seed_t.lo <= d.spl_seed_t.mean));
+    // An AFSO record of other episodes is refused, naming both runs.
+    rows[7].record.episode_ids[2].1 = 99;
+    let err = paired_differences(&rows, Some("base"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("afso-seed0/unheard") && err.contains("base-seed0/unheard"),
+        "{err}"
+    );
+    assert!(paired_gaps(&rows, "heard", "unheard", None).is_err());
 }
 
 #[test]
