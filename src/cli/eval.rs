@@ -342,6 +342,22 @@ pub(crate) fn print_ends(out: &mut dyn Write, agg: &Aggregate) -> std::io::Resul
             s.mean, s.lo, s.hi, r.mean, r.lo, r.hi
         )?;
     }
+    if let (Some(o), Some(st)) = (&agg.outside_waypoints, &agg.stop_waypoints) {
+        writeln!(
+            out,
+            "waypoints outside the mapped free space {:.3} [{:.3}, {:.3}], STOP {:.3} [{:.3}, \
+             {:.3}] (per decision, mean over episodes)",
+            o.mean, o.lo, o.hi, st.mean, st.lo, st.hi
+        )?;
+    }
+    if let Some(a) = &agg.goal_angle_deg {
+        writeln!(
+            out,
+            "angle between a waypoint and the straight line to the goal {:.1}° [{:.1}, {:.1}] \
+             (0° towards it, 90° for a choice blind to it; mean over episodes)",
+            a.mean, a.lo, a.hi
+        )?;
+    }
     Ok(())
 }
 

@@ -257,6 +257,7 @@ fn train_agent<A: RunAgent>(
             "value_loss": report.stats.value_loss,
             "entropy": report.stats.entropy,
             "grad_norm": report.stats.grad_norm,
+            "explained_variance": report.stats.explained_variance,
             "episodes": report.episodes,
             "env_s": report.seconds.env,
             "infer_s": report.seconds.infer,
@@ -270,6 +271,13 @@ fn train_agent<A: RunAgent>(
             line["stop_hops"] = w.stop_hops.into();
             line["goal_visited"] = w.goal_visited.into();
             line["episode_length"] = w.length.into();
+            if let Some(c) = w.waypoints {
+                line["wp_repeated"] = c.repeated_rate().into();
+                line["wp_stalled"] = c.stalled_rate().into();
+                line["wp_outside"] = c.outside_rate().into();
+                line["wp_stop"] = c.stop_rate().into();
+                line["wp_goal_angle"] = c.mean_goal_angle_deg().into();
+            }
         }
         for a in &report.stats.aux {
             line[format!("{}_loss", a.name)] = a.loss.into();

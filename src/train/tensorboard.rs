@@ -19,6 +19,8 @@ use super::error::{Result, TrainError};
 pub fn tag_of(key: &str) -> String {
     if let Some(rest) = key.strip_prefix("val_") {
         format!("val/{rest}")
+    } else if let Some(rest) = key.strip_prefix("wp_") {
+        format!("waypoints/{rest}")
     } else if key.ends_with("_loss") || key == "entropy" || key == "grad_norm" {
         format!("loss/{key}")
     } else if key.ends_with("_weight") {
@@ -127,5 +129,7 @@ mod tests {
         assert_eq!(tag_of("afso_weight"), "aux/afso_weight");
         assert_eq!(tag_of("learn_s"), "time/learn_s");
         assert_eq!(tag_of("success"), "train/success");
+        assert_eq!(tag_of("wp_goal_angle"), "waypoints/goal_angle");
+        assert_eq!(tag_of("explained_variance"), "train/explained_variance");
     }
 }

@@ -36,6 +36,19 @@ fn av_wan_trains_resumes_bit_for_bit_and_is_evaluated() {
     // 81 waypoint actions: the entropy starts near ln 81 (less where cells are masked).
     let h0 = lines[0]["entropy"].as_f64().unwrap();
     assert!(h0 > 3.0 && h0 <= 81f64.ln() + 1e-3, "{h0}");
+    // The waypoint diagnostics of each line (issue 33) over the training window, and the
+    // critic's explained variance: shares in [0, 1], an angle in [0°, 180°] when there is one.
+    let last = lines.last().unwrap();
+    for key in ["wp_repeated", "wp_stalled", "wp_outside", "wp_stop"] {
+        let r = last[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} in {last}"));
+        assert!((0.0..=1.0).contains(&r), "{key} {r}");
+    }
+    if let Some(a) = last["wp_goal_angle"].as_f64() {
+        assert!((0.0..=180.0).contains(&a), "{a}");
+    }
+    assert!(last["explained_variance"].as_f64().unwrap() <= 1.0);
 
     let b = tmp.path().join("b");
     copy_up_to_update_2(&a, &b);

@@ -90,17 +90,21 @@ fn the_committed_experiment_results_compare() {
 /// last checkpoint.
 #[test]
 fn the_schedule_experiment_runs_every_arm_to_the_end_of_its_decay() {
-    let spec = ExperimentSpec::from_file(Path::new(
-        "configs/experiments/unheard_schedule_cpu.toml",
-    ))
-    .unwrap();
+    let spec =
+        ExperimentSpec::from_file(Path::new("configs/experiments/unheard_schedule_cpu.toml"))
+            .unwrap();
     assert_eq!(spec.seeds, [0, 1, 2, 3, 4]);
     assert_eq!(spec.configs.len(), 3);
     for p in &spec.configs {
         let c = RunConfig::from_file(p).unwrap();
         assert_eq!(c.model.agent, AgentKind::AvNav, "{}", p.display());
         assert_eq!(spec.updates, c.ppo.decay_updates, "{}", p.display());
-        assert_eq!(c.train.keep_checkpoints, None, "{}: keeps every checkpoint", p.display());
+        assert_eq!(
+            c.train.keep_checkpoints,
+            None,
+            "{}: keeps every checkpoint",
+            p.display()
+        );
     }
     let names: Vec<&str> = spec.evaluations.iter().map(|e| e.name.as_str()).collect();
     assert_eq!(names, ["unheard", "heard"]);

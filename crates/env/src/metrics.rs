@@ -101,6 +101,21 @@ pub struct WaypointCounts {
     /// Waypoints other than STOP equal to the decision just before (the same cell of the
     /// egocentric action map).
     pub repeated: u32,
+    /// Waypoints other than STOP whose target cell was not mapped free space when chosen
+    /// (unexplored, or an obstacle): the action map reaches ±4 cells, often past the home.
+    #[serde(default)]
+    pub outside: u32,
+    /// STOP decisions (0 or 1 an episode).
+    #[serde(default)]
+    pub stops: u32,
+    /// The sum over waypoints other than STOP of the angle between the waypoint's direction
+    /// and the straight line to the goal, in hundredths of a degree (0 = towards the goal, 18 000
+    /// = away from it); with [`Self::goal_angles`], the mean of "where to go".
+    #[serde(default)]
+    pub goal_angle_centideg: u64,
+    /// The waypoints in `goal_angle_centideg` (those not chosen on the goal's node).
+    #[serde(default)]
+    pub goal_angles: u32,
 }
 
 impl WaypointCounts {
@@ -112,6 +127,37 @@ impl WaypointCounts {
     /// `repeated / decisions` (0 for an episode without decisions).
     pub fn repeated_rate(&self) -> f64 {
         ratio(self.repeated, self.decisions)
+    }
+
+    /// `outside / decisions` (0 for an episode without decisions).
+    pub fn outside_rate(&self) -> f64 {
+        ratio(self.outside, self.decisions)
+    }
+
+    /// `stops / decisions` (0 for an episode without decisions).
+    pub fn stop_rate(&self) -> f64 {
+        ratio(self.stops, self.decisions)
+    }
+
+    /// The mean angle between a waypoint and the goal's direction, degrees (`None` without
+    /// such waypoints).
+    pub fn mean_goal_angle_deg(&self) -> Option<f64> {
+        (self.goal_angles > 0)
+            .then(|| self.goal_angle_centideg as f64 / 100.0 / f64::from(self.goal_angles))
+    }
+
+    /// The counts of two episodes together (for means over a window of episodes).
+    #[must_use]
+    pub fn plus(self, o: Self) -> Self {
+        Self {
+            decisions: self.decisions + o.decisions,
+            stalled: self.stalled + o.stalled,
+            repeated: self.repeated + o.repeated,
+            outside: self.outside + o.outside,
+            stops: self.stops + o.stops,
+            goal_angle_centideg: self.goal_angle_centideg + o.goal_angle_centideg,
+            goal_angles: self.goal_angles + o.goal_angles,
+        }
     }
 }
 
@@ -288,6 +334,16 @@ pub struct Aggregate {
     /// Mean over waypoint episodes of [`WaypointCounts::repeated_rate`]; `None` as above.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub repeated_waypoints: Option<MeanCi>,
+    /// Mean over waypoint episodes of [`WaypointCounts::outside_rate`]; `None` as above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outside_waypoints: Option<MeanCi>,
+    /// Mean over waypoint episodes of [`WaypointCounts::stop_rate`]; `None` as above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop_waypoints: Option<MeanCi>,
+    /// Mean over waypoint episodes of [`WaypointCounts::mean_goal_angle_deg`] (episodes
+    /// without such waypoints left out); `None` as above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_angle_deg: Option<MeanCi>,
 }
 
 impl Aggregate {
@@ -309,6 +365,15 @@ impl Aggregate {
             stop_hops: stop_hops_histogram(episodes),
             stalled_waypoints: waypoint_rate(episodes, WaypointCounts::stalled_rate, seed),
             repeated_waypoints: waypoint_rate(episodes, WaypointCounts::repeated_rate, seed),
+            outside_waypoints: waypoint_rate(episodes, WaypointCounts::outside_rate, seed),
+            stop_waypoints: waypoint_rate(episodes, WaypointCounts::stop_rate, seed),
+            goal_angle_deg: {
+                let v: Vec<f64> = episodes
+                    .iter()
+                    .filter_map(|e| e.waypoints.as_ref()?.mean_goal_angle_deg())
+                    .collect();
+                (!v.is_empty()).then(|| mean_ci(&v, seed))
+            },
         }
     }
 

@@ -64,9 +64,39 @@ pub fn normalise(adv: &[f32]) -> Vec<f32> {
         .collect()
 }
 
+/// How much of the returns' variance the value estimates explain, `1 − Var(R − V) / Var(R)`
+/// over a rollout (1: perfect, 0: no better than the mean, negative: worse); NaN when the
+/// returns do not vary. A critic that explains nothing gives the policy noisy advantages.
+pub fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
+    let var = |x: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<f64> = x.collect();
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n
+    };
+    let var_r = var(&mut returns.iter().map(|&r| f64::from(r)));
+    let var_res = var(&mut returns
+        .iter()
+        .zip(values)
+        .map(|(&r, &v)| f64::from(r) - f64::from(v)));
+    if var_r > 0.0 {
+        (1.0 - var_res / var_r) as f32
+    } else {
+        f32::NAN
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn explained_variance_is_one_for_a_perfect_critic_and_zero_for_the_mean() {
+        let r = [1.0, 2.0, 3.0, 6.0];
+        assert_eq!(explained_variance(&r, &r), 1.0);
+        assert!(explained_variance(&[3.0; 4], &r).abs() < 1e-6);
+        assert!(explained_variance(&[0.0; 4], &[2.0; 4]).is_nan());
+    }
 
     #[test]
     fn three_steps_with_a_done_in_the_middle_by_hand() {

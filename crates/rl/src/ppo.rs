@@ -7,7 +7,7 @@ use avn_models::{AuxNeeds, AuxiliaryLoss, Policy};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 
-use crate::advantage::{gae, normalise};
+use crate::advantage::{explained_variance, gae, normalise};
 use crate::data_parallel::Replica;
 use crate::finite::{ensure_finite, ensure_finite_parameters};
 use crate::grad_clip::clip_global_norm;
@@ -182,6 +182,10 @@ pub struct UpdateStats {
     pub entropy: f32,
     /// The global gradient norm before clipping.
     pub grad_norm: f32,
+    /// The rollout's value estimates' explained variance of its returns
+    /// ([`crate::advantage::explained_variance`]).
+    #[serde(default)]
+    pub explained_variance: f32,
     /// The learning rate used.
     pub lr: f64,
     /// The clip used.
@@ -303,6 +307,7 @@ impl<A: Policy + 'static> Ppo<A> {
         let mut stats = UpdateStats {
             lr,
             clip,
+            explained_variance: explained_variance(&rollout.values, &returns),
             aux: self
                 .aux
                 .iter()

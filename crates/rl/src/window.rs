@@ -3,7 +3,7 @@
 
 use std::collections::VecDeque;
 
-use avn_env::EpisodeMetrics;
+use avn_env::{EpisodeMetrics, WaypointCounts};
 
 /// One ended episode as the window keeps it. Written as a JSON object; checkpoints written
 /// before the end fields existed hold `[return, success, spl]` arrays, which serde reads into
@@ -22,6 +22,9 @@ struct Entry {
     /// Actions taken.
     #[serde(default)]
     length: u32,
+    /// A waypoint agent's decisions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    waypoints: Option<WaypointCounts>,
 }
 
 /// The window's means, over the episodes it holds.
@@ -41,6 +44,9 @@ pub struct WindowMeans {
     pub goal_visited: f64,
     /// Mean episode length, actions.
     pub length: f64,
+    /// A waypoint agent's decisions summed over the window (`None` for other agents), whose
+    /// rates are over all its decisions.
+    pub waypoints: Option<WaypointCounts>,
 }
 
 /// The last `capacity` episodes' return, success, SPL and how they ended.
@@ -73,6 +79,7 @@ impl EpisodeWindow {
             stop_hops: m.stop_hops,
             goal_visited: m.goal_visited,
             length: m.num_actions,
+            waypoints: m.waypoints,
         };
         self.episodes.push_back(entry);
         self.total += 1;
@@ -103,6 +110,11 @@ impl EpisodeWindow {
             stop_hops: (!stops.is_empty()).then(|| stops.iter().sum::<f64>() / stops.len() as f64),
             goal_visited: mean(|e| f64::from(u8::from(e.goal_visited))),
             length: mean(|e| f64::from(e.length)),
+            waypoints: self
+                .episodes
+                .iter()
+                .filter_map(|e| e.waypoints)
+                .reduce(WaypointCounts::plus),
         })
     }
 }

@@ -67,6 +67,19 @@ pub struct WaypointStats {
     /// Waypoints other than STOP equal to the one just before.
     #[serde(default)]
     pub repeated: u32,
+    /// Waypoints other than STOP whose target was not mapped free space when chosen.
+    #[serde(default)]
+    pub outside: u32,
+    /// STOP decisions.
+    #[serde(default)]
+    pub stops: u32,
+    /// Σ over waypoints other than STOP of the angle to the goal's direction, 1/100 degree
+    /// ([`WaypointCounts::goal_angle_centideg`]).
+    #[serde(default)]
+    pub goal_angle_centideg: u64,
+    /// The waypoints in `goal_angle_centideg`.
+    #[serde(default)]
+    pub goal_angles: u32,
 }
 
 /// A [`WaypointEnv`]'s episode in progress: the inner episode's start (its RNG state at the
@@ -169,6 +182,44 @@ impl WaypointEnv {
             decisions: self.stats.waypoints,
             stalled: self.stats.stalled,
             repeated: self.stats.repeated,
+            outside: self.stats.outside,
+            stops: self.stats.stops,
+            goal_angle_centideg: self.stats.goal_angle_centideg,
+            goal_angles: self.stats.goal_angles,
+        }
+    }
+
+    /// Counts a decision before it is walked: STOP, or whether its target cell is mapped free
+    /// space and how far its direction (`(Δrow, Δcol)` on the map, whose rows run south and
+    /// columns east) turns from the straight line to the goal.
+    fn record_decision(&mut self, is_stop: bool, target: (i32, i32), (dr, dc): (i32, i32)) {
+        if is_stop {
+            self.stats.stops += 1;
+            return;
+        }
+        let s = self.config.maps.stride() as i32;
+        let cell = (target.0 * s, target.1 * s);
+        let free = self.geometric.is_explored(cell.0, cell.1)
+            && !self.geometric.is_obstacle(cell.0, cell.1);
+        if !free {
+            self.stats.outside += 1;
+        }
+        let Some(task) = self.inner.task() else {
+            return;
+        };
+        let graph = self.inner.scene().graph();
+        let (at, goal) = (
+            graph.node(task.node()).position,
+            graph.node(task.episode().goal).position,
+        );
+        // The map's (row, col) is the world's (−y, x).
+        let (wx, wy) = (f64::from(dc), -f64::from(dr));
+        let (gx, gy) = (goal.x - at.x, goal.y - at.y);
+        let norms = (wx * wx + wy * wy).sqrt() * (gx * gx + gy * gy).sqrt();
+        if norms > 0.0 {
+            let cos = ((wx * gx + wy * gy) / norms).clamp(-1.0, 1.0);
+            self.stats.goal_angle_centideg += (cos.acos().to_degrees() * 100.0).round() as u64;
+            self.stats.goal_angles += 1;
         }
     }
 
@@ -272,6 +323,7 @@ impl Environment for WaypointEnv {
             target_offset.right,
         );
         let target = (here.0 + dr, here.1 + dc);
+        self.record_decision(is_stop, target, (dr, dc));
         let mut reward = 0.0;
         let mut last: Option<Step<Observation>> = None;
         for k in 0..self.config.max_primitive_steps {

@@ -95,6 +95,7 @@ fn episode_record_and_aggregate() {
             decisions,
             stalled,
             repeated,
+            ..Default::default()
         })
     };
     let agg = Aggregate::new(&[w(10, 5, 2), w(4, 0, 0), w(0, 0, 0)], 1);

@@ -166,6 +166,11 @@ fn an_unreachable_waypoint_ends_early_and_is_counted() {
     );
     // The one random step turned in place or bumped the box: the agent is where it was.
     assert_eq!(s.stalled, 1);
+    // The box's cell is mapped, as an obstacle: not free space. Chosen facing east from
+    // (0.5, 0.5) with the goal at (2.5, 1.5), the waypoint turns atan(1/2) = 26.565° from the
+    // straight line to the goal.
+    assert_eq!((s.outside, s.stops, s.goal_angles), (1, 0, 1));
+    assert_eq!(s.goal_angle_centideg, 2657);
     assert!(!step.terminated);
     // The same cell again is a repeat; STOP is neither, and the episode's metrics carry the
     // counts.
@@ -176,13 +181,19 @@ fn an_unreachable_waypoint_ends_early_and_is_counted() {
     assert!(end.terminated);
     let counts = end.metrics.unwrap().waypoints.unwrap();
     assert_eq!(
-        counts,
-        avn_env::WaypointCounts {
-            decisions: 3,
-            stalled: s.stalled,
-            repeated: 1
-        }
+        (
+            counts.decisions,
+            counts.stalled,
+            counts.repeated,
+            counts.stops
+        ),
+        (3, s.stalled, 1, 1)
     );
+    assert_eq!(
+        (counts.outside, counts.goal_angles),
+        (s.outside, s.goal_angles)
+    );
+    assert_eq!(counts.stop_rate(), 1.0 / 3.0);
 }
 
 #[test]
