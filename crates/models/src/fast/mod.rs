@@ -305,22 +305,18 @@ pub fn try_linear(x: &Tensor<2>, w: &Tensor<2>, b: &Tensor<1>) -> Option<Tensor<
 pub fn try_dense(x: &Tensor<2>, w: &Tensor<2>, b: &Tensor<1>) -> Option<Tensor<2>> {
     let [_, d_in] = x.dims();
     let [wi, d_out] = w.dims();
-    if wi != d_in || b.dims() != [d_out] || x.dtype() != DType::F32 {
+    if wi != d_in || b.dims() != [d_out] {
         return None;
     }
-    if let Ok(xp) = x.clone().try_into_primitive::<Flex>() {
-        let wp = w.clone().try_into_primitive::<Flex>().ok()?;
-        let bp = b.clone().try_into_primitive::<Flex>().ok()?;
-        return Some(Tensor::from_primitive::<Flex>(product_autodiff::forward(
-            &xp, &wp, &bp,
-        )));
+    match (place(x.clone()), place(w.clone()), place(b.clone())) {
+        (Place::Plain(x), Place::Plain(w), Place::Plain(b)) => Some(
+            Tensor::from_primitive::<Flex>(product_autodiff::dense_forward(&x, &w, &b)),
+        ),
+        (Place::Tracked(x), Place::Tracked(w), Place::Tracked(b)) => Some(
+            Tensor::from_primitive::<Autodiff<Flex>>(product_autodiff::dense(x, w, b)),
+        ),
+        _ => None,
     }
-    let xa = x.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
-    let wa = w.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
-    let ba = b.clone().try_into_primitive::<Autodiff<Flex>>().ok()?;
-    Some(Tensor::from_primitive::<Autodiff<Flex>>(
-        product_autodiff::dense(xa, wa, ba),
-    ))
 }
 
 /// `Σ x²` over every value of a flex tensor, summed in `f64` in the order of the values (the

@@ -7,6 +7,7 @@
 //! Every sum runs in one fixed order, so the layer gives the same bits on every machine (burn's
 //! `matmul` runs the `gemm` crate, whose blocking follows the CPU's caches).
 
+use burn::backend::autodiff::NodeId;
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
 use burn::backend::autodiff::checkpoint::strategy::NoCheckpointing;
 use burn::backend::autodiff::grads::Gradients;
@@ -19,7 +20,7 @@ use super::gemm::{gemm, transpose};
 use super::host::{contiguous, tensor, values};
 
 /// `x·W + b` on contiguous flex tensors: `[rows, out]`.
-pub(super) fn forward(x: &FlexTensor, w: &FlexTensor, b: &FlexTensor) -> FlexTensor {
+pub(super) fn dense_forward(x: &FlexTensor, w: &FlexTensor, b: &FlexTensor) -> FlexTensor {
     let [rows, d_in] = x.layout().shape().dims::<2>();
     let [wi, d_out] = w.layout().shape().dims::<2>();
     assert_eq!(wi, d_in, "dense of [{rows}, {d_in}] by [{wi}, {d_out}]");
@@ -31,6 +32,27 @@ pub(super) fn forward(x: &FlexTensor, w: &FlexTensor, b: &FlexTensor) -> FlexTen
         }
     }
     tensor(y, [rows, d_out])
+}
+
+/// The gradients of `C = A·B` (`a` `[m, k]`, `b` `[k, n]`, both contiguous) for `dC` (`dc`,
+/// `[m, n]`), registered for the tracked operands: `dA = dC·Bᵀ`, `dB = Aᵀ·dC`.
+fn register_product_grads(
+    grads: &mut Gradients,
+    [id_a, id_b]: [Option<NodeId>; 2],
+    a: &FlexTensor,
+    b: &FlexTensor,
+    dc: &[f32],
+) {
+    let [m, k] = a.layout().shape().dims::<2>();
+    let n = b.layout().shape().dims::<2>()[1];
+    if let Some(id) = id_a {
+        let b_t = transpose(values(b), k, n);
+        grads.register::<Flex>(id, tensor(gemm(dc, &b_t, m, n, k), [m, k]));
+    }
+    if let Some(id) = id_b {
+        let a_t = transpose(values(a), m, k);
+        grads.register::<Flex>(id, tensor(gemm(&a_t, dc, k, m, n), [k, n]));
+    }
 }
 
 /// The backward step; its state is the forward's input and weight (contiguous, shared).
@@ -49,19 +71,10 @@ impl Backward<Flex, 3> for DenseBackward {
         let [node_x, node_w, node_b] = ops.parents;
         let dy = contiguous(&grads.consume::<Flex>(&ops.node));
         let (x, w) = ops.state;
-        let [rows, d_in] = x.layout().shape().dims::<2>();
         let d_out = w.layout().shape().dims::<2>()[1];
         let dys = values(&dy);
-        if let Some(node) = node_x {
-            let w_t = transpose(values(&w), d_in, d_out);
-            let dx = gemm(dys, &w_t, rows, d_out, d_in);
-            grads.register::<Flex>(node.id, tensor(dx, [rows, d_in]));
-        }
-        if let Some(node) = node_w {
-            let x_t = transpose(values(&x), rows, d_in);
-            let dw = gemm(&x_t, dys, d_in, rows, d_out);
-            grads.register::<Flex>(node.id, tensor(dw, [d_in, d_out]));
-        }
+        let ids = [node_x.map(|n| n.id), node_w.map(|n| n.id)];
+        register_product_grads(grads, ids, &x, &w, dys);
         if let Some(node) = node_b {
             let mut db = vec![0.0_f32; d_out];
             for row in dys.chunks_exact(d_out.max(1)) {
@@ -81,7 +94,7 @@ pub(super) fn dense(
     b: FloatTensor<Autodiff<Flex>>,
 ) -> FloatTensor<Autodiff<Flex>> {
     let (xc, wc) = (contiguous(x.primitive()), contiguous(w.primitive()));
-    let y = forward(&xc, &wc, b.primitive());
+    let y = dense_forward(&xc, &wc, b.primitive());
     match DenseBackward
         .prepare::<NoCheckpointing>([x.node(), w.node(), b.node()])
         .compute_bound()
@@ -110,19 +123,10 @@ impl Backward<Flex, 2> for MatmulBackward {
         grads: &mut Gradients,
         _: &mut Checkpointer,
     ) {
-        let [node_a, node_b] = ops.parents;
         let dc = contiguous(&grads.consume::<Flex>(&ops.node));
         let (a, b) = ops.state;
-        let [m, k] = a.layout().shape().dims::<2>();
-        let n = b.layout().shape().dims::<2>()[1];
-        if let Some(node) = node_a {
-            let b_t = transpose(values(&b), k, n);
-            grads.register::<Flex>(node.id, tensor(gemm(values(&dc), &b_t, m, n, k), [m, k]));
-        }
-        if let Some(node) = node_b {
-            let a_t = transpose(values(&a), m, k);
-            grads.register::<Flex>(node.id, tensor(gemm(&a_t, values(&dc), k, m, n), [k, n]));
-        }
+        let ids = ops.parents.map(|p| p.map(|n| n.id));
+        register_product_grads(grads, ids, &a, &b, values(&dc));
     }
 }
 
