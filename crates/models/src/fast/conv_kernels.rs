@@ -14,7 +14,7 @@
 //! the runs' weight and bias gradients are summed in run order. Patches of at least
 //! [`DIRECT_MIN_PATCH`] values (every layer after the first) run the three products straight
 //! from `x` ([`super::conv_direct`]: no patch matrix, no `dcols`); the first layers' short
-//! patches run `im2col` and GEMMs ([`super::host::matmul`]: the `gemm` crate). A backward run
+//! patches run `im2col` and GEMMs ([`super::host::matmul`]: avn's GEMM). A backward run
 //! is one image where an image has enough positions, several where it has few; its `dY` is a
 //! view of the output gradient's own rows. With a ReLU fused in, the forward applies it to
 //! the biased sums, and the backward zeroes `dY` where the output is 0. The runs depend only
@@ -40,8 +40,7 @@ const TARGET_ROWS: usize = 1024;
 /// Runs a batch is cut into at least, when it has that many images (the forward: rows):
 /// enough to keep a few threads busy. A constant, not the thread count, so that the runs (and
 /// with them the order of the weight gradient's sums) and thus the bits are the same whatever
-/// the thread count. (A CPU with another instruction set runs other GEMM kernels, whose sums
-/// can differ in the last bits.)
+/// the thread count (and, the GEMM's sums running in one order, whatever the CPU).
 const MIN_RUNS: usize = 8;
 
 /// Images per backward run for `batch` images of `positions` outputs each: about
