@@ -29,10 +29,13 @@ a = [json.loads(l) for l in open(want)][:n]
 b = [json.loads(l) for l in open(got)][:n]
 if len(a) < n or len(b) < n:
     sys.exit(f"fewer than {n} lines: {len(a)} recorded, {len(b)} retrained")
+# Keys one side lacks (a metric added or dropped since the run) are named, not compared.
+only = sorted((set(a[0]) ^ set(b[0])) - timing)
 for x, y in zip(a, b):
-    keys = (set(x) | set(y)) - timing
-    diff = {k: (x.get(k), y.get(k)) for k in sorted(keys) if x.get(k) != y.get(k)}
+    keys = (set(x) & set(y)) - timing
+    diff = {k: (x[k], y[k]) for k in sorted(keys) if x[k] != y[k]}
     if diff:
         sys.exit(f"update {x.get('update')}: recorded vs retrained {diff}")
-print(f"{n} of {n} metrics lines repeat bit for bit (timings aside)")
+print(f"{n} of {n} metrics lines repeat bit for bit (timings aside)"
+      + (f"; not compared, in one side only: {', '.join(only)}" if only else ""))
 PY
