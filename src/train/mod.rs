@@ -16,6 +16,7 @@ mod evaluate;
 mod fingerprint;
 mod record;
 mod run;
+mod run_checks;
 mod run_dir;
 mod sets;
 mod tensorboard;

@@ -15,6 +15,7 @@ use super::envs::eval_episode_ids;
 use super::error::{Context, Result, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model_on};
 use super::record::EvalRecord;
+use super::run_checks::{check_run_settings, refuse_restart_of_a_run_that_had_checkpoints};
 use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to, tested_checkpoint};
 use super::sets::SetKeys;
 use super::tensorboard::TensorBoardLog;
@@ -95,8 +96,11 @@ pub fn train(
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
     let mut cfg = if opts.resume {
-        RunConfig::from_file(&config_path)
-            .context_with(|| format!("--resume {}: the run's config", dir.display()))?
+        let cfg = RunConfig::from_file(&config_path)
+            .context_with(|| format!("--resume {}: the run's config", dir.display()))?;
+        check_run_settings(&cfg)
+            .context_with(|| format!("--resume {}: the run's config.toml", dir.display()))?;
+        cfg
     } else {
         let leftovers =
             dir.is_dir() && (dir.join("metrics.jsonl").exists() || !checkpoints(dir)?.is_empty());
@@ -119,20 +123,7 @@ pub fn train(
         if dir.exists() && !dir.is_dir() {
             return Err(invalid("--out", dir.display(), "is a file, not a folder"));
         }
-        if cfg.train.checkpoint_interval == 0 {
-            return Err(invalid(
-                "train.checkpoint_interval",
-                0,
-                "must be at least 1",
-            ));
-        }
-        if cfg.train.keep_checkpoints == Some(0) {
-            return Err(invalid(
-                "train.keep_checkpoints",
-                0,
-                "must be at least 1 (leave it out to keep every checkpoint)",
-            ));
-        }
+        check_run_settings(&cfg)?;
         cfg
     };
     if let Some(d) = opts.device {
@@ -171,6 +162,9 @@ fn train_agent<A: RunAgent>(
     } else {
         Vec::new()
     };
+    if opts.resume && ckpts.is_empty() {
+        refuse_restart_of_a_run_that_had_checkpoints(&cfg, dir)?;
+    }
     let (mut trainer, mut state, world) = if let Some((_, latest)) = ckpts.first() {
         let world = World::new(&cfg)?;
         let mut trainer = build_trainer::<A>(&cfg, &world)?;

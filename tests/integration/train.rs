@@ -597,3 +597,88 @@ fn a_run_writes_tensorboard_events_that_read_back_as_its_metrics() {
     ]));
     assert!(tensorboard_scalars(&off).is_empty());
 }
+
+/// A resumed run is held to the checks of a new one (a `config.toml` edited to
+/// `keep_checkpoints = 0` deleted every checkpoint on resume, and `checkpoint_interval = 0`
+/// panicked), and a run whose checkpoints were removed is refused instead of silently started
+/// again from update 0 over its metrics, best checkpoint and test (issue 35, finding 1).
+#[test]
+fn a_resume_is_checked_like_a_new_run_and_never_restarts_a_run_that_had_checkpoints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = train_run(tmp.path(), "r", TINY);
+    let copy = |name: &str| {
+        let to = tmp.path().join(name);
+        std::fs::create_dir_all(&to).unwrap();
+        for e in std::fs::read_dir(&run).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+            }
+        }
+        to
+    };
+    let files = |dir: &Path| {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let resume = |dir: &Path| avn(&["train", "--resume", dir.to_str().unwrap()]);
+    for (name, key, edit) in [
+        (
+            "keep",
+            "train.keep_checkpoints",
+            ("[train]", "[train]\nkeep_checkpoints = 0"),
+        ),
+        (
+            "interval",
+            "train.checkpoint_interval",
+            ("checkpoint_interval = 1", "checkpoint_interval = 0"),
+        ),
+    ] {
+        let dir = copy(name);
+        let cfg = dir.join("config.toml");
+        let text = std::fs::read_to_string(&cfg).unwrap();
+        assert!(text.contains(edit.0), "{text}");
+        std::fs::write(&cfg, text.replacen(edit.0, edit.1, 1)).unwrap();
+        let before = files(&dir);
+        let out = resume(&dir);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && out.status.code() != Some(101),
+            "{name}: {err}"
+        );
+        assert!(err.contains(key), "{name}: {err}");
+        assert_eq!(
+            files(&dir),
+            before,
+            "{name}: the refused resume changed the run"
+        );
+    }
+    // Checkpoints pruned, the best one kept: refused, naming what shows the run had them.
+    let dir = copy("pruned");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let n = p.file_name().unwrap().to_string_lossy().into_owned();
+        if n.starts_with("ckpt-") {
+            std::fs::remove_file(&p).unwrap();
+        }
+    }
+    let before = files(&dir);
+    let out = resume(&dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("best.avnckpt") && err.contains("removed"),
+        "{err}"
+    );
+    assert_eq!(files(&dir), before);
+}
