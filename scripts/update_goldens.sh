@@ -8,13 +8,14 @@ cd "$(dirname "$0")/.."
 file=tests/goldens/fingerprints.txt
 cargo build --workspace --release --locked --all-targets
 tmp=$(mktemp)
+err=$(mktemp)
 {
   echo "# Training fingerprints per SIMD level (examples/fingerprints.rs, written by"
   echo "# scripts/update_goldens.sh); tests/integration/goldens.rs checks them."
 } >"$tmp"
 for level in scalar v3 v4; do
-  if lines=$(AVN_SIMD=$level ./target/release/examples/fingerprints 2>/tmp/goldens-$$.err) \
-      && ! grep -q "cannot run" /tmp/goldens-$$.err; then
+  if lines=$(AVN_SIMD=$level ./target/release/examples/fingerprints 2>"$err") \
+      && ! grep -q "cannot run" "$err"; then
     echo "$lines" >>"$tmp"
     echo "$level: recorded on $(lscpu | sed -n 's/^Model name: *//p')"
   elif [ -f "$file" ] && grep -q "^$level " "$file"; then
@@ -24,5 +25,5 @@ for level in scalar v3 v4; do
     echo "$level: this CPU lacks it; no lines"
   fi
 done
-rm -f /tmp/goldens-$$.err
+rm -f "$err"
 mv "$tmp" "$file"
