@@ -60,18 +60,6 @@ pub(super) fn gemm(a: &[f32], b: &[f32], m: usize, k: usize, n: usize) -> Vec<f3
     c
 }
 
-/// The transpose of the row-major `[rows, cols]` matrix `x`: `[cols, rows]`, row-major.
-pub(super) fn transpose(x: &[f32], rows: usize, cols: usize) -> Vec<f32> {
-    assert_eq!(x.len(), rows * cols, "x is [rows, cols]");
-    let mut t = vec![0.0_f32; x.len()];
-    for (i, row) in x.chunks_exact(cols.max(1)).enumerate() {
-        for (j, &v) in row.iter().enumerate() {
-            t[j * rows + i] = v;
-        }
-    }
-    t
-}
-
 /// Rows of a tile: 8 groups of [`GROUP`] rows.
 const TILE_ROWS: usize = 8 * GROUP;
 
@@ -253,11 +241,5 @@ mod tests {
                 .zip(&scalar)
                 .all(|(x, y)| x.to_bits() == y.to_bits())
         );
-    }
-
-    #[test]
-    fn transpose_swaps_the_axes() {
-        let x: Vec<f32> = (0..6).map(|i| i as f32).collect();
-        assert_eq!(transpose(&x, 2, 3), vec![0.0, 3.0, 1.0, 4.0, 2.0, 5.0]);
     }
 }

@@ -16,8 +16,9 @@ use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{Autodiff, Flex};
 
-use super::gemm::{gemm, transpose};
+use super::gemm::gemm;
 use super::host::{contiguous, tensor, values};
+use crate::init::transpose;
 
 /// `x·W + b` on contiguous flex tensors: `[rows, out]`.
 pub(super) fn dense_forward(x: &FlexTensor, w: &FlexTensor, b: &FlexTensor) -> FlexTensor {
