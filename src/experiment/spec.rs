@@ -123,23 +123,28 @@ impl ExperimentSpec {
         Ok(spec)
     }
 
-    /// The runs: (configuration with seed and updates applied, run directory), configs outer,
-    /// seeds inner.
+    /// The runs: (configuration with seed and updates applied, run directory), seeds outer,
+    /// configs inner, so that an experiment stopped part-way holds every arm of its first seeds
+    /// (complete pairs) rather than every seed of its first arm.
     ///
     /// # Errors
     /// A configuration file that cannot be read.
     pub fn runs(&self) -> Result<Vec<(RunConfig, PathBuf)>> {
         let out = self.out.clone().unwrap_or_else(|| PathBuf::from("runs"));
+        let bases = self
+            .configs
+            .iter()
+            .map(|path| Ok((RunConfig::from_file(path)?, config_name(path))))
+            .collect::<Result<Vec<_>>>()?;
         let mut runs = Vec::new();
-        for path in &self.configs {
-            let base = RunConfig::from_file(path)?;
-            for &seed in &self.seeds {
+        for &seed in &self.seeds {
+            for (base, name) in &bases {
                 let mut cfg = base.clone();
                 cfg.train.seed = seed;
                 if let Some(u) = self.updates {
                     cfg.train.num_updates = u;
                 }
-                runs.push((cfg, out.join(format!("{}-seed{seed}", config_name(path)))));
+                runs.push((cfg, out.join(format!("{name}-seed{seed}"))));
             }
         }
         Ok(runs)

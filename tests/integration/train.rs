@@ -284,6 +284,35 @@ fn the_shipped_configs_parse() {
     }
 }
 
+/// The grid runs seeds outer, arms inner: an experiment stopped part-way holds complete pairs.
+#[test]
+fn an_experiment_runs_every_arm_of_a_seed_before_the_next_seed() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let spec = avn::experiment::ExperimentSpec::from_file(
+        &root.join("configs/experiments/unheard_schedule_cpu.toml"),
+    )
+    .unwrap();
+    let names: Vec<String> = spec
+        .runs()
+        .unwrap()
+        .iter()
+        .map(|(cfg, dir)| {
+            assert_eq!(cfg.train.num_updates, 2300);
+            dir.file_name().unwrap().to_string_lossy().into_owned()
+        })
+        .collect();
+    assert_eq!(names.len(), 15);
+    assert_eq!(
+        names[..4],
+        [
+            "av_nav_unheard_cpu-seed0",
+            "av_nav_augment_cpu-seed0",
+            "av_nav_afso_cpu-seed0",
+            "av_nav_unheard_cpu-seed1",
+        ]
+    );
+}
+
 /// A value that is only used at the end (the test's sound set) is refused before anything is
 /// written, so the corrected config then runs in the same `--out`; a folder with a run's
 /// leftovers but no `config.toml` is refused rather than overwritten.
