@@ -265,10 +265,12 @@ fn a_config_with_an_unknown_key_is_an_error_naming_it() {
 #[test]
 fn the_shipped_configs_parse() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    for entry in std::fs::read_dir(&root).unwrap() {
-        let p = entry.unwrap().path();
-        if p.is_file() {
-            avn::train::RunConfig::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+    for dir in [root.clone(), root.join("pilots")] {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let p = entry.unwrap().path();
+            if p.is_file() {
+                avn::train::RunConfig::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+            }
         }
     }
     // Experiments name their configs relative to the repository root (the tests' directory).
