@@ -56,6 +56,32 @@ fn draw_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ 
     }
 }
 
+/// Draws a `size` (width, height in pixels) picture with `draw` into memory, then writes it to
+/// `path` as a PNG through [`avn_rl::write_atomic`]: never half-written, never through a
+/// symlink planted at `path` (the file may lie in a run folder).
+fn render_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let draw_err = draw_error(path);
+    let mut rgb = vec![0_u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(|e| draw_err(&e))?;
+    }
+    let mut bytes = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut bytes, size.0, size.1);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(|e| draw_err(&e))?;
+        writer.write_image_data(&rgb).map_err(|e| draw_err(&e))?;
+    }
+    avn_rl::write_atomic(path, &bytes).map_err(|e| draw_err(&e))
+}
+
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -397,75 +423,76 @@ pub fn line_panels(path: &Path, panels: &[LinePanel], n_cols_grid: usize) -> Res
     let draw_err = draw_error(path);
     let cols = n_cols_grid.max(1);
     let rows = panels.len().div_ceil(cols).max(1);
-    let root = BitMapBackend::new(path, (420 * cols as u32, 300 * rows as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-    for (area, panel) in root.split_evenly((rows, cols)).iter().zip(panels) {
-        let pts = || {
-            panel
-                .series
-                .iter()
-                .flat_map(|(_, s)| s.iter())
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-        };
-        let (x0, x1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
-        let (y0, y1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-        let (x0, x1) = if x0 <= x1 {
-            (x0, x1.max(x0 + 1.0))
-        } else {
-            (0.0, 1.0)
-        };
-        let (y0, y1) = if y0 <= y1 {
-            let pad = ((y1 - y0) * 0.05).max(1e-6);
-            (y0 - pad, y1 + pad)
-        } else {
-            (0.0, 1.0)
-        };
-        let mut chart = ChartBuilder::on(area)
-            .caption(&panel.title, ("sans-serif", 18))
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(50)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| draw_err(&e))?;
-        let thousands = x1 >= 1e4;
-        let x_fmt = move |x: &f64| {
-            if thousands {
-                format!("{:.0}k", x / 1e3)
+    render_png(path, (420 * cols as u32, 300 * rows as u32), |root| {
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        for (area, panel) in root.split_evenly((rows, cols)).iter().zip(panels) {
+            let pts = || {
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|(_, s)| s.iter())
+                    .filter(|(x, y)| x.is_finite() && y.is_finite())
+            };
+            let (x0, x1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+            let (y0, y1) = pts().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+            let (x0, x1) = if x0 <= x1 {
+                (x0, x1.max(x0 + 1.0))
             } else {
-                format!("{x:.0}")
-            }
-        };
-        chart
-            .configure_mesh()
-            .x_desc(panel.x_label.as_str())
-            .x_label_formatter(&x_fmt)
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| draw_err(&e))?;
-        for (k, (name, s)) in panel.series.iter().enumerate() {
-            let c = colours[k % colours.len()];
-            let points: Vec<(f64, f64)> = s
-                .iter()
-                .copied()
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-                .collect();
+                (0.0, 1.0)
+            };
+            let (y0, y1) = if y0 <= y1 {
+                let pad = ((y1 - y0) * 0.05).max(1e-6);
+                (y0 - pad, y1 + pad)
+            } else {
+                (0.0, 1.0)
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, ("sans-serif", 18))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(50)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| draw_err(&e))?;
+            let thousands = x1 >= 1e4;
+            let x_fmt = move |x: &f64| {
+                if thousands {
+                    format!("{:.0}k", x / 1e3)
+                } else {
+                    format!("{x:.0}")
+                }
+            };
             chart
-                .draw_series(LineSeries::new(points, c.stroke_width(2)))
-                .map_err(|e| draw_err(&e))?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
-        }
-        if panel.series.len() > 1 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 12))
+                .configure_mesh()
+                .x_desc(panel.x_label.as_str())
+                .x_label_formatter(&x_fmt)
+                .label_style(("sans-serif", 12))
                 .draw()
                 .map_err(|e| draw_err(&e))?;
+            for (k, (name, s)) in panel.series.iter().enumerate() {
+                let c = colours[k % colours.len()];
+                let points: Vec<(f64, f64)> = s
+                    .iter()
+                    .copied()
+                    .filter(|(x, y)| x.is_finite() && y.is_finite())
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(points, c.stroke_width(2)))
+                    .map_err(|e| draw_err(&e))?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+            }
+            if panel.series.len() > 1 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperLeft)
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 12))
+                    .draw()
+                    .map_err(|e| draw_err(&e))?;
+            }
         }
-    }
-    root.present().map_err(|e| draw_err(&e))
+        Ok(())
+    })
 }

@@ -6,9 +6,9 @@ use avn_env::metrics::Aggregate;
 
 use super::spec::{CheckpointPick, ExperimentSpec};
 use crate::train::{
-    Context, EvalRecord, Progress, Result, RunConfig, RunOptions, SetKeys, TrainError, World,
-    checkpoint_config, checkpoints, eval_episode_ids, evaluate_checkpoint, invalid, io,
-    tested_checkpoint, train,
+    Context, EvalRecord, FolderLock, Progress, Result, RunConfig, RunOptions, SetKeys, TrainError,
+    World, check_run_settings, checkpoint_config, checkpoints, eval_episode_ids,
+    evaluate_checkpoint, invalid, io, tested_checkpoint, train,
 };
 
 /// What is done with a run of the grid.
@@ -72,20 +72,46 @@ pub fn run_experiment(
     events: &mut dyn FnMut(RunEvent<'_>),
 ) -> Result<Vec<PathBuf>> {
     let runs = spec.runs()?;
-    // Every extra evaluation is checked in every run's world before the first update, so that
-    // a bad set fails now rather than after hours of training.
+    // Every run's settings, its validation and test sets and every extra evaluation are checked
+    // in every run's world before the first update, so that a bad second config fails now
+    // rather than after the first has trained for hours.
     for (cfg, dir) in &runs {
-        let world = World::new(cfg).context_with(|| format!("run {}", dir.display()))?;
+        let context = || format!("run {}", dir.display());
+        check_run_settings(cfg).context_with(context)?;
+        let world = World::new(cfg).context_with(context)?;
+        let e = &cfg.eval;
+        for (keys, scenes, sounds, n) in [
+            (SetKeys::VAL, &e.val_scenes, &e.val_sounds, e.val_episodes),
+            (
+                SetKeys::TEST,
+                &e.test_scenes,
+                &e.test_sounds,
+                e.test_episodes,
+            ),
+        ] {
+            if n > 0 {
+                world
+                    .check_set(keys, scenes, sounds, n)
+                    .context_with(context)?;
+            }
+        }
         for e in &spec.evaluations {
             world
                 .check_set(SetKeys::EXPERIMENT, &e.scenes, &e.sounds, e.episodes)
                 .context_with(|| format!("evaluation {:?}", e.name))?;
         }
     }
+    // One `avn experiment` per grid folder at a time (each run's folder is locked by `train`).
+    let out = spec.out.clone().unwrap_or_else(|| PathBuf::from("runs"));
+    std::fs::create_dir_all(&out).map_err(io(&out))?;
+    let _grid_lock = FolderLock::acquire(&out)?;
     let total = runs.len();
     let mut dirs = Vec::with_capacity(total);
     for (index, (cfg, dir)) in runs.into_iter().enumerate() {
         let config_path = dir.join("config.toml");
+        // A run interrupted before its first checkpoint is started again from its own
+        // config.toml (`train` with `resume` and no checkpoint), under its lock.
+        let mut restart = false;
         let status = if !config_path.exists() {
             RunStatus::Fresh
         } else {
@@ -100,8 +126,7 @@ pub fn run_experiment(
             if finished(&cfg, &dir)? {
                 RunStatus::Done
             } else if checkpoints(&dir)?.is_empty() {
-                // Interrupted before its first checkpoint: nothing to continue from.
-                std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
+                restart = true;
                 RunStatus::Fresh
             } else if resume {
                 RunStatus::Resumed
@@ -121,7 +146,7 @@ pub fn run_experiment(
         if status != RunStatus::Done {
             let opts = RunOptions {
                 out: dir.clone(),
-                resume: status == RunStatus::Resumed,
+                resume: restart || status == RunStatus::Resumed,
                 tensorboard,
                 device: None,
             };

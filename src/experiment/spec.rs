@@ -91,6 +91,16 @@ impl ExperimentSpec {
         if spec.configs.is_empty() || spec.seeds.is_empty() {
             return Err(bad("an experiment needs at least one config and one seed".into()).into());
         }
+        let mut seeds = spec.seeds.clone();
+        seeds.sort_unstable();
+        if let Some(w) = seeds.windows(2).find(|w| w[0] == w[1]) {
+            return Err(bad(format!(
+                "seed {} is listed twice: each seed is one run, and a repeated one would count \
+                 one run as two in the statistics",
+                w[0]
+            ))
+            .into());
+        }
         let mut names: Vec<String> = spec.configs.iter().map(|c| config_name(c)).collect();
         names.sort();
         if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {

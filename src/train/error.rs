@@ -62,6 +62,17 @@ pub enum TrainError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A run folder (or an experiment's grid folder) another process is using.
+    #[error(
+        "{dir} is in use by {holder} (it holds the folder's lock, .avn.lock): wait for it to \
+         finish or stop it; two processes writing one run would mix their checkpoints and metrics"
+    )]
+    Locked {
+        /// The folder.
+        dir: PathBuf,
+        /// Who holds it: `process <pid>`.
+        holder: String,
+    },
     /// An error with what was being done.
     #[error("{context}: {source}")]
     Context {

@@ -14,6 +14,7 @@ mod envs;
 mod error;
 mod evaluate;
 mod fingerprint;
+mod lock;
 mod record;
 mod run;
 mod run_checks;
@@ -50,8 +51,10 @@ pub use evaluate::{
     load_checkpoint_model, load_checkpoint_model_on,
 };
 pub use fingerprint::{FINGERPRINT_UPDATES, fingerprints};
+pub use lock::{FolderLock, LOCK_FILE};
 pub use record::{BuildInfo, EpisodeId, EvalRecord};
 pub use run::{Progress, RunOptions, RunSummary, train};
+pub use run_checks::check_run_settings;
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use sets::SetKeys;
 pub use tensorboard::{TensorBoardLog, tag_of};

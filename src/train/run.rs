@@ -1,11 +1,10 @@
 //! A training run in a run directory: the resolved config, `metrics.jsonl`, checkpoints
 //! (`ckpt-<update>.avnckpt`, `best.avnckpt`), `curves.png`, and the final test in `test.json`.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use avn_env::metrics::Aggregate;
-use avn_rl::UpdateReport;
+use avn_rl::{AppendFile, UpdateReport};
 
 use super::agents::{ForAgent, RunAgent};
 use super::choices::DeviceChoice;
@@ -14,9 +13,13 @@ use super::curves::draw_curves;
 use super::envs::eval_episode_ids;
 use super::error::{Context, Result, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model_on};
+use super::lock::FolderLock;
 use super::record::EvalRecord;
-use super::run_checks::{check_run_settings, refuse_restart_of_a_run_that_had_checkpoints};
-use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to, tested_checkpoint};
+use super::run_checks::{
+    check_new_run_folder, check_run_settings, refuse_links_in_run,
+    refuse_restart_of_a_run_that_had_checkpoints, run_tested_checkpoint,
+};
+use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to};
 use super::sets::SetKeys;
 use super::tensorboard::TensorBoardLog;
 use super::trainer::build_trainer;
@@ -95,6 +98,22 @@ pub fn train(
 ) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
+    // A resumed run is locked before anything of it is read; a new one once its folder is
+    // made (train_agent), after every check that needs no folder.
+    let _lock = if opts.resume {
+        if !dir.is_dir() {
+            return Err(invalid(
+                "--resume",
+                dir.display(),
+                "is not a folder (a run folder made by `avn train --out`)",
+            ));
+        }
+        let lock = FolderLock::acquire(dir)?;
+        refuse_links_in_run(dir)?;
+        Some(lock)
+    } else {
+        None
+    };
     let mut cfg = if opts.resume {
         let cfg = RunConfig::from_file(&config_path)
             .context_with(|| format!("--resume {}: the run's config", dir.display()))?;
@@ -102,27 +121,7 @@ pub fn train(
             .context_with(|| format!("--resume {}: the run's config.toml", dir.display()))?;
         cfg
     } else {
-        let leftovers =
-            dir.is_dir() && (dir.join("metrics.jsonl").exists() || !checkpoints(dir)?.is_empty());
-        if config_path.exists() || leftovers {
-            return Err(invalid(
-                "--out",
-                dir.display(),
-                "already holds a run (config.toml, metrics.jsonl or checkpoints); pass --resume \
-                 to continue it or choose another --out",
-            ));
-        }
-        if dir.is_dir() && std::fs::read_dir(dir).map_err(io(dir))?.next().is_some() {
-            return Err(invalid(
-                "--out",
-                dir.display(),
-                "is a folder that is not empty and holds no avn run; a run writes its files \
-                 into a new or empty folder",
-            ));
-        }
-        if dir.exists() && !dir.is_dir() {
-            return Err(invalid("--out", dir.display(), "is a file, not a folder"));
-        }
+        check_new_run_folder(dir)?;
         check_run_settings(&cfg)?;
         cfg
     };
@@ -155,6 +154,8 @@ fn train_agent<A: RunAgent>(
 ) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
+    // A new run's lock (a resumed run's is held by `train`), for the rest of the run.
+    let mut _lock: Option<FolderLock> = None;
     // A run stopped before its first checkpoint has nothing to continue from: --resume starts
     // it again from its config.toml, dropping the metrics of the lost updates.
     let ckpts = if opts.resume {
@@ -204,20 +205,27 @@ fn train_agent<A: RunAgent>(
             }
         }
         let trainer = build_trainer::<A>(&cfg, &world)?;
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
-        let metrics = dir.join("metrics.jsonl");
-        if opts.resume && metrics.exists() {
-            std::fs::remove_file(&metrics).map_err(io(&metrics))?;
+        if !opts.resume {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+            _lock = Some(FolderLock::acquire(dir)?);
+            // Again under the lock: another process may have started a run here meanwhile.
+            check_new_run_folder(dir)?;
+        }
+        // A restart (a run stopped before its first checkpoint) drops what that run wrote: the
+        // metrics of its lost updates and a best checkpoint from before its first numbered one
+        // (the same updates write it again).
+        if opts.resume {
+            for stale in [dir.join("metrics.jsonl"), dir.join("best.avnckpt")] {
+                if stale.exists() {
+                    std::fs::remove_file(&stale).map_err(io(&stale))?;
+                }
+            }
         }
         avn_rl::write_atomic(&config_path, cfg.to_toml().as_bytes())?;
         (trainer, RunState::default(), world)
     };
     let metrics_path = dir.join("metrics.jsonl");
-    let mut metrics = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&metrics_path)
-        .map_err(io(&metrics_path))?;
+    let mut metrics = AppendFile::open(&metrics_path)?;
     let mut tensorboard = if opts.tensorboard {
         Some(TensorBoardLog::create(dir)?)
     } else {
@@ -284,7 +292,7 @@ fn train_agent<A: RunAgent>(
             line["val_stop_hops"] = agg.mean_stop_hops().into();
             line["val_goal_visited"] = agg.goal_visited.mean.into();
         }
-        writeln!(metrics, "{line}").map_err(io(&metrics_path))?;
+        metrics.append(format!("{line}\n").as_bytes())?;
         if let Some(tb) = &mut tensorboard {
             tb.write_line(&line)?;
         }
@@ -295,17 +303,21 @@ fn train_agent<A: RunAgent>(
             state.best_update = Some(done);
         }
         let extra = serde_json::to_value(state)?;
+        // The best checkpoint is written before the numbered one whose state names it: a crash
+        // between the two leaves an older numbered checkpoint, and the resumed run repeats this
+        // update bit for bit, validates the same and writes the same best again. (The other
+        // order let a crash leave a numbered checkpoint naming a best that was never written.)
+        if improved {
+            trainer.save_checkpoint(&dir.join("best.avnckpt"), extra.clone())?;
+        }
         if done % cfg.train.checkpoint_interval == 0 || done == total {
-            trainer.save_checkpoint(&dir.join(ckpt_name(done)), extra.clone())?;
+            trainer.save_checkpoint(&dir.join(ckpt_name(done)), extra)?;
             if let Some(keep) = cfg.train.keep_checkpoints {
                 for (_, old) in checkpoints(dir)?.into_iter().skip(keep) {
                     std::fs::remove_file(&old).map_err(io(&old))?;
                 }
             }
             draw_curves(&metrics_path, &dir.join("curves.png"))?;
-        }
-        if improved {
-            trainer.save_checkpoint(&dir.join("best.avnckpt"), extra)?;
         }
         progress(Progress {
             report: &report,
@@ -315,7 +327,7 @@ fn train_agent<A: RunAgent>(
         });
     }
     draw_curves(&metrics_path, &dir.join("curves.png"))?;
-    let tested = tested_checkpoint(dir)?;
+    let tested = run_tested_checkpoint(dir, state.best_update)?;
     let mut test = None;
     if cfg.eval.test_episodes > 0
         && let Some(ckpt) = &tested

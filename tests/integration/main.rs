@@ -7,6 +7,8 @@ mod afso;
 mod av_wan;
 mod cli;
 mod configs;
+#[cfg(feature = "fault-injection")]
+mod crash;
 mod data_parallel;
 mod goldens;
 mod kernels;
@@ -14,6 +16,7 @@ mod pretrained;
 mod probe;
 mod report;
 mod resume;
+mod run_folder;
 mod soundspaces;
 mod tidy;
 mod toy_agent;

@@ -84,8 +84,9 @@ pub(crate) fn learning_lines(dir: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
-/// A run directory as it was after update 2 of `run`'s 3: its config, metrics and the first two
-/// checkpoints (the copied metrics still hold update 2's line, which resuming must drop).
+/// A run directory as it was after update 2 of `run`'s 3: its config, metrics, the first two
+/// checkpoints and, for a run that validates, the best one (from the validation at update 2,
+/// the run's only one; the copied metrics still hold update 2's line, which resuming must drop).
 pub(crate) fn copy_up_to_update_2(run: &Path, to: &Path) {
     std::fs::create_dir(to).unwrap();
     for f in [
@@ -95,6 +96,11 @@ pub(crate) fn copy_up_to_update_2(run: &Path, to: &Path) {
         "ckpt-2.avnckpt",
     ] {
         std::fs::copy(run.join(f), to.join(f)).unwrap();
+    }
+    let best = run.join("best.avnckpt");
+    if best.exists() {
+        assert_eq!(avn::rl::checkpoint_update(&best).unwrap(), 2);
+        std::fs::copy(&best, to.join("best.avnckpt")).unwrap();
     }
 }
 
@@ -649,8 +655,10 @@ fn a_resume_is_checked_like_a_new_run_and_never_restarts_a_run_that_had_checkpoi
         to
     };
     let files = |dir: &Path| {
+        // The folder's lock file (made by the refused resume's lock) is not the run's.
         let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
             .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name() != avn::train::LOCK_FILE)
             .map(|e| {
                 let p = e.unwrap().path();
                 (

@@ -8,7 +8,6 @@
 //! length, optimizer length, FNV-1a 64 of the three parts), then the JSON state, the model's
 //! burnpack bytes and the optimizer's burnpack bytes.
 
-use std::io::Write;
 use std::path::Path;
 
 use avn_core::seed::SplitMixRng;
@@ -18,6 +17,7 @@ use burn::optim::AdamConfig;
 use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
 
+use crate::files::write_atomic;
 use crate::input::{PolicyAction, PolicyInput};
 use crate::obs::ObsField;
 use crate::trainer::Trainer;
@@ -71,34 +71,6 @@ fn fnv1a(parts: &[&[u8]]) -> u64 {
         }
     }
     h
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder, flushed and
-/// synced, then renamed over `path`, and the folder synced so that the rename itself survives a
-/// power cut (where the platform lets a folder be opened; elsewhere the rename is left to the OS).
-///
-/// # Errors
-/// [`Error::Io`] naming the file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp"));
-    let mut f = std::fs::File::create(&tmp).map_err(Error::io(&tmp))?;
-    f.write_all(bytes).map_err(Error::io(&tmp))?;
-    f.sync_all().map_err(Error::io(&tmp))?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(Error::io(path))?;
-    if let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        dir
-    }) {
-        d.sync_all().map_err(Error::io(dir))?;
-    }
-    Ok(())
 }
 
 fn bad(path: &Path, reason: impl Into<String>) -> Error {
@@ -309,6 +281,21 @@ where
 pub fn weights_only(path: &Path) -> Result<Vec<u8>> {
     let (json, model, _) = read_parts(path)?;
     Ok(frame_checkpoint(&json, &model, &[]))
+}
+
+/// The number of updates a checkpoint was saved after (its state's `update`), read without
+/// loading the model.
+///
+/// # Errors
+/// [`Error::Checkpoint`] for a truncated or corrupt file; [`Error::Io`].
+pub fn checkpoint_update(path: &Path) -> Result<u64> {
+    let (json, _, _) = read_parts(path)?;
+    #[derive(serde::Deserialize)]
+    struct Update {
+        update: u64,
+    }
+    let u: Update = serde_json::from_slice(&json).map_err(|e| bad(path, format!("state: {e}")))?;
+    Ok(u.update)
 }
 
 /// Loads only the model of a checkpoint into `model` (for evaluation), with the caller's extra
