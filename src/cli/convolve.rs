@@ -71,6 +71,18 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
             })
             .collect(),
     };
+    // The inputs are bounded (avn_core::limits::MAX_SAMPLE_MAGNITUDE), so this holds; checked
+    // anyway, so that a NaN file is never written with a message of success.
+    for (c, ch) in channels.iter().enumerate() {
+        if let Some(k) = ch.iter().position(|v| !v.is_finite()) {
+            anyhow::bail!(
+                "the convolution of {} with {} is not finite at sample {k} of channel {c}; \
+                 nothing was written",
+                args.source.display(),
+                args.rir.display()
+            );
+        }
+    }
     let out = AudioBuffer::new(rir.sample_rate(), channels)?;
     write_wav(&args.output, &out).with_context(|| "writing the convolved audio")?;
     eprintln!(

@@ -92,6 +92,7 @@ pub fn write_report(
     out: &Path,
     opts: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
+    refuse_to_overwrite(out)?;
     let rows = compare_rows(dirs)?;
     let scratch = Scratch::new(out)?;
     let mut body = format!(
@@ -111,7 +112,7 @@ pub fn write_report(
         episodes += n;
     }
     let page = html::page("avn report", &body);
-    std::fs::write(out, &page).map_err(io_err(out))?;
+    avn_rl::write_atomic(out, page.as_bytes()).map_err(|e| ReportError::Run(TrainError::Rl(e)))?;
     Ok(ReportSummary {
         path: out.to_owned(),
         runs: dirs.len(),
@@ -120,7 +121,32 @@ pub fn write_report(
     })
 }
 
-/// A folder for the pictures and videos made on the way, removed when the report is done.
+/// `-o` may replace an earlier report, never another file: a run's `config.toml`, a
+/// checkpoint or a paper that happens to sit at that path.
+fn refuse_to_overwrite(out: &Path) -> Result<(), ReportError> {
+    let Ok(meta) = std::fs::symlink_metadata(out) else {
+        return Ok(());
+    };
+    // An earlier report begins as every page does, up to its body.
+    let page = html::page("avn report", "");
+    let head = &page[..page.find("<body>").unwrap_or(page.len())];
+    let is_report =
+        meta.is_file() && std::fs::read(out).is_ok_and(|b| b.starts_with(head.as_bytes()));
+    if is_report {
+        return Ok(());
+    }
+    Err(ReportError::Io {
+        path: out.to_owned(),
+        source: std::io::Error::other(
+            "exists and is not an avn report; -o replaces only an earlier report (choose \
+             another file name)",
+        ),
+    })
+}
+
+/// A folder for the pictures and videos made on the way (`.<page>.parts` beside the page),
+/// made new and removed when the report is done; one that exists already is not this
+/// report's, and is left alone.
 pub(super) struct Scratch(PathBuf);
 
 impl Scratch {
@@ -130,7 +156,20 @@ impl Scratch {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         let dir = out.with_file_name(format!(".{name}.parts"));
-        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        std::fs::create_dir(&dir).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::AlreadyExists {
+                ReportError::Io {
+                    path: dir.clone(),
+                    source: std::io::Error::other(
+                        "exists already (left by a report that was stopped, or not avn's): \
+                         remove it or choose another -o; avn does not delete a folder it did \
+                         not make",
+                    ),
+                }
+            } else {
+                io_err(&dir)(e)
+            }
+        })?;
         Ok(Self(dir))
     }
 

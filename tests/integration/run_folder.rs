@@ -146,3 +146,42 @@ fn an_experiment_grid_is_checked_whole_before_its_first_run() {
         "the first run trained before the bad second config was found"
     );
 }
+
+/// Finding 9: `avn report -o` replaces an earlier report, never a run's own file, and leaves a
+/// `.OUT.parts` folder it did not make (and its contents) alone.
+#[test]
+fn a_report_never_overwrites_a_file_that_is_not_a_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = train_run(
+        tmp.path(),
+        "r",
+        &TINY.replace("num_updates = 3", "num_updates = 1"),
+    );
+    let report = |out: &Path| {
+        avn(&[
+            "report",
+            run.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--episodes",
+            "0",
+        ])
+    };
+    let cfg = run.join("config.toml");
+    let before = std::fs::read(&cfg).unwrap();
+    fails_with(&report(&cfg), &["not an avn report"]);
+    assert_eq!(std::fs::read(&cfg).unwrap(), before);
+
+    let page = tmp.path().join("page.html");
+    let parts = tmp.path().join(".page.html.parts");
+    std::fs::create_dir(&parts).unwrap();
+    std::fs::write(parts.join("mine.txt"), b"keep").unwrap();
+    fails_with(&report(&page), &["exists already"]);
+    assert_eq!(std::fs::read(parts.join("mine.txt")).unwrap(), b"keep");
+    std::fs::remove_dir_all(&parts).unwrap();
+
+    ok(&report(&page));
+    // An earlier report is replaced.
+    ok(&report(&page));
+    assert!(!parts.exists());
+}

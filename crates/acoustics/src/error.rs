@@ -63,6 +63,37 @@ pub enum Error {
         /// The value.
         value: f32,
     },
+    /// A WAV file holds a sample beyond [`avn_core::limits::MAX_SAMPLE_MAGNITUDE`].
+    #[error(
+        "{}: sample {index} of channel {channel} is {value}, beyond ±{max} (60 dB above full \
+         scale): not audio avn can convolve without overflowing",
+        path.display()
+    )]
+    SampleTooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The channel (from 0).
+        channel: usize,
+        /// The frame (from 0).
+        index: usize,
+        /// The value.
+        value: f32,
+        /// The limit.
+        max: f32,
+    },
+    /// A WAV file's header announces more samples than avn reads.
+    #[error(
+        "{}: {samples} samples (all channels) is more than the {max} one audio file may hold",
+        path.display()
+    )]
+    TooManySamples {
+        /// The file.
+        path: PathBuf,
+        /// Its samples, all channels.
+        samples: u64,
+        /// The limit.
+        max: u64,
+    },
     /// A WAV file holds no samples.
     #[error("{}: the file holds zero samples", path.display())]
     Empty {

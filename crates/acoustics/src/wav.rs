@@ -4,7 +4,7 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter};
 use std::path::Path;
 
-use avn_core::limits::MAX_SAMPLE_RATE_HZ;
+use avn_core::limits::{MAX_AUDIO_SAMPLES, MAX_SAMPLE_MAGNITUDE, MAX_SAMPLE_RATE_HZ};
 use avn_core::{AudioBuffer, SampleRate};
 
 use crate::{Error, Result};
@@ -51,7 +51,9 @@ impl ChannelRule {
 /// [`Error::Io`] when the file cannot be opened, [`Error::Wav`] when it is not a WAV, is
 /// truncated or uses an unsupported encoding, [`Error::ZeroSampleRate`],
 /// [`Error::SampleRateTooHigh`] above [`MAX_SAMPLE_RATE_HZ`], [`Error::Empty`] for a file with
-/// zero samples, [`Error::NonFiniteSample`] for a NaN or infinite sample, and
+/// zero samples, [`Error::NonFiniteSample`] for a NaN or infinite sample,
+/// [`Error::SampleTooLarge`] beyond [`MAX_SAMPLE_MAGNITUDE`], [`Error::TooManySamples`] beyond
+/// [`MAX_AUDIO_SAMPLES`] (from the header, before decoding), and
 /// [`Error::ChannelCount`] when `channels` rejects its channel count. Every error names the file.
 pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBuffer> {
     let path = path.as_ref();
@@ -82,6 +84,13 @@ pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBu
             got: spec.channels,
         });
     }
+    if u64::from(reader.len()) > MAX_AUDIO_SAMPLES {
+        return Err(Error::TooManySamples {
+            path: path.into(),
+            samples: u64::from(reader.len()),
+            max: MAX_AUDIO_SAMPLES,
+        });
+    }
     let interleaved: Vec<f32> = match spec.sample_format {
         hound::SampleFormat::Float => reader.samples::<f32>().collect::<Result<_, _>>(),
         hound::SampleFormat::Int => {
@@ -108,6 +117,18 @@ pub fn read_wav(path: impl AsRef<Path>, channels: ChannelRule) -> Result<AudioBu
             channel: k % n_ch,
             index: k / n_ch,
             value: interleaved[k],
+        });
+    }
+    if let Some(k) = interleaved
+        .iter()
+        .position(|x| x.abs() > MAX_SAMPLE_MAGNITUDE)
+    {
+        return Err(Error::SampleTooLarge {
+            path: path.into(),
+            channel: k % n_ch,
+            index: k / n_ch,
+            value: interleaved[k],
+            max: MAX_SAMPLE_MAGNITUDE,
         });
     }
     let n_frames = interleaved.len() / n_ch;

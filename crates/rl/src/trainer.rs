@@ -307,12 +307,13 @@ where
 }
 
 /// Refuses a rollout whose storage (with the minibatch copies PPO makes of it, about twice the
-/// rollout) would not fit the machine's memory, before anything is allocated.
+/// rollout) would not fit the memory this process may use (the smallest of the machine's, the
+/// cgroup's and `RLIMIT_AS`), before anything is allocated.
 fn check_rollout_memory(layout: ObsLayout, steps: usize, n: usize, hidden: usize) -> Result<()> {
     let per_slot = layout.row_len() + 5;
     let bytes =
         (steps as u128 + 1) * n as u128 * per_slot as u128 * 4 * 2 + n as u128 * hidden as u128 * 8;
-    let limit = avn_core::limits::physical_memory_bytes().map_or(u128::from(u64::MAX), u128::from);
+    let limit = avn_core::limits::usable_memory_bytes().map_or(u128::from(u64::MAX), u128::from);
     if bytes > limit {
         return Err(Error::InvalidConfig {
             name: "train.num_steps × train.n_envs",
@@ -320,7 +321,8 @@ fn check_rollout_memory(layout: ObsLayout, steps: usize, n: usize, hidden: usize
                 "{steps} × {n} (about {:.1} GiB of rollout storage)",
                 bytes as f64 / f64::from(1u32 << 30)
             ),
-            reason: "does not fit this machine's memory; lower num_steps or n_envs",
+            reason: "does not fit the memory this process may use (the machine's, its cgroup's \
+                     limit or ulimit -v); lower num_steps or n_envs",
         });
     }
     Ok(())

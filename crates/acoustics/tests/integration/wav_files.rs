@@ -218,3 +218,47 @@ fn nan_and_infinite_samples_are_refused_naming_where() {
         assert!(msg.contains(&format!("bad{i}.wav")), "{msg}");
     }
 }
+
+/// Finite samples too large to convolve (3e38 and 1e36 made all-NaN output before) are refused
+/// naming the file and the sample; ±1000 (60 dB above full scale) is the limit.
+#[test]
+fn samples_beyond_the_magnitude_limit_are_refused_naming_where() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, bad) in [3e38_f32, 1e36, -1000.5].into_iter().enumerate() {
+        let p = dir.path().join(format!("huge{i}.wav"));
+        let mut x = vec![0.1_f32; 40];
+        x[21] = bad;
+        write_wav(&p, &AudioBuffer::new(SampleRate(16_000), vec![x]).unwrap()).unwrap();
+        let e = read_wav(&p, ChannelRule::Any).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(
+                e,
+                Error::SampleTooLarge {
+                    index: 21,
+                    channel: 0,
+                    ..
+                }
+            ),
+            "{msg}"
+        );
+        assert!(msg.contains(&format!("huge{i}.wav")), "{msg}");
+    }
+    let p = dir.path().join("loud.wav");
+    let x = vec![1000.0_f32, -999.0, 0.5];
+    write_wav(&p, &AudioBuffer::new(SampleRate(16_000), vec![x]).unwrap()).unwrap();
+    assert!(read_wav(&p, ChannelRule::Any).is_ok());
+}
+
+/// A header announcing more samples than the cap (here 4 GB of data) is refused from the
+/// header, before anything is decoded or allocated.
+#[test]
+fn a_header_announcing_too_many_samples_is_refused_before_decoding() {
+    let mut bytes = valid_bytes(1, 16_000, 10);
+    // The canonical header's data size at bytes 40..44, and the RIFF size at 4..8.
+    assert_eq!(&bytes[36..40], b"data");
+    bytes[40..44].copy_from_slice(&0xFFFF_FFF0_u32.to_le_bytes());
+    bytes[4..8].copy_from_slice(&0xFFFF_FFF8_u32.to_le_bytes());
+    let (e, msg) = err_of(&bytes, ChannelRule::Any);
+    assert!(matches!(e, Error::TooManySamples { .. }), "{msg}");
+}

@@ -101,6 +101,21 @@ impl RawEpisode {
                 what("info.sound")
             ))
         })?;
+        // A sound is a file of ROOT/sounds/1s_all: a plain name, so that an episode file cannot
+        // have a file outside the dataset read (`/abs/path`, `../../..`), and a name that can
+        // make part of a file name (the videos of `avn eval --videos`).
+        let plain = !sound.is_empty()
+            && sound != "."
+            && sound != ".."
+            && !sound.contains(['/', '\\', '\0'])
+            && !sound.contains(':');
+        if !plain {
+            return Err(bad(format!(
+                "{} = {sound:?}: must be a file name in sounds/1s_all (no folder, no \"..\", \
+                 not absolute)",
+                what("info.sound")
+            )));
+        }
         let g = scene.graph();
         let geodesic_m = match self.info.geodesic_distance {
             Some(d) if d.is_finite() && d >= 0.0 => d,
@@ -113,6 +128,12 @@ impl RawEpisode {
             None => g.geodesic_m(start, goal),
         };
         let (num_action, was_null) = match self.info.num_action {
+            Some(0) => {
+                return Err(bad(format!(
+                    "{} = 0: an episode needs at least one action (STOP)",
+                    what("num_action")
+                )));
+            }
             Some(n) => (n, false),
             None => (g.num_actions(start, heading, goal), true),
         };

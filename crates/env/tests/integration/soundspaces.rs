@@ -567,3 +567,40 @@ fn an_episode_file_inflating_past_the_limit_is_an_error_not_an_allocation() {
         "{e}"
     );
 }
+
+/// A sound outside the dataset (absolute, `..`, a folder) and `num_action = 0` are errors naming
+/// the episode file (issue 35, findings 5 and 10), before any file is read.
+#[test]
+fn an_episode_sound_outside_the_dataset_and_a_zero_action_count_are_errors() {
+    for (info, key) in [
+        (
+            r#""num_action": null, "sound": "/etc/hostname""#,
+            "info.sound",
+        ),
+        (
+            r#""num_action": null, "sound": "../../../etc/hostname""#,
+            "info.sound",
+        ),
+        (
+            r#""num_action": null, "sound": "speech/telephone""#,
+            "info.sound",
+        ),
+        (r#""num_action": null, "sound": "..""#, "info.sound"),
+        (r#""num_action": 0, "sound": "telephone""#, "num_action"),
+    ] {
+        let Some((_dir, layout)) = copy() else { return };
+        let path = layout.content_dir(SPLIT).join("fixtureScene.json.gz");
+        let text =
+            r#"{"episodes": [{"episode_id": "8", "scene_id": "fixtureScene/fixtureScene.glb",
+            "start_position": [3.0, 0.05, -2.0], "start_rotation": [0.0, 0.0, 0.0, 1.0],
+            "info": {"geodesic_distance": 5.0, INFO},
+            "goals": [{"position": [0.0, 0.05, -0.0], "radius": 1e-05}]}]}"#
+                .replace("INFO", info);
+        write_gz(&path, &text);
+        let e = load_err(&layout);
+        assert!(
+            e.contains("fixtureScene.json.gz") && e.contains(key) && e.contains("\"8\""),
+            "{info}: {e}"
+        );
+    }
+}
