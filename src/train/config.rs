@@ -113,6 +113,10 @@ pub struct WorldConfig {
     pub episodes_per_scene: usize,
     /// Episode limit in actions (500).
     pub max_steps: u32,
+    /// The reward per metre of geodesic distance gained; unset, the agent's own (SoundSpaces:
+    /// 1.0 for AV-NAV, 0.25 for AV-WaN, `docs/reference/av_wan_and_afso.md` §1.6).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance_reward_scale: Option<f32>,
 }
 
 impl Default for WorldConfig {
@@ -124,6 +128,7 @@ impl Default for WorldConfig {
             sounds: "heard".into(),
             episodes_per_scene: 200,
             max_steps: 500,
+            distance_reward_scale: None,
         }
     }
 }

@@ -25,6 +25,15 @@ pub fn check_run_settings(cfg: &RunConfig) -> Result<()> {
             "must be at least 1 (leave it out to keep every checkpoint)",
         ));
     }
+    if let Some(r) = cfg.world.distance_reward_scale
+        && !(r.is_finite() && r >= 0.0)
+    {
+        return Err(invalid(
+            "world.distance_reward_scale",
+            r,
+            "must be finite and at least 0",
+        ));
+    }
     cfg.ppo.validate(cfg.train.n_envs)?;
     Ok(())
 }

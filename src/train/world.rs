@@ -267,8 +267,13 @@ pub fn episodes(
 
 /// The task of `cfg`.
 pub fn task(cfg: &RunConfig) -> AudioGoalConfig {
+    let default = AudioGoalConfig::default();
     AudioGoalConfig {
         max_steps: cfg.world.max_steps,
-        ..AudioGoalConfig::default()
+        distance_reward_scale: cfg
+            .world
+            .distance_reward_scale
+            .unwrap_or(default.distance_reward_scale),
+        ..default
     }
 }

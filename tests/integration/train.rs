@@ -721,3 +721,46 @@ fn a_resume_is_checked_like_a_new_run_and_never_restarts_a_run_that_had_checkpoi
     );
     assert_eq!(files(&dir), before);
 }
+
+/// `world.distance_reward_scale` overrides the agent's own (AV-NAV 1.0, AV-WaN 0.25); a
+/// negative or non-finite value is refused naming the key.
+#[test]
+fn the_distance_reward_scale_is_a_setting_checked_before_training() {
+    let tmp = tempfile::tempdir().unwrap();
+    for bad in ["-1.0", "nan"] {
+        let cfg = tmp.path().join(format!("bad{bad}.toml"));
+        std::fs::write(
+            &cfg,
+            TINY.replace(
+                "[world]",
+                &format!("[world]\ndistance_reward_scale = {bad}"),
+            ),
+        )
+        .unwrap();
+        let o = train_into(&cfg, &tmp.path().join(format!("bad{bad}")));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains("world.distance_reward_scale"),
+            "{bad}: {err}"
+        );
+    }
+    let one = TINY.replace("num_updates = 3", "num_updates = 1");
+    let reward = |text: &str, name: &str| -> Vec<f64> {
+        let run = train_run(tmp.path(), name, text);
+        learning_lines(&run)
+            .iter()
+            .filter_map(|l| l["reward"].as_f64())
+            .collect()
+    };
+    let default = reward(&one, "default");
+    let same = reward(
+        &one.replace("[world]", "[world]\ndistance_reward_scale = 1.0"),
+        "same",
+    );
+    let double = reward(
+        &one.replace("[world]", "[world]\ndistance_reward_scale = 2.0"),
+        "double",
+    );
+    assert_eq!(default, same, "1.0 is AV-NAV's own scale");
+    assert_ne!(default, double);
+}

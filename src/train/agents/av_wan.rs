@@ -89,8 +89,9 @@ impl RunAgent for AvWan {
 
     fn task(cfg: &RunConfig) -> AudioGoalConfig {
         AudioGoalConfig {
-            // AV-WaN's train configs (`docs/reference/av_wan_and_afso.md` §1.6).
-            distance_reward_scale: 0.25,
+            // AV-WaN's train configs (`docs/reference/av_wan_and_afso.md` §1.6), unless the
+            // config sets its own.
+            distance_reward_scale: cfg.world.distance_reward_scale.unwrap_or(0.25),
             ..world::task(cfg)
         }
     }
