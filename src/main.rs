@@ -14,6 +14,10 @@ fn main() -> std::process::ExitCode {
     match cli::run(args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
+        Err(e) if is_stop(&e) => {
+            eprintln!("{}", chain_message(&e));
+            std::process::ExitCode::from(avn::train::EXIT_STOPPED)
+        }
         Err(e) => {
             eprintln!("error: {}", chain_message(&e));
             std::process::ExitCode::FAILURE
@@ -35,6 +39,14 @@ fn chain_message(e: &anyhow::Error) -> String {
         }
     }
     out
+}
+
+/// A run stopped by a signal with its checkpoint written (exit status 75, not 1).
+fn is_stop(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<avn::train::TrainError>()
+            .is_some_and(|t| t.stopped().is_some())
+    })
 }
 
 /// Output piped into `head` and closed early is not an error of ours.

@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use avn::train::{DeviceChoice, RunConfig, RunOptions, train};
+use avn::train::{DeviceChoice, RunConfig, RunOptions, StopRequest, train};
 
 use super::eval::{print_ends, print_table};
 use super::progress::{show_update, training_bar};
@@ -52,6 +52,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 resume: true,
                 tensorboard: !args.no_tensorboard,
                 device: args.device,
+                stop: StopRequest::on_signals()?,
             },
         ),
         (None, Some(path)) => {
@@ -81,6 +82,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
                 RunOptions {
                     tensorboard: !args.no_tensorboard,
                     device: args.device,
+                    stop: StopRequest::on_signals()?,
                     ..RunOptions::new(out)
                 },
             )

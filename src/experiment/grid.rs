@@ -6,8 +6,8 @@ use avn_env::metrics::Aggregate;
 
 use super::spec::{CheckpointPick, ExperimentSpec};
 use crate::train::{
-    Context, EvalRecord, FolderLock, Progress, Result, RunConfig, RunOptions, SetKeys, TrainError,
-    World, check_run_settings, checkpoint_config, checkpoints, eval_episode_ids,
+    Context, EvalRecord, FolderLock, Progress, Result, RunConfig, RunOptions, SetKeys, StopRequest,
+    TrainError, World, check_run_settings, checkpoint_config, checkpoints, eval_episode_ids,
     evaluate_checkpoint, invalid, io, tested_checkpoint, train,
 };
 
@@ -45,8 +45,36 @@ pub enum RunEvent<'a> {
     },
 }
 
+/// Which part of an experiment's grid one call does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GridPart {
+    /// Every run, then the evaluations (one process for the whole grid).
+    #[default]
+    All,
+    /// Only the run of this grid index (from 0), started or continued, without evaluations:
+    /// one task of a cluster's job array (`avn experiment --run N`).
+    Run(usize),
+    /// Only the evaluations of finished runs (`avn experiment --collect`, the job after the
+    /// array); an unfinished run is an error naming it.
+    Collect,
+}
+
+/// How [`run_experiment`] runs.
+#[derive(Clone, Debug, Default)]
+pub struct GridOptions {
+    /// Continue unfinished runs (without it an unfinished run is an error, so that a second
+    /// invocation never silently extends a run). [`GridPart::Run`] always continues.
+    pub resume: bool,
+    /// Write TensorBoard event files into each run directory.
+    pub tensorboard: bool,
+    /// A stop request passed to each run ([`crate::train::RunOptions::stop`]).
+    pub stop: StopRequest,
+    /// Which part of the grid.
+    pub part: GridPart,
+}
+
 /// Whether the run in `dir` has all its updates and, when configured, its test.
-fn finished(cfg: &RunConfig, dir: &Path) -> Result<bool> {
+pub(crate) fn finished(cfg: &RunConfig, dir: &Path) -> Result<bool> {
     let last = checkpoints(dir)?.first().map(|c| c.0);
     Ok(last == Some(cfg.train.num_updates)
         && (cfg.eval.test_episodes == 0 || dir.join("test.json").exists()))
@@ -57,21 +85,34 @@ fn refuse(dir: &Path, reason: &str) -> TrainError {
 }
 
 /// Trains every run of `spec` that is not finished and evaluates each run's tested checkpoint
-/// on the spec's extra evaluations (skipping those already written). An unfinished run is
-/// continued only with `resume`; without it, it is an error, so that a second invocation never
-/// silently extends a run. A run directory made from another configuration is refused. With
-/// `tensorboard`, each run writes TensorBoard event files into its directory.
-/// Returns the run directories, in grid order.
+/// on the spec's extra evaluations (skipping those already written), or the part of that
+/// `opts.part` names. A run directory made from another configuration is refused. One process
+/// at a time holds the grid folder ([`GridPart::Run`] holds only its run's folder, so that a
+/// job array's tasks run side by side).
+/// Returns the run directories, in grid order ([`GridPart::Run`]: the one run's).
 ///
 /// # Errors
-/// Configuration, training, evaluation and file errors, each naming the run.
+/// Configuration, training, evaluation and file errors, each naming the run;
+/// [`TrainError::Stopped`] when `opts.stop` stopped a run.
 pub fn run_experiment(
     spec: &ExperimentSpec,
-    resume: bool,
-    tensorboard: bool,
+    opts: &GridOptions,
     events: &mut dyn FnMut(RunEvent<'_>),
 ) -> Result<Vec<PathBuf>> {
-    let runs = spec.runs()?;
+    let mut runs = spec.runs()?;
+    let total = runs.len();
+    let mut first_index = 0;
+    if let GridPart::Run(i) = opts.part {
+        if i >= total {
+            return Err(invalid(
+                "--run",
+                i,
+                format!("the grid has {total} runs, numbered 0 to {}", total - 1),
+            ));
+        }
+        runs = vec![runs.swap_remove(i)];
+        first_index = i;
+    }
     // Every run's settings, its validation and test sets and every extra evaluation are checked
     // in every run's world before the first update, so that a bad second config fails now
     // rather than after the first has trained for hours.
@@ -104,10 +145,32 @@ pub fn run_experiment(
     // One `avn experiment` per grid folder at a time (each run's folder is locked by `train`).
     let out = spec.out.clone().unwrap_or_else(|| PathBuf::from("runs"));
     std::fs::create_dir_all(&out).map_err(io(&out))?;
-    let _grid_lock = FolderLock::acquire(&out)?;
-    let total = runs.len();
-    let mut dirs = Vec::with_capacity(total);
-    for (index, (cfg, dir)) in runs.into_iter().enumerate() {
+    let _grid_lock = match opts.part {
+        GridPart::Run(_) => None,
+        GridPart::All | GridPart::Collect => Some(FolderLock::acquire(&out)?),
+    };
+    if opts.part == GridPart::Collect {
+        let unfinished: Vec<String> = runs
+            .iter()
+            .filter(|(cfg, dir)| !finished(cfg, dir).unwrap_or(false))
+            .map(|(_, dir)| dir.display().to_string())
+            .collect();
+        if !unfinished.is_empty() {
+            return Err(invalid(
+                "--collect",
+                out.display(),
+                format!(
+                    "{} of {total} runs are not finished: {} (see `avn experiment SPEC --status`)",
+                    unfinished.len(),
+                    unfinished.join(", ")
+                ),
+            ));
+        }
+    }
+    let resume = opts.resume || matches!(opts.part, GridPart::Run(_));
+    let mut dirs = Vec::with_capacity(runs.len());
+    for (offset, (cfg, dir)) in runs.into_iter().enumerate() {
+        let index = first_index + offset;
         let config_path = dir.join("config.toml");
         // A run interrupted before its first checkpoint is started again from its own
         // config.toml (`train` with `resume` and no checkpoint), under its lock.
@@ -144,14 +207,19 @@ pub fn run_experiment(
             total,
         });
         if status != RunStatus::Done {
-            let opts = RunOptions {
+            let run_opts = RunOptions {
                 out: dir.clone(),
                 resume: restart || status == RunStatus::Resumed,
-                tensorboard,
+                tensorboard: opts.tensorboard,
                 device: None,
+                stop: opts.stop.clone(),
             };
-            train(cfg.clone(), &opts, &mut |p| events(RunEvent::Update(p)))
+            train(cfg.clone(), &run_opts, &mut |p| events(RunEvent::Update(p)))
                 .context_with(|| format!("run {}", dir.display()))?;
+        }
+        if matches!(opts.part, GridPart::Run(_)) {
+            dirs.push(dir);
+            continue;
         }
         for e in &spec.evaluations {
             let path = dir.join(format!("eval-{}.json", e.name));

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::slurm::SlurmSettings;
 use crate::train::{ConfigError, Result, RunConfig};
 
 /// An experiment: every configuration of `configs` trained with every seed of `seeds`, each
@@ -35,6 +36,9 @@ pub struct ExperimentSpec {
     /// Evaluations of each run's tested checkpoint beyond the run's own test.
     #[serde(default)]
     pub evaluations: Vec<Evaluation>,
+    /// What each task asks a Slurm cluster for (`avn experiment --slurm`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm: Option<SlurmSettings>,
 }
 
 /// One extra evaluation, written as `eval-<name>.json` in each run directory.

@@ -73,6 +73,19 @@ pub enum TrainError {
         /// Who holds it: `process <pid>`.
         holder: String,
     },
+    /// The run was stopped on request (a signal) after an update, with a checkpoint there.
+    #[error(
+        "{dir}: stopped by {signal} after update {update}, with a checkpoint there; \
+         `avn train --resume {dir}` continues it bit for bit"
+    )]
+    Stopped {
+        /// The run folder.
+        dir: PathBuf,
+        /// Updates done.
+        update: u64,
+        /// The signal's name.
+        signal: String,
+    },
     /// An error with what was being done.
     #[error("{context}: {source}")]
     Context {
@@ -81,6 +94,17 @@ pub enum TrainError {
         /// The error.
         source: Box<TrainError>,
     },
+}
+
+impl TrainError {
+    /// The stop inside this error (through its contexts), when it is one.
+    pub fn stopped(&self) -> Option<&TrainError> {
+        match self {
+            Self::Stopped { .. } => Some(self),
+            Self::Context { source, .. } => source.stopped(),
+            _ => None,
+        }
+    }
 }
 
 /// A `Result` with [`TrainError`].

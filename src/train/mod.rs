@@ -20,6 +20,7 @@ mod run;
 mod run_checks;
 mod run_dir;
 mod sets;
+mod stop;
 mod tensorboard;
 mod trainer;
 mod world;
@@ -53,10 +54,11 @@ pub use evaluate::{
 pub use fingerprint::{FINGERPRINT_UPDATES, fingerprints};
 pub use lock::{FolderLock, LOCK_FILE};
 pub use record::{BuildInfo, EpisodeId, EvalRecord};
-pub use run::{Progress, RunOptions, RunSummary, train};
+pub use run::{LAST_ERROR_FILE, Progress, RunOptions, RunSummary, train};
 pub use run_checks::check_run_settings;
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use sets::SetKeys;
+pub use stop::{EXIT_STOPPED, StopRequest, signal_name};
 pub use tensorboard::{TensorBoardLog, tag_of};
 pub use trainer::{AgentTrainer, aux_losses, build_trainer, build_trainer_on, init_on};
 pub use world::{

@@ -11,7 +11,7 @@ use super::choices::DeviceChoice;
 use super::config::RunConfig;
 use super::curves::draw_curves;
 use super::envs::eval_episode_ids;
-use super::error::{Context, Result, invalid, io};
+use super::error::{Context, Result, TrainError, invalid, io};
 use super::evaluate::{evaluate_model, load_checkpoint_model_on};
 use super::lock::FolderLock;
 use super::record::EvalRecord;
@@ -21,6 +21,7 @@ use super::run_checks::{
 };
 use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to};
 use super::sets::SetKeys;
+use super::stop::{StopRequest, signal_name};
 use super::tensorboard::TensorBoardLog;
 use super::trainer::build_trainer;
 use super::world::World;
@@ -38,6 +39,9 @@ pub struct RunOptions {
     /// Where to run, over the config's `model.device` (a resumed run may continue on another
     /// device: checkpoints hold no device).
     pub device: Option<DeviceChoice>,
+    /// Checked after every update: once set, the run writes a checkpoint at that update and
+    /// returns [`TrainError::Stopped`] (`avn` sets it from SIGTERM, SIGUSR1 and Ctrl-C).
+    pub stop: StopRequest,
 }
 
 impl RunOptions {
@@ -48,6 +52,7 @@ impl RunOptions {
             resume: false,
             tensorboard: true,
             device: None,
+            stop: StopRequest::new(),
         }
     }
 }
@@ -146,16 +151,46 @@ pub fn train(
     })
 }
 
-/// [`train`] for agent `A`.
+/// The file where a run that ended with an error (or was stopped) says why, for
+/// `avn experiment --status`; removed when the run finishes.
+pub const LAST_ERROR_FILE: &str = "last_error.txt";
+
+/// [`train`] for agent `A`: the run, then its outcome recorded in [`LAST_ERROR_FILE`] while its
+/// folder is still locked.
 fn train_agent<A: RunAgent>(
     cfg: RunConfig,
     opts: &RunOptions,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<RunSummary> {
+    // A new run's lock (a resumed run's is held by `train`), for the rest of the run.
+    let mut lock: Option<FolderLock> = None;
+    let result = run_agent::<A>(cfg, opts, progress, &mut lock);
+    let dir = &opts.out;
+    let ours = opts.resume || lock.is_some();
+    if ours && dir.join("config.toml").exists() {
+        let record = dir.join(LAST_ERROR_FILE);
+        match &result {
+            Ok(_) => {
+                if record.exists() {
+                    std::fs::remove_file(&record).map_err(io(&record))?;
+                }
+            }
+            Err(e) => {
+                let _ = avn_rl::write_atomic(&record, format!("{e}\n").as_bytes());
+            }
+        }
+    }
+    result
+}
+
+fn run_agent<A: RunAgent>(
+    cfg: RunConfig,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(Progress<'_>),
+    lock: &mut Option<FolderLock>,
+) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
-    // A new run's lock (a resumed run's is held by `train`), for the rest of the run.
-    let mut _lock: Option<FolderLock> = None;
     // A run stopped before its first checkpoint has nothing to continue from: --resume starts
     // it again from its config.toml, dropping the metrics of the lost updates.
     let ckpts = if opts.resume {
@@ -207,7 +242,7 @@ fn train_agent<A: RunAgent>(
         let trainer = build_trainer::<A>(&cfg, &world)?;
         if !opts.resume {
             std::fs::create_dir_all(dir).map_err(io(dir))?;
-            _lock = Some(FolderLock::acquire(dir)?);
+            *lock = Some(FolderLock::acquire(dir)?);
             // Again under the lock: another process may have started a run here meanwhile.
             check_new_run_folder(dir)?;
         }
@@ -310,7 +345,8 @@ fn train_agent<A: RunAgent>(
         if improved {
             trainer.save_checkpoint(&dir.join("best.avnckpt"), extra.clone())?;
         }
-        if done % cfg.train.checkpoint_interval == 0 || done == total {
+        let stop = opts.stop.requested().filter(|_| done < total);
+        if done % cfg.train.checkpoint_interval == 0 || done == total || stop.is_some() {
             trainer.save_checkpoint(&dir.join(ckpt_name(done)), extra)?;
             if let Some(keep) = cfg.train.keep_checkpoints {
                 for (_, old) in checkpoints(dir)?.into_iter().skip(keep) {
@@ -325,6 +361,13 @@ fn train_agent<A: RunAgent>(
             validation: validation.as_ref(),
             best_val_spl: state.best_val_spl,
         });
+        if let Some(signal) = stop {
+            return Err(TrainError::Stopped {
+                dir: dir.clone(),
+                update: done,
+                signal: signal_name(signal),
+            });
+        }
     }
     draw_curves(&metrics_path, &dir.join("curves.png"))?;
     let tested = run_tested_checkpoint(dir, state.best_update)?;

@@ -6,6 +6,7 @@
 mod afso;
 mod av_wan;
 mod cli;
+mod cluster;
 mod configs;
 #[cfg(feature = "fault-injection")]
 mod crash;
