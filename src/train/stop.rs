@@ -2,7 +2,7 @@
 //! preemption, `sbatch --signal=B:USR1@120`) or SIGINT (Ctrl-C) sets a flag; the run finishes
 //! the update under way, writes a checkpoint at it and returns [`TrainError::Stopped`], which
 //! `avn` turns into exit status [`EXIT_STOPPED`]. `--resume` then continues bit for bit. A second
-//! signal ends the process at once (status 130), for a stop that hangs.
+//! Ctrl-C ends the process at once (status 130), for a stop that hangs.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -23,8 +23,10 @@ impl StopRequest {
         Self::default()
     }
 
-    /// A request set by SIGTERM, SIGINT and (on Unix) SIGUSR1; a second of them exits at once
-    /// with status 130.
+    /// A request set by SIGTERM, SIGINT and (on Unix) SIGUSR1; a second Ctrl-C exits at once
+    /// with status 130. A repeated SIGTERM or SIGUSR1 does not: a scheduler may send one to
+    /// every process of a job and the job's shell forward another, and its own SIGKILL after a
+    /// grace period ends a stop that hangs.
     ///
     /// # Errors
     /// The OS refusing a signal handler.
@@ -37,9 +39,11 @@ impl StopRequest {
         #[cfg(not(unix))]
         let signals = [SIGTERM, SIGINT];
         for sig in signals {
-            // The shutdown first: it fires only once the first signal has armed it.
-            signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&armed))?;
-            signal_hook::flag::register(sig, Arc::clone(&armed))?;
+            if sig == SIGINT {
+                // The shutdown first: it fires only once the first Ctrl-C has armed it.
+                signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&armed))?;
+                signal_hook::flag::register(sig, Arc::clone(&armed))?;
+            }
             signal_hook::flag::register_usize(sig, Arc::clone(&req.signal), sig as usize)?;
         }
         Ok(req)
