@@ -118,6 +118,18 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<()> {
     let rir = config
         .build()?
         .render(&plan, source, receiver, args.heading)?;
+    // A source farther than the response is long (a 10 km box) gives silence: say so rather
+    // than write a file of zeros with a message of success.
+    if rir.channels().iter().all(|c| c.iter().all(|&v| v == 0.0)) {
+        let d = (source - receiver).norm();
+        anyhow::bail!(
+            "the impulse response is silent: the source is {d:.1} m from the receiver, and its \
+             sound arrives after {:.2} s, beyond the response's {:.2} s; move them closer \
+             (nothing was written)",
+            d / config.speed_of_sound,
+            rir.duration_s()
+        );
+    }
     if let Some(out) = &args.output {
         write_wav(out, &rir)?;
         eprintln!(

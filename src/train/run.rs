@@ -164,8 +164,24 @@ fn train_agent<A: RunAgent>(
 ) -> Result<RunSummary> {
     // A new run's lock (a resumed run's is held by `train`), for the rest of the run.
     let mut lock: Option<FolderLock> = None;
-    let result = run_agent::<A>(cfg, opts, progress, &mut lock);
     let dir = &opts.out;
+    let result = run_agent::<A>(cfg, opts, progress, &mut lock).map_err(|e| {
+        // "--resume continues from the last one" is wrong before the first checkpoint.
+        let early = matches!(e, TrainError::Rl(avn_rl::Error::Diverged { .. }))
+            && checkpoints(dir).is_ok_and(|c| c.is_empty());
+        if early {
+            TrainError::Context {
+                context: format!(
+                    "{}: no checkpoint had been written yet, so there is nothing to resume: \
+                     change the settings and train into a new --out (or remove this folder)",
+                    dir.display()
+                ),
+                source: Box::new(e),
+            }
+        } else {
+            e
+        }
+    });
     let ours = opts.resume || lock.is_some();
     if ours && dir.join("config.toml").exists() {
         let record = dir.join(LAST_ERROR_FILE);

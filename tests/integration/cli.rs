@@ -322,6 +322,21 @@ fn rir_box_and_plan() {
     let b = read_wav(&wav, ChannelRule::Stereo).unwrap();
     assert!(b.duration_s() > 0.3, "the tail runs to −60 dB");
 
+    // A 10 km box: the sound arrives after the response ends; an error, no file of zeros.
+    let far = dir.path().join("far.wav");
+    let out = avn(&[
+        "rir",
+        "--box",
+        "10000x10000x3",
+        "--absorption",
+        "0.25",
+        "-o",
+        far.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("silent"), "{err}");
+    assert!(!far.exists());
+
     let plan = dir.path().join("plan.json");
     std::fs::write(&plan, r#"{"rooms": [{"name": "a", "min": [0, 0], "max": [4, 4], "height_m": 2.5, "wall": "plaster", "floor": "carpet", "ceiling": "plaster"},
         {"name": "b", "min": [3, 0], "max": [7, 4], "height_m": 2.5, "wall": "plaster", "floor": "carpet", "ceiling": "plaster"}]}"#).unwrap();

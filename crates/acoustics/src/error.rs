@@ -35,6 +35,14 @@ pub enum Error {
         /// The decoder's error.
         source: hound::Error,
     },
+    /// A WAV file could not be written (a full disk, `/dev/full`, a closed pipe).
+    #[error("{}: cannot write the WAV file: {source}", path.display())]
+    WavWrite {
+        /// The file.
+        path: PathBuf,
+        /// The writer's error.
+        source: hound::Error,
+    },
     /// A WAV file declares a sample rate of 0 Hz.
     #[error("{}: sample rate is 0 Hz", path.display())]
     ZeroSampleRate {

@@ -156,9 +156,15 @@ pub fn write_wav(path: impl AsRef<Path>, audio: &AudioBuffer) -> Result<()> {
         bits_per_sample: 32,
         sample_format: hound::SampleFormat::Float,
     };
-    let wav_err = |source| Error::Wav {
-        path: path.into(),
-        source,
+    let wav_err = |source| match source {
+        hound::Error::IoError(source) => Error::Io {
+            path: path.into(),
+            source,
+        },
+        source => Error::WavWrite {
+            path: path.into(),
+            source,
+        },
     };
     let file = File::create(path).map_err(|source| Error::Io {
         path: path.into(),

@@ -10,8 +10,8 @@ pub enum Error {
         /// The rejected value.
         p: f32,
     },
-    /// A non-positive or non-finite Beta parameter.
-    #[error("mix-up alpha must be positive and finite, got {alpha}")]
+    /// A Beta parameter outside `(0, MixUp::MAX_ALPHA]`.
+    #[error("mix-up alpha must be positive and at most 1000, got {alpha}")]
     Alpha {
         /// The rejected value.
         alpha: f32,

@@ -15,10 +15,14 @@ pub struct MixUp {
 }
 
 impl MixUp {
+    /// The largest `α`: Beta(1000, 1000) already draws λ within ±0.05 of 0.5 almost always, and
+    /// far larger values overflowed the sampler into NaN (3e38 passed until 2026-12-22).
+    pub const MAX_ALPHA: f32 = 1000.0;
+
     /// # Errors
-    /// [`Error::Alpha`] unless `α` is positive and finite.
+    /// [`Error::Alpha`] unless `α` is in `(0, MAX_ALPHA]`.
     pub fn new(alpha: f32) -> Result<Self> {
-        if !(alpha.is_finite() && alpha > 0.0) {
+        if !(alpha.is_finite() && alpha > 0.0 && alpha <= Self::MAX_ALPHA) {
             return Err(Error::Alpha { alpha });
         }
         let beta = Beta::new(alpha, alpha).map_err(|_| Error::Alpha { alpha })?;
@@ -39,5 +43,23 @@ impl MixUp {
 impl PartialEq for MixUp {
     fn eq(&self, other: &Self) -> bool {
         self.alpha == other.alpha
+    }
+}
+
+#[cfg(test)]
+mod alpha_tests {
+    use super::*;
+
+    #[test]
+    fn alpha_is_bounded_and_the_largest_draws_finite_lambdas() {
+        for bad in [0.0, -1.0, f32::NAN, 1000.5, 3e38] {
+            assert!(MixUp::new(bad).is_err(), "{bad}");
+        }
+        let m = MixUp::new(MixUp::MAX_ALPHA).unwrap();
+        let mut rng = avn_core::seed::SplitMixRng::new(7);
+        for _ in 0..1000 {
+            let l = m.lambda(&mut rng);
+            assert!(l.is_finite() && (l - 0.5).abs() < 0.1, "{l}");
+        }
     }
 }

@@ -29,15 +29,30 @@ impl SoundBank {
             path: dir.into(),
             source,
         })?;
-        // Each clip keeps its file's own name (`Ring.WAV` is read as `Ring.WAV`, not `Ring.wav`).
-        let mut files: Vec<(String, std::path::PathBuf)> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")))
-            .filter_map(|p| {
-                let stem = p.file_stem().and_then(|s| s.to_str())?.to_owned();
-                Some((stem, p))
-            })
-            .collect();
+        // Each clip keeps its file's own name (`Ring.WAV` is read as `Ring.WAV`, not `Ring.wav`);
+        // a name that is not UTF-8 cannot be a sound's name, and is an error rather than a
+        // file silently left out of the set.
+        let mut files: Vec<(String, std::path::PathBuf)> = Vec::new();
+        for e in entries {
+            let p = e
+                .map_err(|source| Error::Io {
+                    path: dir.into(),
+                    source,
+                })?
+                .path();
+            if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")) {
+                continue;
+            }
+            let Some(stem) = p.file_stem().and_then(|s| s.to_str()) else {
+                return Err(Error::Io {
+                    path: p.clone(),
+                    source: std::io::Error::other(
+                        "the file name is not UTF-8, so it cannot name a sound; rename the file",
+                    ),
+                });
+            };
+            files.push((stem.to_owned(), p));
+        }
         files.sort();
         if files.is_empty() {
             return Err(Error::EmptySoundSet);

@@ -251,3 +251,21 @@ fn a_clip_with_an_upper_case_extension_is_read_from_its_own_file() {
     let set = SoundBank.load_dir(dir.path(), SampleRate(16_000)).unwrap();
     assert_eq!(set.names(), ["Ring"]);
 }
+
+/// A clip whose file name is not UTF-8 is an error naming it, not a file silently left out
+/// (issue 35, finding 10).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_clip_whose_name_is_not_utf8_is_an_error() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tempfile::tempdir().unwrap();
+    let clip = AudioBuffer::new(SampleRate(16_000), vec![vec![0.25; 16_000]]).unwrap();
+    avn_acoustics::write_wav(dir.path().join("good.wav"), &clip).unwrap();
+    let bad = dir.path().join(std::ffi::OsStr::from_bytes(b"bad\xff.wav"));
+    avn_acoustics::write_wav(&bad, &clip).unwrap();
+    let e = SoundBank
+        .load_dir(dir.path(), SampleRate(16_000))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not UTF-8") && e.contains("bad"), "{e}");
+}

@@ -262,3 +262,16 @@ fn a_header_announcing_too_many_samples_is_refused_before_decoding() {
     let (e, msg) = err_of(&bytes, ChannelRule::Any);
     assert!(matches!(e, Error::TooManySamples { .. }), "{msg}");
 }
+
+/// A write that fails (a full device) names the file and the cause, not "not a readable WAV".
+#[cfg(target_os = "linux")]
+#[test]
+fn a_failed_write_says_so() {
+    let x = AudioBuffer::new(SampleRate(16_000), vec![vec![0.1_f32; 100_000]]).unwrap();
+    let e = write_wav("/dev/full", &x).unwrap_err().to_string();
+    assert!(
+        e.contains("/dev/full") && !e.contains("not a readable"),
+        "{e}"
+    );
+    assert!(e.to_lowercase().contains("no space"), "{e}");
+}

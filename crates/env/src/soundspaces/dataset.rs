@@ -169,6 +169,21 @@ impl Layout {
         Ok(out)
     }
 
+    /// Folders of [`Layout::splits_dir`] without their split file (`{split}/{split}.json.gz`),
+    /// sorted: a split that is not one, which [`Layout::splits`] leaves out.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the folder cannot be listed.
+    pub fn split_folders_without_file(&self) -> Result<Vec<String>> {
+        let dir = self.splits_dir();
+        let mut out: Vec<String> = list_dir(&dir)?
+            .into_iter()
+            .filter(|name| dir.join(name).is_dir() && !self.split_file(name).is_file())
+            .collect();
+        out.sort();
+        Ok(out)
+    }
+
     /// The scenes with metadata: folders of `ROOT/metadata/{dataset}`, sorted.
     ///
     /// # Errors

@@ -59,6 +59,26 @@ pub struct SplitSummary {
     pub error: Option<String>,
 }
 
+impl SplitSummary {
+    /// A split with nothing read yet.
+    fn empty(split: &str) -> Self {
+        Self {
+            split: split.into(),
+            episodes: 0,
+            scenes: 0,
+            sounds: 0,
+            computed_num_action: 0,
+            geodesic_mismatches: 0,
+            rirs_needed: 0,
+            rirs_missing: 0,
+            missing_examples: Vec::new(),
+            rirs_unreadable: 0,
+            unreadable_examples: Vec::new(),
+            error: None,
+        }
+    }
+}
+
 /// What [`DatasetSummary::scan`] found.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DatasetSummary {
@@ -127,6 +147,15 @@ impl DatasetSummary {
             progress(&format!("split {split}"));
             splits.push(split_summary(layout, &split, rirs, &mut progress));
         }
+        // A split folder without its split file is reported, not skipped: it is what a copy
+        // that stopped half-way or a misnamed file leaves.
+        for split in layout.split_folders_without_file()? {
+            let file = layout.split_file(&split);
+            splits.push(SplitSummary {
+                error: Some(format!("{} is missing", file.display())),
+                ..SplitSummary::empty(&split)
+            });
+        }
         Ok(Self {
             dataset: layout.dataset().as_str().into(),
             scenes,
@@ -150,20 +179,7 @@ fn split_summary(
     check: RirCheck,
     progress: &mut impl FnMut(&str),
 ) -> SplitSummary {
-    let mut out = SplitSummary {
-        split: split.into(),
-        episodes: 0,
-        scenes: 0,
-        sounds: 0,
-        computed_num_action: 0,
-        geodesic_mismatches: 0,
-        rirs_needed: 0,
-        rirs_missing: 0,
-        missing_examples: Vec::new(),
-        rirs_unreadable: 0,
-        unreadable_examples: Vec::new(),
-        error: None,
-    };
+    let mut out = SplitSummary::empty(split);
     let data = match SoundSpacesData::load(layout, split, &LoadOptions::default()) {
         Ok(d) => d,
         Err(e) => {

@@ -604,3 +604,25 @@ fn an_episode_sound_outside_the_dataset_and_a_zero_action_count_are_errors() {
         );
     }
 }
+
+/// A split folder without its split file is reported with an error (the scan is not clean)
+/// instead of being skipped as "0 splits" (issue 35, finding 10).
+#[test]
+fn a_split_folder_without_its_split_file_is_reported() {
+    let Some((_dir, layout)) = copy() else { return };
+    let split = layout.splits_dir().join("half_copied");
+    std::fs::create_dir_all(split.join("content")).unwrap();
+    let s = avn_env::soundspaces::DatasetSummary::scan(
+        &layout,
+        avn_env::soundspaces::RirCheck::Exists,
+        |_| {},
+    )
+    .unwrap();
+    let bad = s.splits.iter().find(|x| x.split == "half_copied").unwrap();
+    let e = bad.error.as_deref().unwrap();
+    assert!(
+        e.contains("half_copied.json.gz") && e.contains("missing"),
+        "{e}"
+    );
+    assert!(!s.is_clean());
+}
