@@ -15,6 +15,7 @@ mod error;
 mod evaluate;
 mod fingerprint;
 mod lock;
+mod metrics_line;
 mod record;
 mod run;
 mod run_checks;
