@@ -4,19 +4,23 @@
 # then runs each target for SECONDS (default 300) on one core and prints libFuzzer's final
 # statistics (executions, coverage). Needs the nightly toolchain; installs cargo-fuzz if missing.
 #   bash scripts/fuzz.sh [SECONDS] [TARGET...]
-# Targets: wav graph_pickle episodes points checkpoint run_config. A crash leaves its input in
+# Targets: wav graph_pickle episodes points checkpoint run_config experiment_spec eval_record.
+# A crash leaves its input in
 # fuzz/artifacts/TARGET/; reproduce it with `cargo +nightly fuzz run -s none -O TARGET FILE`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-300}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(wav graph_pickle episodes points checkpoint run_config)
+[ ${#targets[@]} -gt 0 ] || targets=(wav graph_pickle episodes points checkpoint run_config experiment_spec eval_record)
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --locked
 
 corpus=fuzz/corpus
-mkdir -p "$corpus"/{wav,graph_pickle,episodes,points,checkpoint,run_config}
+mkdir -p "$corpus"/{wav,graph_pickle,episodes,points,checkpoint,run_config,experiment_spec,eval_record}
 cp configs/*.toml "$corpus/run_config/"
+cp configs/experiments/*.toml "$corpus/experiment_spec/"
+# Small evaluation records (the README runs' tests).
+for f in docs/experiments/readme/*/test.json; do cp "$f" "$corpus/eval_record/$(basename "$(dirname "$f")").json"; done
 # Two small WAVs: 16-bit mono and 32-bit float stereo.
 python3 - "$corpus/wav" <<'PY'
 import math, struct, sys, wave

@@ -84,7 +84,16 @@ impl ExperimentSpec {
             path: path.display().to_string(),
             source,
         })?;
-        let mut spec: Self = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        Self::from_toml(&text, path)
+    }
+
+    /// Reads and checks an experiment from its TOML `text`; `path` names it in errors and
+    /// gives the default `out` (`runs/<file name>`).
+    ///
+    /// # Errors
+    /// As [`ExperimentSpec::from_file`], but for reading the file.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self> {
+        let mut spec: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
