@@ -163,10 +163,9 @@ fn train_agent<A: RunAgent>(
     opts: &RunOptions,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<RunSummary> {
-    // A new run's lock (a resumed run's is held by `train`), for the rest of the run.
-    let mut lock: Option<FolderLock> = None;
+    let mut hold = RunHold::default();
     let dir = &opts.out;
-    let result = run_agent::<A>(cfg, opts, progress, &mut lock).map_err(|e| {
+    let result = run_agent::<A>(cfg, opts, progress, &mut hold).map_err(|e| {
         // "--resume continues from the last one" is wrong before the first checkpoint.
         let early = matches!(e, TrainError::Rl(avn_rl::Error::Diverged { .. }))
             && checkpoints(dir).is_ok_and(|c| c.is_empty());
@@ -183,8 +182,10 @@ fn train_agent<A: RunAgent>(
             e
         }
     });
-    let ours = opts.resume || lock.is_some();
-    if ours && dir.join("config.toml").exists() {
+    // Only a run that began training records how it ended: a refusal leaves the folder as it
+    // was, and another process's folder is never written.
+    let ours = opts.resume || hold.lock.is_some();
+    if ours && hold.started && dir.join("config.toml").exists() {
         let record = dir.join(LAST_ERROR_FILE);
         match &result {
             Ok(_) => {
@@ -200,11 +201,19 @@ fn train_agent<A: RunAgent>(
     result
 }
 
+/// What [`run_agent`] leaves to [`train_agent`]: a new run's lock (a resumed run's is held by
+/// [`train`]), kept until the outcome is recorded, and whether training began.
+#[derive(Default)]
+struct RunHold {
+    lock: Option<FolderLock>,
+    started: bool,
+}
+
 fn run_agent<A: RunAgent>(
     cfg: RunConfig,
     opts: &RunOptions,
     progress: &mut dyn FnMut(Progress<'_>),
-    lock: &mut Option<FolderLock>,
+    hold: &mut RunHold,
 ) -> Result<RunSummary> {
     let dir = &opts.out;
     let config_path = dir.join("config.toml");
@@ -259,7 +268,7 @@ fn run_agent<A: RunAgent>(
         let trainer = build_trainer::<A>(&cfg, &world)?;
         if !opts.resume {
             std::fs::create_dir_all(dir).map_err(io(dir))?;
-            *lock = Some(FolderLock::acquire(dir)?);
+            hold.lock = Some(FolderLock::acquire(dir)?);
             // Again under the lock: another process may have started a run here meanwhile.
             check_new_run_folder(dir)?;
         }
@@ -283,6 +292,7 @@ fn run_agent<A: RunAgent>(
     } else {
         None
     };
+    hold.started = true;
     let total = cfg.train.num_updates;
     let val_seed = avn_core::seed::derive_named(cfg.train.seed, "val");
     while trainer.updates_done() < total {
