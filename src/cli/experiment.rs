@@ -174,6 +174,12 @@ fn slurm(args: &Args, spec: &ExperimentSpec, dir: &std::path::Path) -> anyhow::R
         jobs.collect.display(),
         jobs.submit.display()
     );
+    // What each task asks for, as sbatch will read it.
+    for line in std::fs::read_to_string(&jobs.array)?.lines() {
+        if line.starts_with("#SBATCH") {
+            eprintln!("  {line}");
+        }
+    }
     if args.submit {
         let out = std::process::Command::new("bash")
             .arg(&jobs.submit)
