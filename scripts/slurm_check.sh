@@ -20,7 +20,7 @@ fi
 cargo build --workspace --release --locked -q
 avn="$root/target/release/avn"
 
-work=$(mktemp -d /tmp/avn-slurm.XXXXXX)
+work=$(mktemp -d -t avn-slurm.XXXXXX)
 echo "work folder: $work"
 cleanup() {
   [ -f "$work/slurmd.pid" ] && kill "$(cat "$work/slurmd.pid")" 2>/dev/null || true
