@@ -7,8 +7,8 @@ use avn_env::metrics::Aggregate;
 use super::spec::{CheckpointPick, ExperimentSpec};
 use crate::train::{
     Context, EvalRecord, FolderLock, Progress, Result, RunConfig, RunOptions, SetKeys, StopRequest,
-    TrainError, World, check_run_settings, checkpoint_config, checkpoints, eval_episode_ids,
-    evaluate_checkpoint, invalid, io, tested_checkpoint, train,
+    TrainError, World, check_eval_sets, check_run_settings, checkpoint_config, checkpoints,
+    eval_episode_ids, evaluate_checkpoint, invalid, io, tested_checkpoint, train,
 };
 
 /// What is done with a run of the grid.
@@ -120,22 +120,7 @@ pub fn run_experiment(
         let context = || format!("run {}", dir.display());
         check_run_settings(cfg).context_with(context)?;
         let world = World::new(cfg).context_with(context)?;
-        let e = &cfg.eval;
-        for (keys, scenes, sounds, n) in [
-            (SetKeys::VAL, &e.val_scenes, &e.val_sounds, e.val_episodes),
-            (
-                SetKeys::TEST,
-                &e.test_scenes,
-                &e.test_sounds,
-                e.test_episodes,
-            ),
-        ] {
-            if n > 0 {
-                world
-                    .check_set(keys, scenes, sounds, n)
-                    .context_with(context)?;
-            }
-        }
+        check_eval_sets(cfg, &world).context_with(context)?;
         for e in &spec.evaluations {
             world
                 .check_set(SetKeys::EXPERIMENT, &e.scenes, &e.sounds, e.episodes)

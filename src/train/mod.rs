@@ -56,6 +56,7 @@ pub use fingerprint::{FINGERPRINT_UPDATES, fingerprints};
 pub use lock::{FolderLock, LOCK_FILE};
 pub use record::{BuildInfo, EpisodeId, EvalRecord};
 pub use run::{LAST_ERROR_FILE, Progress, RunOptions, RunSummary, train};
+pub(crate) use run_checks::check_eval_sets;
 pub use run_checks::check_run_settings;
 pub use run_dir::{checkpoints, tested_checkpoint};
 pub use sets::SetKeys;

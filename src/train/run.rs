@@ -17,11 +17,10 @@ use super::lock::FolderLock;
 use super::metrics_line::metrics_line;
 use super::record::EvalRecord;
 use super::run_checks::{
-    check_new_run_folder, check_run_settings, refuse_links_in_run,
+    check_eval_sets, check_new_run_folder, check_run_settings, refuse_links_in_run,
     refuse_restart_of_a_run_that_had_checkpoints, run_tested_checkpoint,
 };
 use super::run_dir::{checkpoints, ckpt_name, keep_metrics_up_to};
-use super::sets::SetKeys;
 use super::stop::{StopRequest, signal_name};
 use super::tensorboard::TensorBoardLog;
 use super::trainer::build_trainer;
@@ -249,22 +248,7 @@ fn run_agent<A: RunAgent>(
         // Everything is checked before the run directory is touched, so that a bad value
         // leaves nothing behind that would block the corrected config or --resume.
         let world = World::new(&cfg)?;
-        // The training set is checked by `build_trainer` (through `training_envs`).
-        let e = &cfg.eval;
-        for (keys, scenes, sounds, n) in [
-            (SetKeys::VAL, &e.val_scenes, &e.val_sounds, e.val_episodes),
-            (
-                SetKeys::TEST,
-                &e.test_scenes,
-                &e.test_sounds,
-                e.test_episodes,
-            ),
-        ] {
-            // A set with no episodes is never built.
-            if n > 0 {
-                world.check_set(keys, scenes, sounds, n)?;
-            }
-        }
+        check_eval_sets(&cfg, &world)?;
         let trainer = build_trainer::<A>(&cfg, &world)?;
         if !opts.resume {
             std::fs::create_dir_all(dir).map_err(io(dir))?;

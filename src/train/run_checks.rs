@@ -7,6 +7,8 @@ use super::config::RunConfig;
 use super::error::{Result, invalid, io};
 use super::lock::LOCK_FILE;
 use super::run_dir::checkpoints;
+use super::sets::SetKeys;
+use super::world::World;
 
 /// The checks of a run's own settings, the same for a new run and a resumed one (a resumed
 /// run's `config.toml` may have been edited since it started).
@@ -178,4 +180,24 @@ pub(crate) fn run_tested_checkpoint(
         ));
     }
     Ok(Some(best))
+}
+
+/// The run's validation and test sets, checked in its `world` (a set with no episodes is never
+/// built, so it is not checked); the training set is checked by `build_trainer`.
+pub(crate) fn check_eval_sets(cfg: &RunConfig, world: &World) -> Result<()> {
+    let e = &cfg.eval;
+    for (keys, scenes, sounds, n) in [
+        (SetKeys::VAL, &e.val_scenes, &e.val_sounds, e.val_episodes),
+        (
+            SetKeys::TEST,
+            &e.test_scenes,
+            &e.test_sounds,
+            e.test_episodes,
+        ),
+    ] {
+        if n > 0 {
+            world.check_set(keys, scenes, sounds, n)?;
+        }
+    }
+    Ok(())
 }

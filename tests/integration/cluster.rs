@@ -2,10 +2,10 @@
 //! run per task (`--run N`), the collection after them (`--collect`) and each run's state from
 //! its folder (`--status`). `scripts/slurm_check.sh` runs the same against a real Slurm.
 
-use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::resume::test_results;
 use crate::train::{TINY, avn, learning_lines, ok, train_into};
 
 /// 40 updates of a small run with a checkpoint only at the end: the stop's own checkpoint is
@@ -14,11 +14,6 @@ fn long_tiny() -> String {
     TINY.replace("num_updates = 3", "num_updates = 40")
         .replace("checkpoint_interval = 1", "checkpoint_interval = 100")
         .replace("max_steps = 40", "max_steps = 200")
-}
-
-fn test_results(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("test.json")).unwrap();
-    serde_json::from_str::<serde_json::Value>(&text).unwrap()["results"].clone()
 }
 
 #[cfg(unix)]

@@ -17,36 +17,16 @@ use std::process::{Command, Output};
 use avn::models::{AvNav, parameter_bits};
 use avn::train::load_checkpoint_model;
 
-use crate::train::{learning_lines, ok};
+use crate::train::{TINY, learning_lines, ok};
 
 /// Validation and a checkpoint at every update: the best checkpoint is written beside a
 /// numbered one (update 1, at least), the window a crash between the two hits.
-const RUN: &str = r#"
-[world]
-scenes = "val"
-episodes_per_scene = 4
-max_steps = 40
-
-[model]
-preset = "cpu"
-visual = "depth"
-
-[train]
-n_envs = 2
-num_steps = 8
-num_updates = 4
-seed = 3
-checkpoint_interval = 1
-
-[ppo]
-epochs = 1
-minibatches = 1
-
-[eval]
-interval = 1
-val_episodes = 3
-test_episodes = 4
-"#;
+fn run_config() -> String {
+    TINY.replace("num_updates = 3", "num_updates = 4")
+        .replace("seed = 5", "seed = 3")
+        .replace("epochs = 2\nminibatches = 2", "epochs = 1\nminibatches = 1")
+        .replace("[eval]\ninterval = 2", "[eval]\ninterval = 1")
+}
 
 fn avn(args: &[&str], fault_at: Option<usize>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_avn"));
@@ -88,7 +68,9 @@ fn tested(dir: &Path) -> (String, Vec<u32>, serde_json::Value) {
 fn a_run_crashed_at_every_write_point_and_continued_equals_the_uninterrupted_run() {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tmp.path().join("run.toml");
-    std::fs::write(&cfg, RUN).unwrap();
+    let text = run_config();
+    assert!(text.contains("interval = 1\nval_episodes") && text.contains("epochs = 1"));
+    std::fs::write(&cfg, text).unwrap();
     let straight = tmp.path().join("straight");
     ok(&train(&cfg, &straight, None));
     let lines = learning_lines(&straight);

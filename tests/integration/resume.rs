@@ -80,7 +80,8 @@ fn best_update(ckpt: &Path) -> u64 {
     state["extra"]["best_update"].as_u64().unwrap()
 }
 
-fn test_results(dir: &Path) -> serde_json::Value {
+/// The `results` of a run's `test.json`.
+pub(crate) fn test_results(dir: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join("test.json")).unwrap();
     serde_json::from_str::<serde_json::Value>(&text).unwrap()["results"].clone()
 }
