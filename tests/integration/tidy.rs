@@ -20,9 +20,10 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The `src/` folders of the facade and of every workspace member.
+/// The `src/` folders of the facade, of every workspace member and of the Python bindings (a
+/// workspace of their own).
 fn source_dirs() -> Vec<PathBuf> {
-    let mut dirs = vec![root().join("src")];
+    let mut dirs = vec![root().join("src"), root().join("bindings/python/src")];
     dirs.extend(
         members()
             .into_iter()
@@ -75,7 +76,7 @@ fn no_debugging_leftovers() {
     // Spelled in pieces so that this file does not match itself.
     let banned = [["db", "g!("].concat(), ["to", "do!("].concat()];
     let mut files = Vec::new();
-    for d in ["src", "crates", "tests", "benches", "examples"] {
+    for d in ["src", "crates", "tests", "benches", "examples", "bindings/python/src", "bindings/python/examples"] {
         rust_files(&root().join(d), &mut files);
     }
     for f in files {
@@ -127,7 +128,11 @@ fn no_doc_links_outside_the_repository() {
     markdown_files(&root(), &mut files);
     for dir in source_dirs()
         .into_iter()
-        .chain(["examples", "benches"].iter().map(|d| root().join(d)))
+        .chain(
+            ["examples", "benches", "bindings/python/examples"]
+                .iter()
+                .map(|d| root().join(d)),
+        )
     {
         rust_files(&dir, &mut files);
     }

@@ -1,0 +1,216 @@
+//! The observation's fields as Python sees them: names, shapes (SoundSpaces' names and layouts)
+//! and how each task's observation fills them.
+
+use avn_env::waypoint::{WaypointEnv, WaypointObservation};
+use avn_env::{Action, AudioGoalEnv, Environment, Observation};
+
+use crate::error::{BindingError, Result};
+use crate::options::EnvOptions;
+use crate::world::Buildable;
+
+/// One field of the observation: a float32 array of `shape` (without the batch axis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    /// The observation key (`spectrogram`, `depth`, …).
+    pub name: &'static str,
+    /// Its shape.
+    pub shape: Vec<usize>,
+    /// Its smallest value (the largest is unbounded except for `depth`, which is in `[0, 1]`).
+    pub low: f32,
+}
+
+impl Field {
+    /// The number of values.
+    pub fn len(&self) -> usize {
+        self.shape.iter().product()
+    }
+
+    /// True for a field of no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The spectrogram's `[2, freq, time]` at `options`' sample rate (SoundSpaces' recipe).
+///
+/// # Errors
+/// A sample rate the recipe refuses.
+pub fn spectrogram_shape(options: &EnvOptions) -> Result<Vec<usize>> {
+    let rate = options.preset.params().sample_rate;
+    let plan = avn_acoustics::SpectrogramConfig::default().build(rate.0 as usize)?;
+    Ok(plan.shape(2).to_vec())
+}
+
+/// A task the bindings step: its simulator, its actions and its observation's fields.
+pub trait Task: Buildable + Environment<Observation: Send, Action: Send + Sync> + Send {
+    /// The number of discrete actions.
+    fn num_actions(options: &EnvOptions) -> usize;
+
+    /// The action of a Python integer.
+    ///
+    /// # Errors
+    /// An index outside `0..num_actions`.
+    fn action(options: &EnvOptions, index: i64) -> Result<Self::Action>;
+
+    /// The observation's fields, in the order [`Task::write`] fills them.
+    ///
+    /// # Errors
+    /// A sample rate the spectrogram recipe refuses.
+    fn fields(options: &EnvOptions) -> Result<Vec<Field>>;
+
+    /// Copies `obs` into one slice per field (each of its field's length).
+    fn write(obs: &Self::Observation, out: &mut [&mut [f32]]);
+
+    /// The action mask of `obs` (1 where the action may be taken), if the task has one.
+    fn action_mask(obs: &Self::Observation) -> Option<&[f32]>;
+
+    /// Where the agent stands (node index) and faces (0 north, 1 east, 2 south, 3 west).
+    fn pose(obs: &Self::Observation) -> (u32, u8);
+
+    /// The last FORWARD hit something (false where the task does not say).
+    fn collided(obs: &Self::Observation) -> bool;
+}
+
+/// An index checked against `n` actions.
+fn check_action(index: i64, n: usize) -> Result<usize> {
+    usize::try_from(index)
+        .ok()
+        .filter(|&i| i < n)
+        .ok_or_else(|| BindingError::invalid("action", index, "outside the action space"))
+}
+
+/// A heading's index: 0 north, 1 east, 2 south, 3 west.
+pub fn heading_index(h: avn_env::Heading) -> u8 {
+    avn_env::Heading::ALL
+        .iter()
+        .position(|x| *x == h)
+        .map_or(0, |i| i as u8)
+}
+
+impl Task for AudioGoalEnv {
+    fn num_actions(_: &EnvOptions) -> usize {
+        Action::ALL.len()
+    }
+
+    fn action(_: &EnvOptions, index: i64) -> Result<Action> {
+        Ok(Action::ALL[check_action(index, Action::ALL.len())?])
+    }
+
+    fn fields(options: &EnvOptions) -> Result<Vec<Field>> {
+        let spec = spectrogram_shape(options)?;
+        let mut out = vec![Field {
+            name: "spectrogram",
+            shape: spec.clone(),
+            low: 0.0,
+        }];
+        if options.depth {
+            out.push(Field {
+                name: "depth",
+                shape: vec![options.depth_size, options.depth_size, 1],
+                low: 0.0,
+            });
+        }
+        out.push(Field {
+            name: "pointgoal",
+            shape: vec![2],
+            low: f32::NEG_INFINITY,
+        });
+        if options.extra_view {
+            out.push(Field {
+                name: "extra_view",
+                shape: spec,
+                low: 0.0,
+            });
+        }
+        Ok(out)
+    }
+
+    fn write(obs: &Observation, out: &mut [&mut [f32]]) {
+        let mut k = 0;
+        out[k].copy_from_slice(obs.spectrogram.as_slice());
+        k += 1;
+        if let Some(d) = &obs.depth {
+            out[k].copy_from_slice(d);
+            k += 1;
+        }
+        out[k].copy_from_slice(&obs.pointgoal);
+        k += 1;
+        if let Some((s, _)) = &obs.extra_view {
+            out[k].copy_from_slice(s.as_slice());
+        }
+    }
+
+    fn action_mask(_: &Observation) -> Option<&[f32]> {
+        None
+    }
+
+    fn pose(obs: &Observation) -> (u32, u8) {
+        (obs.node.index() as u32, heading_index(obs.heading))
+    }
+
+    fn collided(obs: &Observation) -> bool {
+        obs.collided
+    }
+}
+
+impl Task for WaypointEnv {
+    fn num_actions(_: &EnvOptions) -> usize {
+        let a = avn_env::mapping::MapConfig::cpu().action_size;
+        a * a
+    }
+
+    fn action(options: &EnvOptions, index: i64) -> Result<usize> {
+        check_action(index, Self::num_actions(options))
+    }
+
+    fn fields(options: &EnvOptions) -> Result<Vec<Field>> {
+        let spec = spectrogram_shape(options)?;
+        let m = avn_env::mapping::MapConfig::cpu();
+        let mut out = vec![
+            Field {
+                name: "spectrogram",
+                shape: spec.clone(),
+                low: 0.0,
+            },
+            Field {
+                name: "geometric_map",
+                shape: vec![2, m.crop_size, m.crop_size],
+                low: 0.0,
+            },
+            Field {
+                name: "acoustic_map",
+                shape: vec![m.acoustic_crop, m.acoustic_crop],
+                low: 0.0,
+            },
+        ];
+        if options.extra_view {
+            out.push(Field {
+                name: "extra_view",
+                shape: spec,
+                low: 0.0,
+            });
+        }
+        Ok(out)
+    }
+
+    fn write(obs: &WaypointObservation, out: &mut [&mut [f32]]) {
+        out[0].copy_from_slice(obs.spectrogram.as_slice());
+        out[1].copy_from_slice(&obs.geometric);
+        out[2].copy_from_slice(&obs.acoustic);
+        if let Some((s, _)) = &obs.extra_view {
+            out[3].copy_from_slice(s.as_slice());
+        }
+    }
+
+    fn action_mask(obs: &WaypointObservation) -> Option<&[f32]> {
+        Some(&obs.action_mask)
+    }
+
+    fn pose(obs: &WaypointObservation) -> (u32, u8) {
+        (obs.node.index() as u32, heading_index(obs.heading))
+    }
+
+    fn collided(_: &WaypointObservation) -> bool {
+        false
+    }
+}
