@@ -32,5 +32,11 @@ fi
 
 # burn enters at avn-models, exactly as pinned.
 if ! deps avn-models | grep -qx burn; then echo "layering: avn-models should depend on burn"; fail=1; fi
+# The Python bindings (a workspace of their own) sit on the simulator crates only: no burn, no
+# learner, no facade.
+if cargo tree --locked --manifest-path bindings/python/Cargo.toml -e normal --prefix none --format '{p}' \
+    | awk '{print $1}' | grep -E '^(burn|burn-[a-z-]+|avn-models|avn-rl|avn-contrastive|avn)$' >/dev/null; then
+  echo "layering: avn-python must depend on avn-core, avn-acoustics, avn-augment and avn-env only"; fail=1
+fi
 [ "$fail" = 0 ] && echo "layering ok"
 exit "$fail"

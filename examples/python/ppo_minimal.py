@@ -1,13 +1,15 @@
 """A minimal PPO agent in PyTorch (CPU) on avn.VectorAudioGoalEnv, then its success on the test
 homes against the random agent's, on the same episodes.
 
-    python examples/python/ppo_minimal.py [--minutes 10] [--envs 8] [--seed 0] [--out DIR]
+    python examples/python/ppo_minimal.py [--updates 500] [--envs 16] [--seed 0] [--out DIR]
 
 The network reads the binaural spectrogram and a 16 x 16 view of the depth image, remembers
 with a GRU (as AV-NAV does), and acts over SoundSpaces' four actions. PPO with GAE (Schulman
-et al. 2017; the AV-NAV settings scaled down: clip 0.2, 4 epochs, 2 minibatches, entropy 0.01,
-Adam 2.5e-4). Training runs on the training homes with the training sounds; evaluation on the
-20 test homes with the test (unheard) sounds, 200 episodes, the agent's actions sampled.
+et al. 2017) with avn's AV-NAV cpu settings (configs/av_nav_cpu.toml: clip 0.2, 2 epochs,
+2 minibatches, entropy 0.02, Adam 7e-4, 512 frames per update; here 16 environments x 32
+steps instead of 8 x 64, for fewer small PyTorch calls). Training runs on the 64 training homes
+with the heard sound (the telephone, as that config); evaluation on the 20 test homes, 200
+episodes (the same ones for both agents), the agent's actions sampled.
 Writes `curve.png` (if matplotlib is installed) and `result.json` to --out.
 """
 
@@ -63,10 +65,10 @@ def to_torch(obs):
     return {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in obs.items()}
 
 
-def evaluate(policy, n_episodes, seed, sampled=True):
+def evaluate(policy, n_episodes, seed, sounds, sampled=True):
     """Success and SPL over the first `n_episodes` episodes of 4 test environments (the same
     episodes for every policy with the same seed). `policy` None is the random agent."""
-    env = avn.VectorAudioGoalEnv(4, seed=seed, scenes="test", sounds="test", depth=True)
+    env = avn.VectorAudioGoalEnv(4, seed=seed, scenes="test", sounds=sounds, depth=True)
     obs, _ = env.reset()
     rng = np.random.default_rng(seed)
     h = torch.zeros(4, policy.gru.hidden_size) if policy is not None else None
@@ -96,16 +98,16 @@ def evaluate(policy, n_episodes, seed, sampled=True):
 
 def train(args):
     torch.manual_seed(args.seed)
-    env = avn.VectorAudioGoalEnv(args.envs, seed=args.seed, scenes="train", sounds="train")
+    env = avn.VectorAudioGoalEnv(args.envs, seed=args.seed, scenes="train", sounds=args.sounds)
     spec_shape = env.single_observation_space["spectrogram"].shape
     agent = Agent(spec_shape)
-    opt = torch.optim.Adam(agent.parameters(), lr=2.5e-4)
+    opt = torch.optim.Adam(agent.parameters(), lr=args.lr, eps=1e-5)
     n, T = args.envs, args.rollout
     obs, _ = env.reset()
     h = torch.zeros(n, agent.gru.hidden_size)
     masks = torch.zeros(n)
     curve, ended_success, start, update = [], [], time.time(), 0
-    while time.time() - start < args.minutes * 60:
+    while update < args.updates:
         buf = {k: [] for k in ("obs", "masks", "a", "logp", "v", "r", "nonterm", "valid")}
         h0 = h.clone()
         for _ in range(T):
@@ -178,13 +180,16 @@ def train(args):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--minutes", type=float, default=10.0)
-    p.add_argument("--envs", type=int, default=8)
-    p.add_argument("--rollout", type=int, default=64)
-    p.add_argument("--epochs", type=int, default=4)
+    p.add_argument("--updates", type=int, default=500, help="PPO updates of envs x rollout frames")
+    p.add_argument("--envs", type=int, default=16)
+    p.add_argument("--rollout", type=int, default=32)
+    p.add_argument("--epochs", type=int, default=2)
+    p.add_argument("--lr", type=float, default=7e-4)
+    p.add_argument("--sounds", default="heard", help="training sounds")
+    p.add_argument("--eval-sounds", default="heard", help="test sounds (test: the unheard ones)")
     p.add_argument("--minibatches", type=int, default=2)
     p.add_argument("--clip", type=float, default=0.2)
-    p.add_argument("--entropy", type=float, default=0.01)
+    p.add_argument("--entropy", type=float, default=0.02)
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--lam", type=float, default=0.95)
     p.add_argument("--seed", type=int, default=0)
@@ -193,10 +198,14 @@ def main():
     p.add_argument("--out", type=Path, default=Path("ppo_minimal_out"))
     args = p.parse_args()
     torch.set_num_threads(args.threads)
+    start = time.time()
     agent, curve, frames = train(args)
-    trained = evaluate(agent, args.eval_episodes, seed=1000)
-    random = evaluate(None, args.eval_episodes, seed=1000)
-    result = {"frames": frames, "minutes": args.minutes, "seed": args.seed,
+    minutes = (time.time() - start) / 60
+    trained = evaluate(agent, args.eval_episodes, 1000, args.eval_sounds)
+    random = evaluate(None, args.eval_episodes, 1000, args.eval_sounds)
+    result = {"frames": frames, "training_minutes": round(minutes, 2), "seed": args.seed,
+              "torch": torch.__version__, "threads": args.threads,
+              "sounds": args.sounds, "eval_sounds": args.eval_sounds,
               "trained": trained, "random": random}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "result.json").write_text(json.dumps(result, indent=2))
