@@ -15,7 +15,9 @@ Probes are least-squares linear classifiers (ridge), fitted on the `--fit` homes
 the `--score` homes, for two targets: is the goal to the agent's left or right (chance 0.5; a
 free-field ILD decides it), and in which quadrant (ahead, right, behind, left; chance 0.25;
 binaural level cues cannot tell ahead from behind, so about 0.5 is their ceiling). Also the
-correlation of the broadband ILD with sin(angle), and each probe's accuracy split by distance.
+correlation of the broadband ILD with sin(angle), each probe's accuracy split by distance, and
+the left/right probes against the first step of a shortest path (`info["path_heading"]`) where
+it turns left or right, instead of the straight line to the goal.
 
     python scripts/direction_cue.py [--steps 6000] [--fit val] [--score test] [--sounds train] [--json OUT]
 
@@ -36,20 +38,25 @@ def collect(scenes, sounds, steps, seed):
     8 environments; returns spectrograms (n, 2, F, T) and goal angles and distances."""
     env = avn.VectorAudioGoalEnv(8, seed=seed, scenes=scenes, sounds=sounds, depth=False,
                                  episodes_per_scene=50, max_steps=60)
-    obs, _ = env.reset()
+    obs, info = env.reset()
     rng = np.random.default_rng(seed)
-    specs, pg = [], []
+    specs, pg, path = [], [], []
     while len(specs) * 8 < steps:
         specs.append(obs["spectrogram"].copy())
         pg.append(obs["pointgoal"].copy())
+        # The first step of a shortest path relative to the heading: 0 ahead, 1 right, 2
+        # behind, 3 left (-1 on the goal).
+        rel = np.where(info["path_heading"] < 0, -1, (info["path_heading"] - info["heading"]) % 4)
+        path.append(rel)
         a = rng.choice([1, 1, 1, 2, 3], size=8)
-        obs, *_ = env.step(a)
+        obs, _, _, _, info = env.step(a)
     spec = np.concatenate(specs)[:steps]
     pg = np.concatenate(pg)[:steps]
+    path = np.concatenate(path)[:steps]
     # pointgoal = [rho, -phi], phi = atan2(dx, -dz) in habitat's agent frame (x to the right,
     # -z ahead): phi is the goal's bearing, 0 ahead, positive clockwise (to the right).
     rho, angle = pg[:, 0], -pg[:, 1]
-    return spec, angle, rho
+    return spec, angle, rho, path
 
 
 def features(spec):
@@ -104,8 +111,8 @@ def main():
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json")
     a = p.parse_args()
-    fit_spec, fit_angle, _ = collect(a.fit, a.sounds, a.steps, a.seed)
-    sc_spec, sc_angle, sc_rho = collect(a.score, a.sounds, a.steps, a.seed + 1)
+    fit_spec, fit_angle, _, fit_path = collect(a.fit, a.sounds, a.steps, a.seed)
+    sc_spec, sc_angle, sc_rho, sc_path = collect(a.score, a.sounds, a.steps, a.seed + 1)
     fit_f, sc_f = features(fit_spec), features(sc_spec)
     out = {"steps": a.steps, "fit": a.fit, "score": a.score, "sounds": a.sounds, "seed": a.seed}
     broadband = sc_f["ild"].mean(1)
@@ -116,6 +123,17 @@ def main():
     out["broadband_ild_db_abs_median"] = float(np.median(np.abs(broadband_db)))
     out["spectrogram_mean"] = float(sc_spec.mean())
     out["spectrogram_p99"] = float(np.quantile(sc_spec, 0.99))
+    # Against the shortest path's first step instead of the straight line (sound from a goal in
+    # another room arrives through the door): left/right where the path turns left or right.
+    lr = (sc_path == 1) | (sc_path == 3)
+    out["share_path_left_or_right"] = float(lr.mean())
+    out["corr_broadband_ild_db_path_side"] = float(
+        np.corrcoef(broadband_db[lr], np.where(sc_path[lr] == 1, 1.0, -1.0))[0, 1]
+    )
+    fit_lr = (fit_path == 1) | (fit_path == 3)
+    for name in ("ild", "ild_onset", "ild_db"):
+        predict = ridge_classifier(fit_f[name][fit_lr], (fit_path[fit_lr] == 1).astype(int), 2)
+        out[f"path_side_{name}"] = float((predict(sc_f[name][lr]) == (sc_path[lr] == 1)).mean())
     near = sc_rho <= np.median(sc_rho)
     out["median_distance_m"] = float(np.median(sc_rho))
     for name in fit_f:

@@ -20,6 +20,9 @@ pub struct ObsBatch {
     pub heading: Vec<i64>,
     /// The last FORWARD hit something.
     pub collided: Vec<bool>,
+    /// Where a shortest path to the goal starts (a heading index, −1 on the goal): filled by
+    /// the caller, which knows the graph.
+    pub path_heading: Vec<i64>,
 }
 
 impl ObsBatch {
@@ -53,6 +56,7 @@ impl ObsBatch {
             node,
             heading,
             collided: obs.iter().map(|o| E::collided(o)).collect(),
+            path_heading: Vec::new(),
         }
     }
 }

@@ -62,7 +62,9 @@ impl<E: Task> Stepper for TaskSlots<E> {
     fn reset(&mut self, seeds: Option<&[u64]>) -> Result<ObsBatch> {
         let obs = self.slots.reset(seeds)?;
         let refs: Vec<&E::Observation> = obs.iter().collect();
-        Ok(ObsBatch::gather::<E>(&self.fields, &refs))
+        let mut batch = ObsBatch::gather::<E>(&self.fields, &refs);
+        batch.path_heading = self.slots.path_headings();
+        Ok(batch)
     }
 
     fn step(&mut self, actions: &[i64]) -> Result<StepBatch> {
@@ -72,7 +74,9 @@ impl<E: Task> Stepper for TaskSlots<E> {
             .map(|&a| E::action(options, a))
             .collect::<Result<Vec<_>>>()?;
         let outcomes = self.slots.step(&actions)?;
-        Ok(StepBatch::gather::<E>(&self.fields, &outcomes))
+        let mut batch = StepBatch::gather::<E>(&self.fields, &outcomes);
+        batch.obs.path_heading = self.slots.path_headings();
+        Ok(batch)
     }
 
     fn episodes(&self) -> Vec<Option<EpisodeSpec>> {
@@ -163,6 +167,7 @@ fn obs_dicts<'py>(
     info.set_item("node", array(py, batch.node, vec![n])?)?;
     info.set_item("heading", array(py, batch.heading, vec![n])?)?;
     info.set_item("collided", array(py, batch.collided, vec![n])?)?;
+    info.set_item("path_heading", array(py, batch.path_heading, vec![n])?)?;
     if let Some(mask) = batch.action_mask {
         let k = mask.len() / n.max(1);
         info.set_item("action_mask", array(py, mask, vec![n, k])?)?;

@@ -3,7 +3,9 @@
 //! episode's first observation with reward 0, so the ending step keeps its own final
 //! observation. Without autoreset (a single `gymnasium.Env`), a step after the end is an error.
 
-use avn_env::{Environment, EpisodeIter, EpisodeMetrics, EpisodeSpec, MultiSceneEnv};
+use avn_env::{
+    Environment, EpisodeIter, EpisodeMetrics, EpisodeSpec, Heading, MultiSceneEnv, NodeHandle,
+};
 use rayon::prelude::*;
 
 use crate::error::{BindingError, Result};
@@ -28,6 +30,35 @@ struct Slot<E> {
     episodes: EpisodeIter,
     phase: Phase,
     episode: Option<EpisodeSpec>,
+    /// Hops from every node of the episode's home to its goal.
+    hops_to_goal: Vec<u32>,
+}
+
+impl<E: Task> Slot<E> {
+    /// The heading of a first step of a shortest path from where the agent stands to the goal
+    /// (0 north, 1 east, 2 south, 3 west; the first such heading clockwise from north where
+    /// several tie), or −1 on the goal and before the first reset.
+    fn path_heading(&self) -> i64 {
+        let Some((env, task)) = self.env.current().and_then(|e| Some((e, e.task()?))) else {
+            return -1;
+        };
+        let g = env.scene().graph();
+        let here = task.node();
+        let hops = |n: NodeHandle| {
+            self.hops_to_goal
+                .get(n.index())
+                .copied()
+                .unwrap_or(u32::MAX)
+        };
+        let h = hops(here);
+        if h == 0 || h == u32::MAX {
+            return -1;
+        }
+        Heading::ALL
+            .iter()
+            .position(|&d| g.neighbour(here, d).is_some_and(|m| hops(m) + 1 == h))
+            .map_or(-1, |i| i as i64)
+    }
 }
 
 /// What one environment's step gave.
@@ -100,6 +131,11 @@ impl<E: Task> Slots<E> {
         self.slots.is_empty()
     }
 
+    /// Each environment's [`Slot::path_heading`]: where a shortest path to the goal starts.
+    pub fn path_headings(&self) -> Vec<i64> {
+        self.slots.iter().map(Slot::path_heading).collect()
+    }
+
     /// Each environment's episode in progress (`None` before its first reset).
     pub fn episodes(&self) -> Vec<Option<&EpisodeSpec>> {
         self.slots.iter().map(|s| s.episode.as_ref()).collect()
@@ -157,12 +193,18 @@ fn make_slot<E: Task>(options: &EnvOptions, shared: &Shared, seed: u64) -> Resul
         episodes: episode_pool(shared, options.episodes_per_scene, seed)?,
         phase: Phase::New,
         episode: None,
+        hops_to_goal: Vec::new(),
     })
 }
 
 fn reset_slot<E: Task>(slot: &mut Slot<E>) -> Result<E::Observation> {
     let episode = slot.episodes.next_episode().clone();
     let obs = slot.env.reset(&episode)?;
+    slot.hops_to_goal = slot
+        .env
+        .current()
+        .map(|e| e.scene().graph().hops_from(episode.goal))
+        .unwrap_or_default();
     slot.episode = Some(episode);
     slot.phase = Phase::Running;
     Ok(obs)

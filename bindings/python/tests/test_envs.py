@@ -53,7 +53,7 @@ def test_audio_goal_spaces_are_soundspaces():
     assert env.action_space == gym.spaces.Discrete(4)
     obs, info = env.reset()
     assert space.contains(obs)
-    assert set(info) == {"node", "heading", "collided"}
+    assert set(info) == {"node", "heading", "collided", "path_heading"}
     assert env.episode()["num_action"] >= 1
 
 
@@ -147,3 +147,21 @@ def test_registered_with_gymnasium(small):
     env = gym.make("avn/AudioGoal-v0", **small)
     obs, _ = env.reset(seed=2)
     assert env.observation_space.contains(obs)
+
+
+def test_following_the_path_heading_reaches_the_goal_with_spl_1(small):
+    env = avn.AudioGoalEnv(depth=False, **small)
+    for seed in range(3):
+        _, info = env.reset(seed=seed)
+        for _ in range(200):
+            want, facing = info["path_heading"], info["heading"]
+            if want == -1:
+                action = 0  # on the goal
+            elif want == facing:
+                action = 1
+            else:
+                action = 3 if (want - facing) % 4 in (1, 2) else 2  # RIGHT turns clockwise
+            _, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        assert terminated and info["success"] == 1.0 and info["spl"] == 1.0

@@ -56,6 +56,7 @@ class _SingleEnv(gym.Env):
             "node": int(info["node"][0]),
             "heading": int(info["heading"][0]),
             "collided": bool(info["collided"][0]),
+            "path_heading": int(info["path_heading"][0]),
         }
         if "action_mask" in info:
             out["action_mask"] = info["action_mask"][0]

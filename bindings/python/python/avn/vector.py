@@ -40,6 +40,7 @@ class _Vector(VectorEnv):
     def step(self, actions):
         """One action per environment; returns batched ``(obs, rewards, terminations,
         truncations, infos)``. ``infos`` holds arrays: ``node``, ``heading``, ``collided``,
+        ``path_heading`` (a shortest path's first step, -1 on the goal),
         ``reset``, ``episode_ended`` and, for the episodes that ended, ``success``, ``spl``,
         ``soft_spl``, ``sna``, ``distance_to_goal``, ``num_actions`` (with Gymnasium's
         ``_key`` masks; NaN or -1 elsewhere)."""
