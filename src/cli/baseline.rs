@@ -1,8 +1,8 @@
 //! The agents without learning, by the names `avn eval --agent` and `avn render-episode
 //! --agent` take.
 
+use avn::env::agents::{NavAgent, OracleAgent, RandomAgent};
 use avn::env::listening::DirectionFollower;
-use avn::env::task::{NavAgent, OracleAgent, RandomAgent};
 
 /// An agent without learning.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

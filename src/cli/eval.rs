@@ -5,9 +5,9 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use avn::train::{CheckpointOverrides, RunConfig, SetKeys, World};
+use avn_env::agents::evaluate;
 use avn_env::listening::evaluate_listening;
 use avn_env::metrics::MeanCi;
-use avn_env::task::evaluate;
 
 use super::baseline::Baseline;
 use avn_env::{Aggregate, AudioGoalConfig, EpisodeSpec};

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use anyhow::Context;
 use avn::train::{EpisodeTrace, RunConfig, World};
 use avn_acoustics::SoundSet;
+use avn_env::agents::run_episode;
 use avn_env::listening::run_listening_episode;
-use avn_env::task::run_episode;
 use avn_env::{AudioGoalConfig, EpisodeSampling, EpisodeSpec, Preset, Scene};
 
 use super::baseline::Baseline;

@@ -23,13 +23,13 @@ mod run_dir;
 mod sets;
 mod stop;
 mod tensorboard;
+mod trace;
 mod trainer;
 mod world;
 
 pub use agents::{
-    EpisodeTrace, ForAgent, Heard, OccupancyCells, RunAgent, StepNote, StepView, TraceStep,
-    agent_scene_env, draw_trace, eval_action_choice, layout, map_config, model_config, path_of,
-    trace_checkpoint_episode, trace_policy_episode, wan_config, with_cameras,
+    ForAgent, Heard, OccupancyCells, RunAgent, StepNote, agent_scene_env, eval_action_choice,
+    layout, map_config, model_config, wan_config, with_cameras,
 };
 pub use bench::{TrainBench, bench_train};
 pub use choices::{
@@ -62,6 +62,10 @@ pub use run_dir::{checkpoints, tested_checkpoint};
 pub use sets::SetKeys;
 pub use stop::{EXIT_STOPPED, StopRequest, signal_name};
 pub use tensorboard::{TensorBoardLog, tag_of};
+pub use trace::{
+    EpisodeTrace, StepView, TraceStep, draw_trace, path_of, trace_checkpoint_episode,
+    trace_policy_episode,
+};
 pub use trainer::{AgentTrainer, aux_losses, build_trainer, build_trainer_on, init_on};
 pub use world::{
     MAX_EPISODES, SceneEpisodes, World, WorldData, episodes, primitive_env, spectrogram_shape, task,

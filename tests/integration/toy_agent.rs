@@ -50,6 +50,7 @@ impl Policy for BlindGru {
     fn take_inputs(&self, batch: ObsBatch) -> avn::models::Result<Tensor<4>> {
         absent("blind GRU", "images", &batch.visual)?;
         absent("blind GRU", "maps", &batch.maps)?;
+        absent("blind GRU", "point goal", &batch.pointgoal)?;
         Ok(batch.spectrogram)
     }
 
@@ -189,7 +190,7 @@ fn a_third_agent_trains_with_and_without_afso_through_the_same_builder() {
         let mut env = avn::train::primitive_env(&world, scene.clone(), sounds, task, 0).unwrap();
         let m = avn::env::listening::run_listening_episode(&mut env, &ep, &mut agent).unwrap();
         assert!(m.num_actions > 0);
-        let e = avn::env::task::run_episode(&scene, &ep, &mut agent, task).unwrap_err();
+        let e = avn::env::agents::run_episode(&scene, &ep, &mut agent, task).unwrap_err();
         assert!(e.to_string().contains("sensors' observations"), "{e}");
     }
 }

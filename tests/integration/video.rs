@@ -5,8 +5,8 @@ use std::path::Path;
 use std::process::Command;
 use std::sync::Arc;
 
+use avn::env::agents::{OracleAgent, run_episode};
 use avn::env::sensors::{AudioSensor, Listening};
-use avn::env::task::{OracleAgent, run_episode};
 use avn::env::{AudioGoalConfig, EpisodeSampling, Preset, Scene};
 use avn::train::{EpisodeTrace, RunConfig, World};
 use avn::video::{VideoError, write_episode_video};

@@ -1,9 +1,10 @@
 //! Agents that listen: the direction follower, and the episode loop through an environment's
 //! sensors (for any [`NavAgent`]).
 
+use crate::agents::{AgentView, NavAgent};
 use crate::env::{AudioGoalEnv, Environment, Observation};
 use crate::metrics::EpisodeMetrics;
-use crate::task::{Action, AgentView, EpisodeSpec, NavAgent};
+use crate::task::{Action, EpisodeSpec};
 use crate::{Error, Result};
 
 /// The classic heuristic: turn toward the louder ear, walk forward, stop when the level stops

@@ -200,6 +200,7 @@ impl Policy for AvNav {
             absent(NET, "point goal", &batch.pointgoal)?;
             None
         };
+        absent(NET, "maps", &batch.maps)?;
         Ok(AvNavInputs {
             spectrogram: batch.spectrogram,
             images,

@@ -3,7 +3,7 @@
 
 use avn_core::seed::SplitMixRng;
 use avn_env::Action;
-use avn_env::task::{AgentView, NavAgent};
+use avn_env::agents::{AgentView, NavAgent};
 use avn_models::Policy;
 use burn::prelude::*;
 

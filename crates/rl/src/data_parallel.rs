@@ -26,50 +26,65 @@ use burn::optim::{GradientsAccumulator, GradientsParams};
 use burn::prelude::*;
 
 use crate::minibatch::{Targets, minibatch_loss};
-use crate::ppo::Ppo;
+use crate::ppo_config::{PpoConfig, WeightedAux};
 use crate::rollout::Rollout;
 use crate::{Error, Result};
 
 /// A copy of the learner's model on another autodiff device.
 #[derive(Clone, Debug)]
-pub(crate) struct Replica<A> {
-    pub(crate) model: A,
-    pub(crate) device: Device,
+struct Replica<A> {
+    model: A,
+    device: Device,
 }
 
-impl<A: Policy + 'static> Ppo<A> {
-    /// Shards every minibatch over the learner's device and `devices` (autodiff devices; the
-    /// learner's first): each computes the gradient of its share of the environments.
-    /// `devices` empty is the one-device learner.
-    pub fn with_replicas(mut self, devices: Vec<Device>) -> Self {
-        self.replicas = devices
-            .into_iter()
-            .map(|device| Replica {
-                model: self.model.clone().fork(&device),
-                device,
-            })
-            .collect();
-        self
+/// The learner's replicas on further devices (none: one device).
+#[derive(Clone, Debug)]
+pub(crate) struct Replicas<A> {
+    list: Vec<Replica<A>>,
+}
+
+impl<A> Default for Replicas<A> {
+    fn default() -> Self {
+        Self { list: Vec::new() }
+    }
+}
+
+impl<A: Policy + 'static> Replicas<A> {
+    /// A copy of `model` on each of `devices`.
+    pub(crate) fn fork(model: &A, devices: Vec<Device>) -> Self {
+        Self {
+            list: devices
+                .into_iter()
+                .map(|device| Replica {
+                    model: model.clone().fork(&device),
+                    device,
+                })
+                .collect(),
+        }
     }
 
-    /// The devices the learner computes gradients on: its own and its replicas'.
-    pub fn devices(&self) -> usize {
-        1 + self.replicas.len()
+    /// The number of replicas (the learner's own device not counted).
+    pub(crate) fn len(&self) -> usize {
+        self.list.len()
     }
 
-    /// Refuses minibatches of fewer environments than devices (a device would get no rows).
+    /// No replicas: the one-device learner.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+
+    /// Refuses minibatches (`n_envs` environments in `minibatches` groups) of fewer
+    /// environments than devices (a device would get no rows).
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] naming the devices and the minibatch size.
-    pub(crate) fn check_shards(&self, n_envs: usize) -> Result<()> {
-        let smallest = n_envs / self.config.minibatches.max(1);
-        if smallest < self.devices() {
+    pub(crate) fn check_shards(&self, n_envs: usize, minibatches: usize) -> Result<()> {
+        let smallest = n_envs / minibatches.max(1);
+        let devices = 1 + self.len();
+        if smallest < devices {
             return Err(Error::InvalidConfig {
                 name: "data-parallel devices",
-                value: format!(
-                    "{} devices for minibatches of {smallest} environments",
-                    self.devices()
-                ),
+                value: format!("{devices} devices for minibatches of {smallest} environments"),
                 reason: "each device takes whole environments: use at most as many devices as \
                          environments per minibatch (train.n_envs / ppo.minibatches)",
             });
@@ -77,53 +92,49 @@ impl<A: Policy + 'static> Ppo<A> {
         Ok(())
     }
 
-    /// Gives the replicas the learner's current weights.
-    pub(crate) fn sync_replicas(&mut self) {
-        for r in &mut self.replicas {
-            r.model = self.model.clone().fork(&r.device);
+    /// Gives the replicas `model`'s current weights.
+    pub(crate) fn sync(&mut self, model: &A) {
+        for r in &mut self.list {
+            r.model = model.clone().fork(&r.device);
         }
     }
 
-    /// The gradient of the minibatch of environments `envs` as the sum of the devices' shares,
-    /// on the learner's device, with the losses weighted the same way.
+    /// The gradient of the minibatch of environments `envs` as the sum of the devices' shares
+    /// (the learner's `(model, device)` first), on the learner's device, with the losses
+    /// weighted the same way.
     ///
     /// # Errors
     /// As [`minibatch_loss`].
+    #[allow(clippy::too_many_arguments)] // The minibatch loss's inputs, and the learner's model.
     pub(crate) fn sharded_gradients(
         &self,
+        learner: (&A, &Device),
+        aux: &[WeightedAux<A>],
+        config: &PpoConfig,
         r: &Rollout,
         envs: &[usize],
         targets: Targets<'_>,
         rng: &mut SplitMixRng,
     ) -> Result<(GradientsParams, [f32; 3], Vec<f32>)> {
-        let models = std::iter::once((&self.model, &self.device))
-            .chain(self.replicas.iter().map(|p| (&p.model, &p.device)));
+        let models =
+            std::iter::once(learner).chain(self.list.iter().map(|p| (&p.model, &p.device)));
         let mut sum = GradientsAccumulator::<A>::new();
         let mut scalars = [0.0_f32; 3];
-        let mut aux = vec![0.0_f32; self.aux.len()];
-        for ((model, device), share) in models.zip(shares(envs, self.devices())) {
+        let mut aux_sums = vec![0.0_f32; aux.len()];
+        for ((model, device), share) in models.zip(shares(envs, 1 + self.len())) {
             let w = share.len() as f32 / envs.len() as f32;
-            let l = minibatch_loss(
-                model,
-                &self.aux,
-                &self.config,
-                device,
-                r,
-                share,
-                targets,
-                rng,
-            )?;
+            let l = minibatch_loss(model, aux, config, device, r, share, targets, rng)?;
             let grads = GradientsParams::from_grads(l.total.mul_scalar(w).backward(), model)
-                .to_device(&self.device, model);
-            sum.accumulate(&self.model, grads);
+                .to_device(learner.1, model);
+            sum.accumulate(learner.0, grads);
             for (s, v) in scalars.iter_mut().zip(l.scalars) {
                 *s += w * v;
             }
-            for (s, v) in aux.iter_mut().zip(l.aux) {
+            for (s, v) in aux_sums.iter_mut().zip(l.aux) {
                 *s += w * v;
             }
         }
-        Ok((sum.grads(), scalars, aux))
+        Ok((sum.grads(), scalars, aux_sums))
     }
 }
 

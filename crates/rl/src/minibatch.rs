@@ -10,7 +10,7 @@ use burn::prelude::*;
 use crate::Result;
 use crate::finite::ensure_finite;
 use crate::obs::ObsField;
-use crate::ppo::{PpoConfig, WeightedAux};
+use crate::ppo_config::{PpoConfig, WeightedAux};
 use crate::ppo_loss::{PpoBatch, ppo_loss};
 use crate::rollout::Rollout;
 

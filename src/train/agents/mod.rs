@@ -4,8 +4,7 @@
 
 mod av_nav;
 mod av_wan;
-mod draw;
-mod trace;
+mod notes;
 
 use std::sync::Arc;
 
@@ -17,11 +16,7 @@ use burn::prelude::*;
 
 pub use av_nav::{layout, model_config, with_cameras};
 pub use av_wan::{map_config, wan_config};
-pub use draw::{draw_trace, path_of};
-pub use trace::{
-    EpisodeTrace, Heard, OccupancyCells, StepNote, StepView, TraceStep, trace_checkpoint_episode,
-    trace_policy_episode,
-};
+pub use notes::{Heard, OccupancyCells, StepNote};
 
 use super::choices::AgentKind;
 use super::config::RunConfig;

@@ -9,7 +9,7 @@ use crate::task::EpisodeSpec;
 use crate::{Error, Result};
 
 /// One episode as stored (`docs/reference/soundspaces.md` §1.4), the schema avn also writes its own
-/// episode sets in ([`crate::task::write_episodes`]); fields avn does not use
+/// episode sets in ([`crate::soundspaces::write_episodes`]); fields avn does not use
 /// (`shortest_paths`, `start_room`) are ignored.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RawEpisode {

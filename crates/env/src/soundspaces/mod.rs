@@ -24,6 +24,7 @@
 
 mod data;
 mod dataset;
+mod episode_file;
 mod episodes;
 mod graph_pickle;
 mod pickle_scan;
@@ -36,6 +37,7 @@ pub(crate) use episodes::{EpisodeFile, yaw_quaternion};
 
 pub use data::{LoadOptions, SoundSpacesData};
 pub use dataset::{Dataset, Layout};
+pub use episode_file::{read_episodes, write_episodes};
 pub use episodes::{RawEpisode, RawGoal, RawInfo, read_episode_file, read_split_episodes};
 pub use graph_pickle::{PickledGraph, read_graph_pickle};
 pub use pickle_scan::{

@@ -481,8 +481,8 @@ fn rendered_rirs_are_node_to_node_at_ear_height() {
 /// alone and through the environment; one that listens runs only through the environment.
 #[test]
 fn every_agent_runs_through_the_environment_and_listening_ones_only_there() {
+    use avn_env::agents::{OracleAgent, RandomAgent, run_episode};
     use avn_env::listening::{DirectionFollower, run_listening_episode};
-    use avn_env::task::{OracleAgent, RandomAgent, run_episode};
     let (scene, sounds, rirs) = setup();
     let cfg = AudioGoalConfig::default();
     let ep = EpisodeSampling::default()

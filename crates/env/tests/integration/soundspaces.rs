@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 use avn_acoustics::{ChannelRule, ResamplerConfig, read_wav, resample_with};
 use avn_core::Vec3;
 use avn_core::testing::testdata;
+use avn_env::agents::{OracleAgent, evaluate};
 use avn_env::sensors::{Listening, RirSource};
 use avn_env::soundspaces::{
     Dataset, DatasetSummary, EdgeSource, Layout, LoadOptions, RirCheck, SoundSpacesData,
     load_scene, read_graph_pickle, read_points,
 };
-use avn_env::task::{OracleAgent, evaluate};
 use avn_env::{AudioGoalConfig, AudioGoalEnv, Environment, Heading, NodeHandle};
 
 const SCENE: &str = "fixtureScene";

@@ -2,7 +2,7 @@
 
 use avn_core::geometry::{Door, Room};
 use avn_core::{FloorPlan, Vec3};
-use avn_env::task::{OracleAgent, RandomAgent, evaluate};
+use avn_env::agents::{OracleAgent, RandomAgent, evaluate};
 use avn_env::{
     Action, Aggregate, AudioGoal, AudioGoalConfig, EpisodeSampling, EpisodeSpec, Heading, Preset,
     Scene, SceneSet,
@@ -254,7 +254,7 @@ fn episode_sampling_is_seeded() {
 
 #[test]
 fn episodes_round_trip_through_soundspaces_json() {
-    use avn_env::task::{read_episodes, write_episodes};
+    use avn_env::soundspaces::{read_episodes, write_episodes};
     let scenes = vec![
         Scene::generate(20_000, Preset::MpLike).unwrap(),
         Scene::generate(20_001, Preset::MpLike).unwrap(),

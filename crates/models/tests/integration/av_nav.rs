@@ -1,6 +1,6 @@
 //! The AV-NAV network: parameter counts against SoundSpaces, shapes, seeding.
 
-use avn_models::{AudioEmbedder, AvNavConfig, ObsBatch, Policy, Visual};
+use avn_models::{AudioEmbedder, AvNavConfig, MapBatch, ObsBatch, Policy, Visual};
 use burn::prelude::*;
 
 #[test]
@@ -121,6 +121,19 @@ fn take_inputs_refuses_a_batch_laid_out_for_another_network() {
         })
         .unwrap_err();
     assert!(e.to_string().contains("point goal is present"), "{e}");
+    // AV-WaN's maps: no AV-NAV reads them.
+    let maps = MapBatch {
+        geometric: Tensor::zeros([b, 2, 8, 8], &dev),
+        acoustic: Tensor::zeros([b, 1, 4, 4], &dev),
+        action_mask: Tensor::ones([b, 81], &dev),
+    };
+    let e = depth
+        .take_inputs(ObsBatch {
+            maps: Some(maps),
+            ..with_images.clone()
+        })
+        .unwrap_err();
+    assert!(e.to_string().contains("AV-NAV: maps is present"), "{e}");
     // What each network reads: accepted, and the forward pass runs on it.
     for (net, batch) in [(&depth, with_images.clone()), (&blind, audio_only)] {
         let out = net.forward(

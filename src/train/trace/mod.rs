@@ -6,38 +6,27 @@
 //! (with the source: enough to render again exactly the second of audio it heard there), the
 //! image it saw, the action it took and, for an agent that maps, its map at that moment.
 
+mod draw;
+
+pub use draw::{draw_trace, path_of};
+
 use std::sync::Arc;
 
 use avn_env::sensors::Listening;
-use avn_env::waypoint::{WaypointObservation, WaypointStats};
+use avn_env::waypoint::WaypointStats;
 use avn_env::{
-    Action, Environment, EpisodeMetrics, EpisodeSpec, Heading, NodeHandle, Observation, Scene,
-    SceneEnvironment,
+    Environment, EpisodeMetrics, EpisodeSpec, Heading, NodeHandle, Scene, SceneEnvironment,
 };
 use avn_rl::{PolicyAction, PolicyAgent, PolicyInput};
 
-use super::{RunAgent, agent_scene_env, eval_action_choice};
-use crate::train::config::RunConfig;
-use crate::train::error::Result;
-use crate::train::world::World;
-
-/// An observation that says where it was heard: the agent's pose and the source's node.
-pub trait Heard {
-    /// The (source, receiver, heading) the observation's audio was rendered for.
-    fn listening(&self) -> Listening;
-}
-
-impl Heard for Observation {
-    fn listening(&self) -> Listening {
-        self.audio_key.at
-    }
-}
-
-impl Heard for WaypointObservation {
-    fn listening(&self) -> Listening {
-        self.audio_key.at
-    }
-}
+use super::agents::{
+    ForAgent, Heard, OccupancyCells, RunAgent, StepNote, agent_scene_env, eval_action_choice,
+};
+use super::config::RunConfig;
+use super::device::Devices;
+use super::error::Result;
+use super::evaluate::{CheckpointOverrides, checkpoint_config, load_checkpoint_model_on};
+use super::world::World;
 
 /// What the agent saw at a step, as one image channel in `[0, 1]`, row-major, top row first.
 #[derive(Clone, Debug)]
@@ -76,43 +65,6 @@ impl StepView {
             size,
             values,
         })
-    }
-}
-
-/// An agent's allocentric occupancy map at one moment, in plan coordinates (metres).
-#[derive(Clone, Debug, Default)]
-pub struct OccupancyCells {
-    /// Centres of its obstacle cells.
-    pub obstacles: Vec<(f64, f64)>,
-    /// Centres of its explored cells that are not obstacles.
-    pub explored: Vec<(f64, f64)>,
-    /// The cell side.
-    pub cell_m: f64,
-}
-
-/// What an agent says of one of its actions ([`RunAgent::note_step`]).
-#[derive(Clone, Debug, Default)]
-pub struct StepNote {
-    /// The action, for a caption (`FORWARD`, `waypoint (+1.0, −2.0) m`).
-    pub action: String,
-    /// The plan position (metres) the action aims at, for an agent that acts by waypoints.
-    pub waypoint: Option<(f64, f64)>,
-}
-
-impl StepNote {
-    /// The note of primitive action `index` (`STOP`, `FORWARD`, `LEFT`, `RIGHT`).
-    pub fn primitive(index: usize) -> Self {
-        let action = match Action::from_index(index) {
-            Ok(Action::Stop) => "STOP".to_owned(),
-            Ok(Action::Forward) => "FORWARD".to_owned(),
-            Ok(Action::Left) => "LEFT".to_owned(),
-            Ok(Action::Right) => "RIGHT".to_owned(),
-            Err(_) => format!("action {index}"),
-        };
-        Self {
-            action,
-            waypoint: None,
-        }
     }
 }
 
@@ -157,7 +109,7 @@ impl EpisodeTrace {
             .steps
             .get(k)
             .map_or(self.trajectory.len(), |s| s.walked);
-        super::path_of(scene, &self.trajectory[..n.min(self.trajectory.len())])
+        path_of(scene, &self.trajectory[..n.min(self.trajectory.len())])
     }
 
     /// The trace of an agent known only by its walk (the agents without a network: oracle,
@@ -249,7 +201,7 @@ pub fn trace_policy_episode<A: RunAgent>(
     let mut env = agent_scene_env::<A>(cfg, world, scene, sounds, None, seed)?;
     let layout = A::layout(cfg, world, false)?;
     let actions = eval_action_choice::<A>(cfg);
-    let device = crate::train::Devices::of(cfg.model.device)?.infer;
+    let device = Devices::of(cfg.model.device)?.infer;
     let mut agent = PolicyAgent::new(model, layout, actions, seed, device);
     let mut obs = env.reset(episode)?;
     agent.start_episode();
@@ -295,9 +247,9 @@ pub fn trace_checkpoint_episode(
     episode: &EpisodeSpec,
     sounds: avn_acoustics::SoundSet,
     seed: u64,
-    over: crate::train::CheckpointOverrides,
+    over: CheckpointOverrides,
 ) -> Result<EpisodeTrace> {
-    let cfg = crate::train::checkpoint_config(ckpt)?;
+    let cfg = checkpoint_config(ckpt)?;
     cfg.model.agent.dispatch(TraceCheckpoint {
         ckpt,
         world,
@@ -316,15 +268,14 @@ struct TraceCheckpoint<'a> {
     episode: &'a EpisodeSpec,
     sounds: avn_acoustics::SoundSet,
     seed: u64,
-    over: crate::train::CheckpointOverrides,
+    over: CheckpointOverrides,
 }
 
-impl super::ForAgent for TraceCheckpoint<'_> {
+impl ForAgent for TraceCheckpoint<'_> {
     type Output = Result<EpisodeTrace>;
 
     fn run<A: RunAgent>(self) -> Self::Output {
-        let (mut cfg, _, model) =
-            crate::train::load_checkpoint_model_on::<A>(self.ckpt, self.over.device)?;
+        let (mut cfg, _, model) = load_checkpoint_model_on::<A>(self.ckpt, self.over.device)?;
         if self.over.sample.is_some() {
             cfg.eval.sample = self.over.sample;
         }

@@ -6,10 +6,10 @@ use std::collections::VecDeque;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
-use super::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
 use crate::env::Observation;
 use crate::metrics::EpisodeMetrics;
 use crate::scene::{Heading, NodeHandle, Scene};
+use crate::task::{Action, AudioGoal, AudioGoalConfig, EpisodeSpec};
 use crate::{Error, Result};
 
 /// What an agent may look at when it acts: the scene and the task's state (the oracle plans

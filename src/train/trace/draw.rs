@@ -5,7 +5,7 @@ use std::path::Path;
 
 use avn_env::{Heading, NodeHandle, Scene};
 
-use super::trace::EpisodeTrace;
+use super::EpisodeTrace;
 use crate::train::error::Result;
 
 /// The plan positions (metres) of a trajectory's nodes, consecutive repeats (turns in place)

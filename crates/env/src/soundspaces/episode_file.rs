@@ -5,11 +5,9 @@ use std::path::Path;
 
 use avn_core::Vec3;
 
-use super::EpisodeSpec;
+use super::{EpisodeFile, RawEpisode, RawGoal, RawInfo, plan_to_habitat, yaw_quaternion};
 use crate::scene::{NodeHandle, Scene};
-use crate::soundspaces::{
-    EpisodeFile, RawEpisode, RawGoal, RawInfo, plan_to_habitat, yaw_quaternion,
-};
+use crate::task::EpisodeSpec;
 use crate::{Error, Result};
 
 /// Writes episodes as `{"episodes": [...]}` in SoundSpaces' schema; a path ending in `.gz` is
