@@ -14,6 +14,7 @@ Writes `curve.png` (if matplotlib is installed) and `result.json` to --out.
 """
 
 import argparse
+import hashlib
 import json
 import math
 import os
@@ -203,7 +204,10 @@ def main():
     minutes = (time.time() - start) / 60
     trained = evaluate(agent, args.eval_episodes, 1000, args.eval_sounds)
     random = evaluate(None, args.eval_episodes, 1000, args.eval_sounds)
+    # The trained weights' digest: the same seed on the same PyTorch build gives the same one.
+    digest = hashlib.sha256(b"".join(p.detach().numpy().tobytes() for p in agent.parameters()))
     result = {"frames": frames, "training_minutes": round(minutes, 2), "seed": args.seed,
+              "weights_sha256": digest.hexdigest(),
               "torch": torch.__version__, "threads": args.threads,
               "sounds": args.sounds, "eval_sounds": args.eval_sounds,
               "trained": trained, "random": random}

@@ -41,6 +41,15 @@ pub fn spectrogram_shape(options: &EnvOptions) -> Result<Vec<usize>> {
     Ok(plan.shape(2).to_vec())
 }
 
+/// A binaural log1p spectrogram field (non-negative) of `shape`.
+fn log_spectrogram(name: &'static str, shape: Vec<usize>) -> Field {
+    Field {
+        name,
+        shape,
+        low: 0.0,
+    }
+}
+
 /// A task the bindings step: its simulator, its actions and its observation's fields.
 pub trait Task: Buildable + Environment<Observation: Send, Action: Send + Sync> + Send {
     /// The number of discrete actions.
@@ -98,11 +107,7 @@ impl Task for AudioGoalEnv {
 
     fn fields(options: &EnvOptions) -> Result<Vec<Field>> {
         let spec = spectrogram_shape(options)?;
-        let mut out = vec![Field {
-            name: "spectrogram",
-            shape: spec.clone(),
-            low: 0.0,
-        }];
+        let mut out = vec![log_spectrogram("spectrogram", spec.clone())];
         if options.depth {
             out.push(Field {
                 name: "depth",
@@ -116,11 +121,7 @@ impl Task for AudioGoalEnv {
             low: f32::NEG_INFINITY,
         });
         if options.extra_view {
-            out.push(Field {
-                name: "extra_view",
-                shape: spec,
-                low: 0.0,
-            });
+            out.push(log_spectrogram("extra_view", spec));
         }
         Ok(out)
     }
@@ -167,11 +168,7 @@ impl Task for WaypointEnv {
         let spec = spectrogram_shape(options)?;
         let m = avn_env::mapping::MapConfig::cpu();
         let mut out = vec![
-            Field {
-                name: "spectrogram",
-                shape: spec.clone(),
-                low: 0.0,
-            },
+            log_spectrogram("spectrogram", spec.clone()),
             Field {
                 name: "geometric_map",
                 shape: vec![2, m.crop_size, m.crop_size],
@@ -184,11 +181,7 @@ impl Task for WaypointEnv {
             },
         ];
         if options.extra_view {
-            out.push(Field {
-                name: "extra_view",
-                shape: spec,
-                low: 0.0,
-            });
+            out.push(log_spectrogram("extra_view", spec));
         }
         Ok(out)
     }
