@@ -37,7 +37,7 @@ def collect(scenes, sounds, steps, seed):
     """`steps` observations of random walks (FORWARD 60 %, LEFT/RIGHT 20 % each, never STOP),
     8 environments; returns spectrograms (n, 2, F, T) and goal angles and distances."""
     env = avn.VectorAudioGoalEnv(8, seed=seed, scenes=scenes, sounds=sounds, depth=False,
-                                 episodes_per_scene=50, max_steps=60)
+                                 pointgoal=True, episodes_per_scene=50, max_steps=60)
     obs, info = env.reset()
     rng = np.random.default_rng(seed)
     specs, pg, path = [], [], []

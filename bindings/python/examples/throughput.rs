@@ -27,6 +27,7 @@ fn main() -> Result<(), Error> {
         depth: true,
         depth_size: 64,
         extra_view: false,
+        pointgoal: false,
         max_steps: 500,
         episodes_per_scene: 200,
         rir_cache_bytes: 256 << 20,

@@ -32,12 +32,9 @@ impl ObsBatch {
         let mut bufs: Vec<Vec<f32>> = fields.iter().map(|f| vec![0.0; n * f.len()]).collect();
         let mut mask: Option<Vec<f32>> = None;
         for (i, o) in obs.iter().enumerate() {
-            let mut parts: Vec<&mut [f32]> = bufs
-                .iter_mut()
-                .zip(fields)
-                .map(|(b, f)| &mut b[i * f.len()..(i + 1) * f.len()])
-                .collect();
-            E::write(o, &mut parts);
+            for (b, f) in bufs.iter_mut().zip(fields) {
+                b[i * f.len()..(i + 1) * f.len()].copy_from_slice(E::field(o, f.name));
+            }
             if let Some(m) = E::action_mask(o) {
                 mask.get_or_insert_with(|| Vec::with_capacity(n * m.len()))
                     .extend_from_slice(m);

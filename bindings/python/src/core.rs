@@ -180,7 +180,8 @@ impl Core {
     /// N environments; see `avn.AudioGoalEnv` for the arguments.
     #[new]
     #[pyo3(signature = (kind, num_envs, preset, scenes, sounds, seed, depth, depth_size,
-                        extra_view, max_steps, episodes_per_scene, rir_cache_mb, autoreset))]
+                        extra_view, pointgoal, max_steps, episodes_per_scene, rir_cache_mb,
+                        autoreset))]
     #[allow(clippy::too_many_arguments)] // Python's keyword arguments, one by one.
     fn new(
         py: Python<'_>,
@@ -193,6 +194,7 @@ impl Core {
         depth: bool,
         depth_size: usize,
         extra_view: bool,
+        pointgoal: bool,
         max_steps: u32,
         episodes_per_scene: usize,
         rir_cache_mb: usize,
@@ -206,6 +208,7 @@ impl Core {
             depth,
             depth_size,
             extra_view,
+            pointgoal,
             max_steps,
             episodes_per_scene,
             rir_cache_bytes: rir_cache_mb.saturating_mul(1 << 20),

@@ -61,14 +61,15 @@ pub trait Task: Buildable + Environment<Observation: Send, Action: Send + Sync> 
     /// An index outside `0..num_actions`.
     fn action(options: &EnvOptions, index: i64) -> Result<Self::Action>;
 
-    /// The observation's fields, in the order [`Task::write`] fills them.
+    /// The observation's fields.
     ///
     /// # Errors
     /// A sample rate the spectrogram recipe refuses.
     fn fields(options: &EnvOptions) -> Result<Vec<Field>>;
 
-    /// Copies `obs` into one slice per field (each of its field's length).
-    fn write(obs: &Self::Observation, out: &mut [&mut [f32]]);
+    /// The values of the field `name` of `obs` (empty for a name the task does not have or a
+    /// sensor the environment lacks; [`Task::fields`] lists only those it has).
+    fn field<'a>(obs: &'a Self::Observation, name: &str) -> &'a [f32];
 
     /// The action mask of `obs` (1 where the action may be taken), if the task has one.
     fn action_mask(obs: &Self::Observation) -> Option<&[f32]>;
@@ -115,29 +116,26 @@ impl Task for AudioGoalEnv {
                 low: 0.0,
             });
         }
-        out.push(Field {
-            name: "pointgoal",
-            shape: vec![2],
-            low: f32::NEG_INFINITY,
-        });
+        if options.pointgoal {
+            out.push(Field {
+                name: "pointgoal",
+                shape: vec![2],
+                low: f32::NEG_INFINITY,
+            });
+        }
         if options.extra_view {
             out.push(log_spectrogram("extra_view", spec));
         }
         Ok(out)
     }
 
-    fn write(obs: &Observation, out: &mut [&mut [f32]]) {
-        let mut k = 0;
-        out[k].copy_from_slice(obs.spectrogram.as_slice());
-        k += 1;
-        if let Some(d) = &obs.depth {
-            out[k].copy_from_slice(d);
-            k += 1;
-        }
-        out[k].copy_from_slice(&obs.pointgoal);
-        k += 1;
-        if let Some((s, _)) = &obs.extra_view {
-            out[k].copy_from_slice(s.as_slice());
+    fn field<'a>(obs: &'a Observation, name: &str) -> &'a [f32] {
+        match name {
+            "spectrogram" => obs.spectrogram.as_slice(),
+            "depth" => obs.depth.as_deref().unwrap_or(&[]),
+            "pointgoal" => &obs.pointgoal,
+            "extra_view" => obs.extra_view.as_ref().map_or(&[], |(s, _)| s.as_slice()),
+            _ => &[],
         }
     }
 
@@ -186,12 +184,13 @@ impl Task for WaypointEnv {
         Ok(out)
     }
 
-    fn write(obs: &WaypointObservation, out: &mut [&mut [f32]]) {
-        out[0].copy_from_slice(obs.spectrogram.as_slice());
-        out[1].copy_from_slice(&obs.geometric);
-        out[2].copy_from_slice(&obs.acoustic);
-        if let Some((s, _)) = &obs.extra_view {
-            out[3].copy_from_slice(s.as_slice());
+    fn field<'a>(obs: &'a WaypointObservation, name: &str) -> &'a [f32] {
+        match name {
+            "spectrogram" => obs.spectrogram.as_slice(),
+            "geometric_map" => &obs.geometric,
+            "acoustic_map" => &obs.acoustic,
+            "extra_view" => obs.extra_view.as_ref().map_or(&[], |(s, _)| s.as_slice()),
+            _ => &[],
         }
     }
 

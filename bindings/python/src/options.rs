@@ -54,6 +54,9 @@ pub struct EnvOptions {
     /// AFSO's positive view (the same impulse response with a fresh source) in every
     /// observation.
     pub extra_view: bool,
+    /// The goal relative to the agent (habitat's `PointGoalSensor`) in the AudioGoal
+    /// observation: off in SoundSpaces' AudioGoal task, for point-goal ablations.
+    pub pointgoal: bool,
     /// The episode's step limit (SoundSpaces: 500).
     pub max_steps: u32,
     /// Episodes drawn per scene for the environment's pool (cycled in a seeded shuffled order,

@@ -49,7 +49,8 @@ def test_audio_goal_spaces_are_soundspaces():
     space = env.observation_space
     assert space["spectrogram"].shape == (2, 65, 26)
     assert space["depth"].shape == (64, 64, 1)
-    assert space["pointgoal"].shape == (2,)
+    assert "pointgoal" not in space.spaces  # off, as in SoundSpaces' AudioGoal task
+    assert avn.AudioGoalEnv(pointgoal=True, scenes="val").observation_space["pointgoal"].shape == (2,)
     assert env.action_space == gym.spaces.Discrete(4)
     obs, info = env.reset()
     assert space.contains(obs)

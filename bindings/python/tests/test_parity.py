@@ -52,7 +52,8 @@ def compare(py_obs, rust_obs, info=None):
                                                 ("waypoint", avn.WaypointEnv, 81)])
 def test_a_python_episode_is_the_rust_episode(kind, cls, n_actions, small):
     seed = 9
-    env = cls(seed=seed, **small)
+    # Every field the Rust side dumps, the point goal included.
+    env = cls(seed=seed, **small, **({"pointgoal": True} if kind == "audio-goal" else {}))
     obs, info = env.reset()
     episode = env.episode()
     rng = np.random.default_rng(3)

@@ -4,7 +4,7 @@ SoundSpaces' AudioGoal task on avn's procedural homes with binaural room acousti
 download), as Gymnasium environments stepped in Rust:
 
 - ``AudioGoalEnv``: four primitive actions (STOP, FORWARD, LEFT, RIGHT), observations
-  ``spectrogram`` (2 x F x T), ``depth`` (H x W x 1), ``pointgoal`` (2,).
+  ``spectrogram`` (2 x F x T), ``depth`` (H x W x 1), optionally ``pointgoal`` (2,).
 - ``WaypointEnv``: AV-WaN's task, 81 waypoints on a 9 x 9 action map walked by a planner;
   observations ``spectrogram``, ``geometric_map``, ``acoustic_map``; ``info["action_mask"]``.
 - ``VectorAudioGoalEnv`` / ``VectorWaypointEnv``: ``n`` of them stepped in Rust threads with the

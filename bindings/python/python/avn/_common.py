@@ -23,6 +23,7 @@ class Settings:
     depth: bool = True
     depth_size: int = 64
     extra_view: bool = False
+    pointgoal: bool = False
     max_steps: int = 500
     episodes_per_scene: int = 200
     rir_cache_mb: int = 256
@@ -39,6 +40,7 @@ class Settings:
             bool(self.depth),
             _count("depth_size", self.depth_size),
             bool(self.extra_view),
+            bool(self.pointgoal),
             _count("max_steps", self.max_steps),
             _count("episodes_per_scene", self.episodes_per_scene),
             _count("rir_cache_mb", self.rir_cache_mb),

@@ -21,6 +21,7 @@ class Core:
         depth: bool,
         depth_size: int,
         extra_view: bool,
+        pointgoal: bool,
         max_steps: int,
         episodes_per_scene: int,
         rir_cache_mb: int,

@@ -73,7 +73,9 @@ class AudioGoalEnv(_SingleEnv):
     Actions: ``Discrete(4)``, SoundSpaces' indices: 0 STOP, 1 FORWARD (one grid step), 2 LEFT,
     3 RIGHT (90 degrees). Observations: ``spectrogram`` float32 ``(2, F, T)`` (left ear first,
     log1p magnitude; ``(2, 65, 26)`` at 16 kHz), ``depth`` float32 ``(H, W, 1)`` in ``[0, 1]``
-    (with ``depth=True``), ``pointgoal`` ``(2,)`` (metres, radians; habitat's convention), and
+    (with ``depth=True``), ``pointgoal`` ``(2,)`` with ``pointgoal=True`` (the goal's distance
+    in metres and minus its bearing in radians, habitat's ``PointGoalSensor``; off in
+    SoundSpaces' AudioGoal task), and
     ``extra_view`` ``(2, F, T)`` with ``extra_view=True`` (AFSO's positive: the same impulse
     response with a fresh source sound). Reward: SoundSpaces' (+10 on success, the change in
     geodesic distance, -0.01 per step). ``terminated``: STOP; ``truncated``: the step limit.
@@ -81,6 +83,7 @@ class AudioGoalEnv(_SingleEnv):
     Arguments: ``preset`` (``compact``, ``mp3d-like``, ``replica-like``), ``scenes`` (``train``
     64 homes, ``val`` 10, ``test`` 20), ``sounds`` (``train``, ``val``, ``test``, ``heard`` or
     ``dir:PATH`` of WAV files), ``seed``, ``depth``, ``depth_size`` (pixels), ``extra_view``,
+    ``pointgoal``,
     ``max_steps``, ``episodes_per_scene`` (the episode pool, cycled in a seeded order) and
     ``rir_cache_mb`` (impulse responses kept in memory).
     """
