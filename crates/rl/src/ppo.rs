@@ -94,7 +94,8 @@ impl<A: Policy + 'static> Ppo<A> {
 
     /// Shards every minibatch over the learner's device and `devices` (autodiff devices; the
     /// learner's first): each computes the gradient of its share of the environments
-    /// ([`crate::data_parallel`]). `devices` empty is the one-device learner.
+    /// (data parallelism without a collective operation). `devices` empty is the one-device
+    /// learner.
     pub fn with_replicas(mut self, devices: Vec<Device>) -> Self {
         self.replicas = Replicas::fork(&self.model, devices);
         self
@@ -145,7 +146,7 @@ impl<A: Policy + 'static> Ppo<A> {
     /// `minibatches` groups of environments (shuffled with `rng`), each one optimiser step.
     ///
     /// # Errors
-    /// [`Error::Diverged`] when a loss, the gradient norm or, after the update's steps, a
+    /// [`crate::Error::Diverged`] when a loss, the gradient norm or, after the update's steps, a
     /// parameter is not finite. No step is taken from a non-finite loss or gradient; after a
     /// step that made a parameter non-finite the learner is unusable, and the caller must not
     /// save it.

@@ -66,7 +66,7 @@ pub trait RunAgent: Policy + AudioEmbedder + Clone + Send + 'static {
     fn eval_actions() -> ActionChoice;
 
     /// What the agent's action `index`, chosen at `obs`, is, for the pictures and videos of
-    /// an episode ([`trace_policy_episode`]); the default names a primitive action.
+    /// an episode ([`crate::train::trace_policy_episode`]); the default names a primitive action.
     ///
     /// # Errors
     /// An index the agent's environment does not have.

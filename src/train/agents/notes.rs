@@ -34,7 +34,7 @@ pub struct OccupancyCells {
     pub cell_m: f64,
 }
 
-/// What an agent says of one of its actions ([`RunAgent::note_step`]).
+/// What an agent says of one of its actions ([`super::RunAgent::note_step`]).
 #[derive(Clone, Debug, Default)]
 pub struct StepNote {
     /// The action, for a caption (`FORWARD`, `waypoint (+1.0, −2.0) m`).
