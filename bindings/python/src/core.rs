@@ -12,7 +12,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::batch::{ObsBatch, StepBatch};
 use crate::error::{BindingError, Result};
-use crate::fields::{Field, Task, heading_index};
+use crate::fields::{Field, Task};
 use crate::options::{EnvOptions, TaskKind};
 use crate::slots::{AutoReset, Slots};
 
@@ -314,7 +314,7 @@ impl Core {
                     d.set_item("scene_id", &e.scene_id)?;
                     d.set_item("start", e.start.index())?;
                     d.set_item("goal", e.goal.index())?;
-                    d.set_item("heading", heading_index(e.heading))?;
+                    d.set_item("heading", e.heading.index())?;
                     d.set_item("sound", &e.sound)?;
                     d.set_item("geodesic_m", e.geodesic_m)?;
                     d.set_item("num_action", e.num_action)?;

@@ -6,7 +6,7 @@ use avn_env::{Action, AudioGoalEnv, Environment, Observation};
 
 use crate::error::{BindingError, Result};
 use crate::options::EnvOptions;
-use crate::world::Buildable;
+use crate::world::{Buildable, map_config};
 
 /// One field of the observation: a float32 array of `shape` (without the batch axis).
 #[derive(Clone, Debug, PartialEq)]
@@ -89,14 +89,6 @@ fn check_action(index: i64, n: usize) -> Result<usize> {
         .ok_or_else(|| BindingError::invalid("action", index, "outside the action space"))
 }
 
-/// A heading's index: 0 north, 1 east, 2 south, 3 west.
-pub fn heading_index(h: avn_env::Heading) -> u8 {
-    avn_env::Heading::ALL
-        .iter()
-        .position(|x| *x == h)
-        .map_or(0, |i| i as u8)
-}
-
 impl Task for AudioGoalEnv {
     fn num_actions(_: &EnvOptions) -> usize {
         Action::ALL.len()
@@ -144,7 +136,7 @@ impl Task for AudioGoalEnv {
     }
 
     fn pose(obs: &Observation) -> (u32, u8) {
-        (obs.node.index() as u32, heading_index(obs.heading))
+        (obs.node.index() as u32, obs.heading.index() as u8)
     }
 
     fn collided(obs: &Observation) -> bool {
@@ -153,8 +145,8 @@ impl Task for AudioGoalEnv {
 }
 
 impl Task for WaypointEnv {
-    fn num_actions(_: &EnvOptions) -> usize {
-        let a = avn_env::mapping::MapConfig::cpu().action_size;
+    fn num_actions(options: &EnvOptions) -> usize {
+        let a = map_config(options).action_size;
         a * a
     }
 
@@ -164,7 +156,7 @@ impl Task for WaypointEnv {
 
     fn fields(options: &EnvOptions) -> Result<Vec<Field>> {
         let spec = spectrogram_shape(options)?;
-        let m = avn_env::mapping::MapConfig::cpu();
+        let m = map_config(options);
         let mut out = vec![
             log_spectrogram("spectrogram", spec.clone()),
             Field {
@@ -199,7 +191,7 @@ impl Task for WaypointEnv {
     }
 
     fn pose(obs: &WaypointObservation) -> (u32, u8) {
-        (obs.node.index() as u32, heading_index(obs.heading))
+        (obs.node.index() as u32, obs.heading.index() as u8)
     }
 
     fn collided(_: &WaypointObservation) -> bool {

@@ -55,9 +55,9 @@ impl<E: Task> Slot<E> {
             return -1;
         }
         Heading::ALL
-            .iter()
-            .position(|&d| g.neighbour(here, d).is_some_and(|m| hops(m) + 1 == h))
-            .map_or(-1, |i| i as i64)
+            .into_iter()
+            .find(|&d| g.neighbour(here, d).is_some_and(|m| hops(m) + 1 == h))
+            .map_or(-1, |d| d.index() as i64)
     }
 }
 

@@ -141,16 +141,21 @@ fn primitive(
     Ok(env)
 }
 
-/// The waypoint layer's settings over `options`' world (avn's cpu preset: 0.2 m cells, a
-/// 100-cell crop, a 9×9 action map on the world's grid).
-fn waypoint_config(options: &EnvOptions, seed: u64) -> WaypointConfig {
+/// AV-WaN's maps over `options`' world (avn's cpu preset: five cells per grid step, a
+/// 100-cell crop, a 20-step acoustic crop, a 9×9 action map on the world's grid).
+pub fn map_config(options: &EnvOptions) -> MapConfig {
     let grid = options.preset.params().grid_m;
+    MapConfig {
+        grid_m: grid,
+        cell_m: grid / 5.0,
+        ..MapConfig::cpu()
+    }
+}
+
+/// The waypoint layer's settings over `options`' world.
+fn waypoint_config(options: &EnvOptions, seed: u64) -> WaypointConfig {
     WaypointConfig {
-        maps: MapConfig {
-            grid_m: grid,
-            cell_m: grid / 5.0,
-            ..MapConfig::cpu()
-        },
+        maps: map_config(options),
         max_primitive_steps: 10,
         camera: camera(options),
         seed,
