@@ -120,6 +120,10 @@ def main():
     e = np.expm1(sc_spec) ** 2
     broadband_db = 10 * np.log10(e[:, 0].sum((1, 2)) / e[:, 1].sum((1, 2)))
     out["corr_broadband_ild_db_sin_angle"] = float(np.corrcoef(broadband_db, np.sin(sc_angle))[0, 1])
+    for name, within in (("within_1.5m", sc_rho <= 1.5), ("beyond_4m", sc_rho > 4.0)):
+        out[f"corr_broadband_ild_db_sin_angle_{name}"] = float(
+            np.corrcoef(broadband_db[within], np.sin(sc_angle[within]))[0, 1]
+        )
     out["broadband_ild_db_abs_median"] = float(np.median(np.abs(broadband_db)))
     out["spectrogram_mean"] = float(sc_spec.mean())
     out["spectrogram_p99"] = float(np.quantile(sc_spec, 0.99))

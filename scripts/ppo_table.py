@@ -17,6 +17,7 @@ T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
 def main():
     rows = [json.load(open(p)) for p in sys.argv[1:]]
     rows.sort(key=lambda r: r["seed"])
+    # ± is the normal-approximation 95 % half-width over the seed's episodes (result.json).
     print("| seed | frames | minutes | success (200 ep.) | SPL | random success | random SPL |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
